@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.25)
+project(fpeg VERSION 0.1.0 LANGUAGES C)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+
+option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(FPEG_WERROR "Treat warnings as errors" OFF)
+
+find_package(OpenMP REQUIRED COMPONENTS C)
+find_package(HDF5 REQUIRED COMPONENTS C HL)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+
+# Git description for provenance (fpeg_git_describe()).
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE FPEG_GIT_DESCRIBE
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT FPEG_GIT_DESCRIBE)
+  set(FPEG_GIT_DESCRIBE "unknown")
+endif()
+
+set(FPEG_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+    -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wwrite-strings
+    -Wformat=2 -Wundef -Wvla)
+if(FPEG_WERROR)
+  list(APPEND FPEG_WARNINGS -Werror)
+endif()
+
+# IEEE semantics are kept (no -ffast-math: NaN checks must work).
+# -fno-math-errno lets the vectoriser call glibc's libmvec variants.
+set(FPEG_OPT -fno-math-errno)
+if(FPEG_SANITIZE)
+  list(APPEND FPEG_OPT -fsanitize=address,undefined -fno-omit-frame-pointer
+       -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+file(GLOB FPEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+add_library(fpeg_lib STATIC ${FPEG_LIB_SOURCES})
+set_target_properties(fpeg_lib PROPERTIES OUTPUT_NAME fpeg)
+target_include_directories(fpeg_lib PUBLIC ${CMAKE_SOURCE_DIR}/include
+                           PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(fpeg_lib PRIVATE
+  FPEG_VERSION_STRING="${PROJECT_VERSION}"
+  FPEG_GIT_DESCRIBE_STRING="${FPEG_GIT_DESCRIBE}"
+  ${HDF5_DEFINITIONS})
+target_compile_options(fpeg_lib PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+target_link_libraries(fpeg_lib PUBLIC OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES}
+  ${HDF5_C_LIBRARIES} PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m)
+
+file(GLOB FPEG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
+add_executable(fpeg ${FPEG_CLI_SOURCES})
+target_include_directories(fpeg PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
+target_compile_options(fpeg PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+target_link_libraries(fpeg PRIVATE fpeg_lib)
+
+enable_testing()
+add_subdirectory(tests)
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

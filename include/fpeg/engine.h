@@ -1,0 +1,167 @@
+/* fpeg: models, outputs, statuses and the RK4 lane engine. */
+#ifndef FPEG_ENGINE_H
+#define FPEG_ENGINE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fpeg/params.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define FPEG_MODEL_LIST(X)                                                     \
+    X(LINEAR, "linear")                                                        \
+    X(IDEAL, "ideal")                                                          \
+    X(OTTO, "otto")                                                            \
+    X(REALGAS, "realgas")
+
+typedef enum {
+#define FPEG_X(id, name) FPEG_MODEL_##id,
+    FPEG_MODEL_LIST(FPEG_X)
+#undef FPEG_X
+        FPEG_MODEL_COUNT
+} fpeg_model;
+
+const char *fpeg_model_str(fpeg_model m);
+/* -1 for an unknown name */
+int fpeg_model_find(const char *name);
+
+/* Case statuses, MODEL.md.  The numbers are stored in output files. */
+#define FPEG_STATUS_LIST(X)                                                    \
+    X(OK, 0, "ok")                                                             \
+    X(NOT_CONVERGED, 1, "not_converged")                                       \
+    X(COLLISION, 2, "collision")                                               \
+    X(STALLED, 3, "stalled")                                                   \
+    X(NONFINITE, 4, "nonfinite")                                               \
+    X(INVALID, 5, "invalid")                                                   \
+    X(OUT_OF_RANGE, 6, "out_of_range")
+
+typedef enum {
+#define FPEG_X(id, num, name) FPEG_STATUS_##id = num,
+    FPEG_STATUS_LIST(FPEG_X)
+#undef FPEG_X
+        FPEG_STATUS_COUNT
+} fpeg_status;
+
+const char *fpeg_status_str(fpeg_status s);
+int fpeg_status_find(const char *name);
+
+/* Outputs of a simulated case, MODEL.md "What a simulated case reports".
+ * Columns: name, dimension, long name.  T_max and gamma_eff are realgas-only. */
+#define FPEG_OUTPUT_LIST(X)                                                    \
+    X(f_n, FREQUENCY, "linearised natural frequency")                          \
+    X(f_air, FREQUENCY, "motoring (no combustion) frequency")                  \
+    X(f_d, FREQUENCY, "linearised damped frequency")                           \
+    X(zeta, NONE, "damping ratio")                                             \
+    X(f, FREQUENCY, "limit-cycle frequency")                                   \
+    X(x_tdc_r, LENGTH, "right turning point")                                  \
+    X(x_tdc_l, LENGTH, "left turning point")                                   \
+    X(amplitude, LENGTH, "amplitude (x_tdc_r - x_tdc_l)/2")                    \
+    X(cr_eff, NONE, "achieved compression ratio")                              \
+    X(gap, LENGTH, "closest approach of a piston to its head")                 \
+    X(p_max, PRESSURE, "peak cylinder pressure")                               \
+    X(v_max, VELOCITY, "peak rod speed")                                       \
+    X(power, POWER, "electrical power")                                        \
+    X(efficiency, NONE, "electrical power over fuel heat rate")                \
+    X(cycles, NONE, "cycles simulated to convergence")                         \
+    X(t_conv, TIME, "simulated time to convergence")                           \
+    X(dp_comb, PRESSURE, "constant-volume pressure rise")                      \
+    X(q_comb, ENERGY, "heat released per firing")                              \
+    X(T_max, TEMPERATURE, "peak gas temperature")                              \
+    X(gamma_eff, NONE, "cycle-mean effective ratio of heat capacities")
+
+typedef enum {
+#define FPEG_X(name, dim, lname) FPEG_OUT_##name,
+    FPEG_OUTPUT_LIST(FPEG_X)
+#undef FPEG_X
+        FPEG_OUT_COUNT
+} fpeg_output_id;
+
+typedef struct {
+    const char *name;
+    fpeg_dim dim;
+    const char *long_name;
+} fpeg_output_info;
+
+const fpeg_output_info *fpeg_output_info_get(fpeg_output_id id);
+int fpeg_output_find(const char *name);
+/* Whether a model defines this output at all (T_max only for realgas). */
+int fpeg_output_defined(fpeg_model m, fpeg_output_id id);
+
+/* One case's answer.  Undefined outputs are NAN. */
+typedef struct {
+    double v[FPEG_OUT_COUNT];
+    fpeg_status status;
+    /* Energy bookkeeping over the last converged cycle [J], for tests and
+     * diagnostics: gas work, load and viscous dissipation, heat added and
+     * internal energy dropped at scavenging (realgas). */
+    double w_gas, e_load, e_visc, q_added, u_scav;
+} fpeg_result;
+
+/* How a case is integrated.  Tolerances are parameters, recorded in outputs. */
+typedef struct {
+    int steps_per_cycle;  /* fixed RK4 steps per cycle (in transformed time) */
+    double rtol;          /* limit-cycle convergence tolerance */
+    int max_cycles;       /* not_converged beyond this */
+    double t_max;         /* [s]; <= 0 means 2000 / f_n */
+    int accelerate;       /* Steffensen on the turning-point return map */
+    int split;            /* locate turning points inside the step (keep 1) */
+    int time_transform;   /* dt/ds = 1 - (x/Ls)^2 concentrates steps near TDC */
+    int paper_sign;       /* test only: the paper's Eq. 4-5 firing sign */
+    int gamma_constant;   /* realgas only: hold cp constant (equals otto) */
+} fpeg_integrator;
+
+void fpeg_integrator_default(fpeg_integrator *in);
+/* 0, or -1 with a message naming the setting. */
+int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen);
+
+/* SIMD width of the lane engine (AVX-512: 8 doubles; also right for AVX2/SSE). */
+#define FPEG_LANES 8
+
+/* The lane engine: FPEG_LANES cases side by side.  The caller owns the loop:
+ *   fpeg_lanes *L = fpeg_lanes_create(model, &integ);
+ *   load cases into free lanes, call fpeg_lanes_step until lanes finish,
+ *   harvest their results, refill, ... ; fpeg_lanes_destroy(L).
+ * No allocation or I/O happens in fpeg_lanes_step. */
+typedef struct fpeg_lanes fpeg_lanes;
+
+fpeg_lanes *fpeg_lanes_create(fpeg_model model, const fpeg_integrator *in);
+void fpeg_lanes_destroy(fpeg_lanes *L);
+/* Puts a resolved case into a free lane; returns the lane or -1 if none is free.
+ * `tag` is the caller's case id, returned by harvest.  A case that fails
+ * validation finishes at once with status invalid. */
+int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *p, int64_t tag);
+/* Advances every busy lane by one step (or to a turning point).  Returns the
+ * number of lanes that finished and wait to be harvested. */
+int fpeg_lanes_step(fpeg_lanes *L);
+/* Takes one finished case out (freeing its lane).  Returns its lane or -1. */
+int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r);
+int fpeg_lanes_busy(const fpeg_lanes *L);
+/* State of one lane for traces: t, x, v, p_l, p_r (p NAN for linear). */
+void fpeg_lanes_probe(const fpeg_lanes *L, int lane, double out[5]);
+
+/* One case through the lane engine (same code path as a sweep, bit for bit). */
+fpeg_status fpeg_run_case(fpeg_model model, const fpeg_integrator *in,
+                          const fpeg_params *p, fpeg_result *r);
+
+/* A run that records the trajectory of lane 0 through a callback per step. */
+typedef int (*fpeg_trace_fn)(void *user, const double row[5]);
+fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
+                                 const fpeg_params *p, fpeg_result *r,
+                                 fpeg_trace_fn fn, void *user);
+
+/* Many cases over OpenMP threads (threads <= 0: the OpenMP default).
+ * results[i] belongs to cases[i]; identical for any thread count. */
+void fpeg_run_batch(fpeg_model model, const fpeg_integrator *in,
+                    const fpeg_params *cases, fpeg_result *results, size_t n,
+                    int threads);
+
+const char *fpeg_version(void);
+const char *fpeg_git_describe(void);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

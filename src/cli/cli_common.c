@@ -1,0 +1,88 @@
+/* Helpers shared by the subcommands: --set, JSON and table printing. */
+#define _DEFAULT_SOURCE
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "cli.h"
+
+int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
+                 size_t errlen)
+{
+    const char *eq = strchr(assignment, '=');
+    char name[64];
+    if (!eq || eq == assignment) {
+        snprintf(err, errlen, "--set expects NAME=VALUE (got '%s')",
+                 assignment);
+        return -1;
+    }
+    size_t n = (size_t)(eq - assignment);
+    if (n >= sizeof name)
+        n = sizeof name - 1;
+    memcpy(name, assignment, n);
+    name[n] = '\0';
+    int id = fpeg_param_find(name);
+    if (id < 0) {
+        const char *s = fpeg_param_suggest(name);
+        if (s)
+            snprintf(err, errlen, "unknown parameter '%s' (did you mean '%s'?)",
+                     name, s);
+        else
+            snprintf(err, errlen,
+                     "unknown parameter '%s' (see 'fpeg run --help' for the "
+                     "list)",
+                     name);
+        return -1;
+    }
+    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
+    char uerr[256];
+    double v;
+    if (fpeg_unit_parse(eq + 1, info->dim, &v, uerr, sizeof uerr) != 0) {
+        snprintf(err, errlen, "%s: %s", name, uerr);
+        return -1;
+    }
+    *fpeg_param_ref(p, (fpeg_param_id)id) = v;
+    return 0;
+}
+
+void fpeg_cli_json_number(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.17g", v);
+    else
+        fputs("null", f);
+}
+
+void fpeg_cli_json_result(FILE *f, fpeg_model m, const fpeg_result *r,
+                          const char *indent)
+{
+    fprintf(f, "{\n%s  \"model\": \"%s\",\n%s  \"status\": \"%s\"", indent,
+            fpeg_model_str(m), indent, fpeg_status_str(r->status));
+    for (int i = 0; i < FPEG_OUT_COUNT; i++) {
+        if (!fpeg_output_defined(m, (fpeg_output_id)i))
+            continue;
+        fprintf(f, ",\n%s  \"%s\": ", indent,
+                fpeg_output_info_get((fpeg_output_id)i)->name);
+        fpeg_cli_json_number(f, r->v[i]);
+    }
+    fprintf(f, "\n%s}", indent);
+}
+
+void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r)
+{
+    fprintf(f, "%-12s %s\n", "model", fpeg_model_str(m));
+    fprintf(f, "%-12s %s\n", "status", fpeg_status_str(r->status));
+    for (int i = 0; i < FPEG_OUT_COUNT; i++) {
+        if (!fpeg_output_defined(m, (fpeg_output_id)i))
+            continue;
+        const fpeg_output_info *o = fpeg_output_info_get((fpeg_output_id)i);
+        const char *unit = fpeg_dim_si_unit(o->dim);
+        if (isnan(r->v[i]))
+            fprintf(f, "%-12s %-16s %-6s %s\n", o->name, "nan",
+                    strcmp(unit, "1") ? unit : "", o->long_name);
+        else
+            fprintf(f, "%-12s %-16.10g %-6s %s\n", o->name, r->v[i],
+                    strcmp(unit, "1") ? unit : "", o->long_name);
+    }
+}

@@ -1,0 +1,244 @@
+/* fpeg run: one case. */
+#define _DEFAULT_SOURCE
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli.h"
+
+static void run_usage(FILE *f)
+{
+    fprintf(f,
+            "Usage: fpeg run [--model linear|ideal|otto|realgas] [--set NAME=VALUE]...\n"
+            "                [--steps-per-cycle N] [--json] [--trace FILE.csv]\n"
+            "Simulate one free-piston engine generator case to its limit cycle.\n"
+            "\n"
+            "  -m, --model NAME         model (default otto)\n"
+            "  -s, --set NAME=VALUE     set a parameter; VALUE may carry a unit\n"
+            "                           (35mm, 1.2bar, 120kPa, 25degC, 5kg, '395 N s/m')\n"
+            "  -n, --steps-per-cycle N  RK4 steps per cycle (default 200)\n"
+            "      --rtol TOL           limit-cycle tolerance (default 1e-10)\n"
+            "      --max-cycles N       give up after N cycles (default 1000)\n"
+            "      --t-max TIME         give up after TIME simulated (default 2000/f_n)\n"
+            "      --no-accelerate      wait for the transient instead of Steffensen\n"
+            "      --no-time-transform  integrate in physical time\n"
+            "      --gamma-model nasa|constant  realgas: cp(T) of air, or constant gamma\n"
+            "  -j, --json               print one JSON object (SI units, NaN as null)\n"
+            "  -t, --trace FILE.csv     write t,x,v,p_l,p_r of the whole run\n"
+            "  -h, --help               display this help and exit\n"
+            "\n"
+            "Parameters (SI defaults; MODEL.md):\n");
+    for (int i = 0; i < FPEG_PARAM_COUNT; i++) {
+        const fpeg_param_info *p = fpeg_param_info_get((fpeg_param_id)i);
+        char def[32];
+        if (isnan(p->def))
+            snprintf(def, sizeof def, "derived");
+        else
+            snprintf(def, sizeof def, "%g", p->def);
+        const char *u = fpeg_dim_si_unit(p->dim);
+        fprintf(f, "  %-18s %-10s %-6s %s\n", p->name, def,
+                strcmp(u, "1") ? u : "", p->long_name);
+    }
+    fprintf(f, "\nExit status: 0 when the case ran (whatever its status), 2 for invalid input.\n");
+}
+
+typedef struct {
+    FILE *f;
+} trace_ctx;
+
+static int trace_row(void *user, const double row[5])
+{
+    trace_ctx *t = user;
+    fprintf(t->f, "%.17g,%.17g,%.17g,%.17g,%.17g\n", row[0], row[1], row[2],
+            row[3], row[4]);
+    return 0;
+}
+
+static int parse_int(const char *s, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < -2147483647L || v > 2147483647L)
+        return -1;
+    *out = (int)v;
+    return 0;
+}
+
+int fpeg_cli_run(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"model", required_argument, NULL, 'm'},
+        {"set", required_argument, NULL, 's'},
+        {"steps-per-cycle", required_argument, NULL, 'n'},
+        {"json", no_argument, NULL, 'j'},
+        {"trace", required_argument, NULL, 't'},
+        {"help", no_argument, NULL, 'h'},
+        {"rtol", required_argument, NULL, 1},
+        {"max-cycles", required_argument, NULL, 2},
+        {"t-max", required_argument, NULL, 3},
+        {"no-accelerate", no_argument, NULL, 4},
+        {"no-time-transform", no_argument, NULL, 5},
+        {"gamma-model", required_argument, NULL, 6},
+        {"no-split", no_argument, NULL, 7},
+        {"paper-sign", no_argument, NULL, 8},
+        {NULL, 0, NULL, 0}};
+    fpeg_model model = FPEG_MODEL_OTTO;
+    fpeg_params p;
+    fpeg_integrator in;
+    int json = 0;
+    const char *trace = NULL;
+    char err[512];
+    fpeg_params_default(&p);
+    fpeg_integrator_default(&in);
+    optind = 1;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, ":m:s:n:jt:h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'm': {
+            int m = fpeg_model_find(optarg);
+            if (m < 0) {
+                fprintf(stderr,
+                        "fpeg: run: unknown model '%s' (models: linear, ideal, "
+                        "otto, realgas)\n",
+                        optarg);
+                return FPEG_EXIT_USAGE;
+            }
+            model = (fpeg_model)m;
+            break;
+        }
+        case 's':
+            if (fpeg_cli_set(&p, optarg, err, sizeof err) != 0) {
+                fprintf(stderr, "fpeg: run: %s\n", err);
+                return FPEG_EXIT_USAGE;
+            }
+            break;
+        case 'n':
+            if (parse_int(optarg, &in.steps_per_cycle)) {
+                fprintf(stderr, "fpeg: run: --steps-per-cycle: not an integer: '%s'\n",
+                        optarg);
+                return FPEG_EXIT_USAGE;
+            }
+            break;
+        case 'j':
+            json = 1;
+            break;
+        case 't':
+            trace = optarg;
+            break;
+        case 'h':
+            run_usage(stdout);
+            return FPEG_EXIT_OK;
+        case 1:
+        case 3: {
+            double v;
+            if (fpeg_unit_parse(optarg, c == 1 ? FPEG_DIM_NONE : FPEG_DIM_TIME,
+                                &v, err, sizeof err)) {
+                fprintf(stderr, "fpeg: run: --%s: %s\n",
+                        c == 1 ? "rtol" : "t-max", err);
+                return FPEG_EXIT_USAGE;
+            }
+            if (c == 1)
+                in.rtol = v;
+            else
+                in.t_max = v;
+            break;
+        }
+        case 2:
+            if (parse_int(optarg, &in.max_cycles)) {
+                fprintf(stderr, "fpeg: run: --max-cycles: not an integer: '%s'\n",
+                        optarg);
+                return FPEG_EXIT_USAGE;
+            }
+            break;
+        case 4:
+            in.accelerate = 0;
+            break;
+        case 5:
+            in.time_transform = 0;
+            break;
+        case 6:
+            if (!strcmp(optarg, "constant"))
+                in.gamma_constant = 1;
+            else if (!strcmp(optarg, "nasa"))
+                in.gamma_constant = 0;
+            else {
+                fprintf(stderr,
+                        "fpeg: run: --gamma-model: '%s' is not nasa or constant\n",
+                        optarg);
+                return FPEG_EXIT_USAGE;
+            }
+            break;
+        case 7:
+            in.split = 0;
+            break;
+        case 8:
+            in.paper_sign = 1;
+            break;
+        case ':':
+            fprintf(stderr, "fpeg: run: option '%s' requires an argument\n",
+                    argv[optind - 1]);
+            fprintf(stderr, "Try 'fpeg run --help' for more information.\n");
+            return FPEG_EXIT_USAGE;
+        default:
+            fprintf(stderr, "fpeg: run: unrecognized option '%s'\n",
+                    argv[optind - 1]);
+            fprintf(stderr, "Try 'fpeg run --help' for more information.\n");
+            return FPEG_EXIT_USAGE;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "fpeg: run: unexpected argument '%s'\n", argv[optind]);
+        return FPEG_EXIT_USAGE;
+    }
+    if (fpeg_integrator_check(&in, err, sizeof err)) {
+        fprintf(stderr, "fpeg: run: %s\n", err);
+        return FPEG_EXIT_USAGE;
+    }
+    fpeg_params resolved = p;
+    if (fpeg_params_resolve(&resolved, err, sizeof err)) {
+        fprintf(stderr, "fpeg: run: %s\n", err);
+        return FPEG_EXIT_USAGE;
+    }
+
+    fpeg_result r;
+    if (trace) {
+        char tmp[4096];
+        snprintf(tmp, sizeof tmp, "%s.tmp", trace);
+        trace_ctx t = {fopen(tmp, "w")};
+        if (!t.f) {
+            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", tmp,
+                    strerror(errno));
+            return FPEG_EXIT_FAIL;
+        }
+        fprintf(t.f, "# fpeg %s (%s)\n# model: %s\n# params:", fpeg_version(),
+                fpeg_git_describe(), fpeg_model_str(model));
+        for (int i = 0; i < FPEG_PARAM_COUNT; i++)
+            fprintf(t.f, " %s=%.10g", fpeg_param_info_get((fpeg_param_id)i)->name,
+                    fpeg_param_value(&resolved, (fpeg_param_id)i));
+        fprintf(t.f, "\n# steps_per_cycle: %d\nt,x,v,p_l,p_r\n",
+                in.steps_per_cycle);
+        fpeg_run_case_traced(model, &in, &p, &r, trace_row, &t);
+        fprintf(t.f, "# status: %s\n", fpeg_status_str(r.status));
+        if (fclose(t.f) != 0 || rename(tmp, trace) != 0) {
+            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", trace,
+                    strerror(errno));
+            remove(tmp);
+            return FPEG_EXIT_FAIL;
+        }
+    } else {
+        fpeg_run_case(model, &in, &p, &r);
+    }
+    if (json) {
+        fpeg_cli_json_result(stdout, model, &r, "");
+        fputc('\n', stdout);
+    } else {
+        fpeg_cli_print_result(stdout, model, &r);
+    }
+    return FPEG_EXIT_OK;
+}

@@ -1,0 +1,44 @@
+# Every tests/test_*.c is a unit-test program; every tests/test_*.py runs
+# through Debian's /usr/bin/python3 (it imports h5py/xarray); every
+# tests/test_*.sh through bash.  All get FPEG_BIN, FPEG_SOURCE_DIR and a
+# scratch FPEG_TEST_TMP in their environment.
+set(FPEG_PYTHON /usr/bin/python3 CACHE FILEPATH "Python that imports h5py and xarray")
+
+file(GLOB FPEG_C_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.c)
+file(GLOB FPEG_PY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.py)
+file(GLOB FPEG_SH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.sh)
+
+add_library(fpeg_testutil STATIC ${CMAKE_CURRENT_SOURCE_DIR}/testutil.c)
+target_include_directories(fpeg_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fpeg_testutil PUBLIC fpeg_lib)
+
+function(fpeg_test_env name)
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
+    TIMEOUT 600)
+endfunction()
+
+foreach(src ${FPEG_C_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
+  target_compile_options(${name} PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+  target_link_libraries(${name} PRIVATE fpeg_testutil)
+  add_test(NAME ${name} COMMAND ${name})
+  fpeg_test_env(${name})
+  set_tests_properties(${name} PROPERTIES LABELS unit)
+endforeach()
+
+foreach(src ${FPEG_PY_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME ${name} COMMAND ${FPEG_PYTHON} ${src})
+  fpeg_test_env(${name})
+  set_tests_properties(${name} PROPERTIES LABELS integration)
+endforeach()
+
+foreach(src ${FPEG_SH_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME ${name} COMMAND bash ${src})
+  fpeg_test_env(${name})
+  set_tests_properties(${name} PROPERTIES LABELS integration)
+endforeach()

@@ -1,0 +1,21 @@
+#include "testutil.h"
+
+#include <math.h>
+
+int fpeg_test_failures = 0;
+int fpeg_test_checks = 0;
+
+double fpeg_test_rel(double a, double b)
+{
+    double scale = fabs(b) > 1e-300 ? fabs(b) : 1e-300;
+    if (isnan(a) || isnan(b))
+        return (isnan(a) && isnan(b)) ? 0.0 : INFINITY;
+    return fabs(a - b) / scale;
+}
+
+int fpeg_test_finish(const char *name)
+{
+    printf("%s: %d checks, %d failed\n", name, fpeg_test_checks,
+           fpeg_test_failures);
+    return fpeg_test_failures ? 1 : 0;
+}

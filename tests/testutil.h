@@ -1,0 +1,34 @@
+/* Tiny test harness: CHECK macros that count failures and print where. */
+#ifndef FPEG_TESTUTIL_H
+#define FPEG_TESTUTIL_H
+
+#include <stdio.h>
+
+extern int fpeg_test_failures;
+extern int fpeg_test_checks;
+
+/* Relative difference |a-b| / max(|b|, tiny). */
+double fpeg_test_rel(double a, double b);
+/* Prints the summary line and returns the exit status for main(). */
+int fpeg_test_finish(const char *name);
+
+#define CHECK(cond, ...)                                                       \
+    do {                                                                       \
+        fpeg_test_checks++;                                                    \
+        if (!(cond)) {                                                         \
+            fpeg_test_failures++;                                              \
+            fprintf(stderr, "%s:%d: FAILED %s: ", __FILE__, __LINE__, #cond);   \
+            fprintf(stderr, __VA_ARGS__);                                      \
+            fputc('\n', stderr);                                               \
+        }                                                                      \
+    } while (0)
+
+#define CHECK_REL(a, b, tol)                                                   \
+    do {                                                                       \
+        double fpeg_a_ = (a), fpeg_b_ = (b);                                   \
+        CHECK(fpeg_test_rel(fpeg_a_, fpeg_b_) <= (tol),                        \
+              "%s = %.12g, expected %.12g (rel %.3g > %.3g)", #a, fpeg_a_,      \
+              fpeg_b_, fpeg_test_rel(fpeg_a_, fpeg_b_), (double)(tol));        \
+    } while (0)
+
+#endif
