@@ -440,6 +440,7 @@ static fpeg_status restart_right(fpeg_lanes *L, int l, double x)
     lane_put(L, l, y);
     memcpy(c->y_start, y, sizeof y);
     c->s_start = L->s[l];
+    c->t_start = y[Y_T];
     c->segment = 0;
     c->stable = 0;
     c->steps_half = 0;
@@ -489,8 +490,12 @@ static double hermite_root(double v0, double d0, double v1, double d1,
 }
 
 /* Locates the turning point inside the last step of lane l: sets y to the
- * RK4 sub-step that ends where v = 0.  Returns the step fraction theta. */
-static double locate_turning_point(const fpeg_lanes *L, int l, double *y)
+ * RK4 sub-step that ends where v = 0 and returns the step fraction theta.
+ * In the test-only no-split mode y is the step end (the firing switches
+ * there, as a plain fixed step would) and *xtp, *ttp the turning point
+ * interpolated by cubic Hermite, for the measurements. */
+static double locate_turning_point(const fpeg_lanes *L, int l, double *y,
+                                   double *xtp, double *ttp)
 {
     double y0[NY], k0[NY], k[NY];
     double h = L->h[l];
@@ -501,8 +506,14 @@ static double locate_turning_point(const fpeg_lanes *L, int l, double *y)
     double th = hermite_root(y0[Y_V], h * k0[Y_V], L->y[Y_V][l],
                              h * L->k1[Y_V][l], 0);
     if (!L->in.split) {
-        /* Test-only: switch at the step end, as a plain fixed step would. */
+        double t2 = th * th, t3 = t2 * th;
+        double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + th;
+        double h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
         lane_get(L, l, y, NULL);
+        *xtp = h00 * y0[Y_X] + h10 * h * k0[Y_X] + h01 * y[Y_X] +
+               h11 * h * L->k1[Y_X][l];
+        *ttp = h00 * y0[Y_T] + h10 * h * k0[Y_T] + h01 * y[Y_T] +
+               h11 * h * L->k1[Y_T][l];
         return 1.0;
     }
     double vscale = fabs(y0[Y_V]) + fabs(h * k0[Y_V]) + DBL_MIN;
@@ -522,6 +533,8 @@ static double locate_turning_point(const fpeg_lanes *L, int l, double *y)
             break;
     }
     rk4_sub(L, l, y0, k0, th * h, y);
+    *xtp = y[Y_X];
+    *ttp = y[Y_T];
     return th;
 }
 
@@ -545,14 +558,14 @@ static void speed_peak(fpeg_lanes *L, int l)
 }
 
 /* Outputs of the cycle that just ended at a right turning point (state y). */
-static void cycle_outputs(fpeg_lanes *L, int l, const double *y,
-                          fpeg_result *r)
+static void cycle_outputs(fpeg_lanes *L, int l, const double *y, double xr,
+                          double ttp, fpeg_result *r)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
     const double *y1 = c->y_start;
-    double period = y[Y_T] - y1[Y_T];
+    double period = ttp - c->t_start;
     double ls = L->ls[l];
-    double xr = y[Y_X], xl = c->x_left;
+    double xl = c->x_left;
     double f = 1.0 / period;
     r->v[FPEG_OUT_f] = f;
     r->v[FPEG_OUT_x_tdc_r] = xr;
@@ -570,7 +583,7 @@ static void cycle_outputs(fpeg_lanes *L, int l, const double *y,
     r->v[FPEG_OUT_power] = r->e_load / period;
     r->v[FPEG_OUT_efficiency] = r->v[FPEG_OUT_power] / (2.0 * f * c->p.q_comb);
     r->v[FPEG_OUT_cycles] = c->cycles;
-    r->v[FPEG_OUT_t_conv] = y[Y_T];
+    r->v[FPEG_OUT_t_conv] = ttp;
     if (L->model == FPEG_MODEL_REALGAS) {
         r->v[FPEG_OUT_T_max] = c->tmax;
         r->v[FPEG_OUT_gamma_eff] = (y[Y_GM] - y1[Y_GM]) / period;
@@ -579,7 +592,7 @@ static void cycle_outputs(fpeg_lanes *L, int l, const double *y,
 
 /* Linear model: the closed-form steady state (MODEL.md), and cycles/t_conv
  * from the integrated transient. */
-static void linear_outputs(fpeg_lanes *L, int l, const double *y,
+static void linear_outputs(fpeg_lanes *L, int l, const double *y, double ttp,
                            fpeg_result *r)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
@@ -597,8 +610,8 @@ static void linear_outputs(fpeg_lanes *L, int l, const double *y,
     r->v[FPEG_OUT_efficiency] =
         r->v[FPEG_OUT_power] / (2.0 * d->f_drive * c->p.q_comb);
     r->v[FPEG_OUT_cycles] = c->cycles;
-    r->v[FPEG_OUT_t_conv] = y[Y_T];
-    double period = y[Y_T] - c->y_start[Y_T];
+    r->v[FPEG_OUT_t_conv] = ttp;
+    double period = ttp - c->t_start;
     r->e_load = 0.5 * c->p.load * w * w * X * X * period;
     r->e_visc = 0.5 * c->p.c_visc * w * w * X * X * period;
     r->w_gas = y[Y_WG] - c->y_start[Y_WG];
@@ -610,31 +623,35 @@ static int rel_close(double a, double b, double scale, double tol)
     return fabs(a - b) <= tol * scale;
 }
 
-/* A turning point has been reached in state y (v = 0). */
-static void turning_point(fpeg_lanes *L, int l, double *y)
+/* A turning point at position xtp and time ttp has been reached; y is the
+ * state where the firing switches (the turning point itself, v = 0, unless
+ * the test-only no-split mode switches at the step end). */
+static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
+                          double ttp)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
     int side = c->dir; /* moving right: the right turning point */
     double ls = L->ls[l];
-    y[Y_V] = 0.0;
+    if (L->in.split)
+        y[Y_V] = 0.0;
     if (c->steps_half < FPEG_MIN_HALF_STEPS && c->cycles > 0) {
         lane_put(L, l, y);
         lane_finish(L, l, FPEG_STATUS_STALLED);
         return;
     }
     if (L->model != FPEG_MODEL_LINEAR) {
-        double gap = ls - side * y[Y_X];
+        double gap = ls - side * xtp;
         if (gap < c->p.min_clearance || c->colliding) {
             lane_put(L, l, y);
             c->res.v[FPEG_OUT_gap] = gap;
-            c->res.v[FPEG_OUT_x_tdc_r] = side > 0 ? y[Y_X] : NAN;
-            c->res.v[FPEG_OUT_x_tdc_l] = side < 0 ? y[Y_X] : NAN;
+            c->res.v[FPEG_OUT_x_tdc_r] = side > 0 ? xtp : NAN;
+            c->res.v[FPEG_OUT_x_tdc_l] = side < 0 ? xtp : NAN;
             lane_finish(L, l, FPEG_STATUS_COLLISION);
             return;
         }
     }
     if (side < 0) {
-        c->x_left = y[Y_X];
+        c->x_left = xtp;
         fpeg_status st = fire(L, l, y, -1);
         lane_put(L, l, y);
         if (st != FPEG_STATUS_OK) {
@@ -643,15 +660,15 @@ static void turning_point(fpeg_lanes *L, int l, double *y)
         }
     } else {
         /* A cycle has ended: measure it, test convergence, accelerate. */
-        double xr = y[Y_X];
+        double xr = xtp;
         c->cycles++;
         c->segment++;
         fpeg_result r = c->res;
         if (L->model == FPEG_MODEL_LINEAR)
-            linear_outputs(L, l, y, &r);
+            linear_outputs(L, l, y, ttp, &r);
         else
-            cycle_outputs(L, l, y, &r);
-        double period = y[Y_T] - c->y_start[Y_T];
+            cycle_outputs(L, l, y, xr, ttp, &r);
+        double period = ttp - c->t_start;
         double s_cycle = L->s[l] - c->s_start;
         double xl = c->x_left;
         double tol = L->in.rtol;
@@ -690,25 +707,28 @@ static void turning_point(fpeg_lanes *L, int l, double *y)
         }
         /* Steffensen on the return map x_r -> x_r'. */
         int restarted = 0;
-        if (L->in.accelerate && L->model != FPEG_MODEL_LINEAR &&
+        if (L->in.accelerate && L->in.split && L->model != FPEG_MODEL_LINEAR &&
             c->segment >= 1) {
-            if (c->nz == 3) {
-                c->z[0] = c->z[1];
-                c->z[1] = c->z[2];
-                c->nz = 2;
+            if (c->nz == 4) {
+                memmove(c->z, c->z + 1, 3 * sizeof c->z[0]);
+                c->nz = 3;
             }
             c->z[c->nz++] = xr;
-            if (c->nz == 3) {
-                double z0 = c->z[0], z1 = c->z[1], z2 = c->z[2];
-                double den = z2 - 2.0 * z1 + z0;
-                double d21 = z2 - z1, d10 = z1 - z0;
-                double ratio = d10 != 0.0 ? d21 / d10 : 0.0;
-                if (den != 0.0 && fabs(d21) > 10.0 * tol * ls &&
-                    fabs(ratio) < 0.98) {
-                    double zs = z2 - d21 * d21 / den;
-                    if (isfinite(zs) && fabs(zs - z2) < 0.25 * ls &&
-                        zs < ls - c->p.min_clearance && zs > -ls &&
-                        zs > xl) {
+            if (c->nz == 4) {
+                /* Aitken's extrapolation is safe only once the iteration
+                 * converges geometrically: two successive contraction
+                 * ratios must agree (far from the cycle the map is strongly
+                 * nonlinear and a jump could land anywhere). */
+                double z1 = c->z[1], z2 = c->z[2], z3 = c->z[3];
+                double d10 = z1 - c->z[0], d21 = z2 - z1, d32 = z3 - z2;
+                double r1 = d10 != 0.0 ? d21 / d10 : 0.0;
+                double r2 = d21 != 0.0 ? d32 / d21 : 0.0;
+                double den = d32 - d21;
+                if (den != 0.0 && fabs(d32) > 10.0 * tol * ls &&
+                    fabs(r2) < 0.95 && fabs(r1 - r2) <= 0.1 * fabs(r2)) {
+                    double zs = z3 - d32 * d32 / den;
+                    if (isfinite(zs) && zs < ls - c->p.min_clearance &&
+                        zs > -ls && zs > xl) {
                         fpeg_status st;
                         lane_put(L, l, y);
                         c->pmax = 0.0;
@@ -732,6 +752,7 @@ static void turning_point(fpeg_lanes *L, int l, double *y)
             c->q_added = c->u_scav = 0.0;
             memcpy(c->y_start, y, sizeof c->y_start);
             c->s_start = L->s[l];
+            c->t_start = ttp;
             fpeg_status st = fire(L, l, y, +1);
             lane_put(L, l, y);
             memcpy(c->y_start, y, sizeof c->y_start);
@@ -784,12 +805,15 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
     if (fl & F_PEAK)
         speed_peak(L, l);
     if (fl & F_TP) {
-        locate_turning_point(L, l, y);
+        double xtp, ttp;
+        double th = locate_turning_point(L, l, y, &xtp, &ttp);
         if (!(isfinite(y[Y_X]) && isfinite(y[Y_V]))) {
             lane_finish(L, l, FPEG_STATUS_NONFINITE);
             return;
         }
-        turning_point(L, l, y);
+        if (L->in.split)
+            L->s[l] -= (1.0 - th) * L->h[l];
+        turning_point(L, l, y, xtp, ttp);
         return;
     }
     if ((fl & F_COLL) && L->model != FPEG_MODEL_LINEAR) {

@@ -37,11 +37,12 @@ typedef struct {
     int stable;     /* consecutive cycles that agree */
     int colliding;  /* passed the collision limit; ends at the turning point */
     double s_start; /* s at the start of the current cycle */
+    double t_start; /* time of the turning point that started it */
     double y_start[NY];
     double x_left;  /* left turning point of the current cycle */
     double pmax, vmax, tmax, q_added, u_scav;
     double prev_period, prev_xr, prev_xl; /* previous cycle */
-    double z[3];                          /* Steffensen iterates */
+    double z[4];                          /* Steffensen iterates */
     int nz;
     fpeg_result res;
 } fpeg_lane_ctl;

@@ -1,0 +1,341 @@
+/* fpeg: the HDF5 sweep writer (see include/fpeg/h5out.h).  The file follows
+ * the netCDF-4 data model on plain HDF5 (Unidata, "NetCDF-4 Format") and the
+ * CF conventions 1.8 (coordinate variables, units, long_name, flag_values /
+ * flag_meanings), using only HDF5's documented dimension-scale API. */
+#include "fpeg/h5out.h"
+
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <hdf5.h>
+
+#include "h5util.h"
+
+/* CF flag attributes of `status`, from the one status list. */
+#define FPEG_X(id, num, name) " " name
+static const char fpeg_h5_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
+#undef FPEG_X
+#define FPEG_X(id, num, name) num,
+static const signed char fpeg_h5_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
+#undef FPEG_X
+
+_Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
+_Static_assert(sizeof fpeg_h5_flag_values == FPEG_STATUS_COUNT,
+               "one flag value per status");
+
+typedef struct {
+    const fpeg_result *r;
+    int out; /* output id, or -1 for the status */
+} fpeg_h5_gather;
+
+static void fpeg_h5_fill_output(void *user, size_t first, size_t count,
+                                void *buf)
+{
+    const fpeg_h5_gather *g = user;
+    double *d = buf;
+    size_t i;
+    for (i = 0; i < count; i++)
+        d[i] = g->r[first + i].v[g->out];
+}
+
+static void fpeg_h5_fill_status(void *user, size_t first, size_t count,
+                                void *buf)
+{
+    const fpeg_h5_gather *g = user;
+    signed char *s = buf;
+    size_t i;
+    for (i = 0; i < count; i++)
+        s[i] = (signed char)g->r[first + i].status;
+}
+
+static void fpeg_h5_fill_index(void *user, size_t first, size_t count,
+                               void *buf)
+{
+    int64_t *c = buf;
+    size_t i;
+    (void)user;
+    for (i = 0; i < count; i++)
+        c[i] = (int64_t)(first + i);
+}
+
+/* Names that become HDF5 link names: non-empty, no '/', not "." */
+static int fpeg_h5_name_ok(const char *name)
+{
+    return name && name[0] && !strchr(name, '/') && strcmp(name, ".") != 0;
+}
+
+/* Checks the layout and gives the shape of the output variables. */
+static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
+                         const fpeg_result *results, int *rank, hsize_t *shape)
+{
+    const fpeg_h5_coord *c;
+    int i, j, nc;
+    size_t total = 1;
+    if (!lay)
+        return fpeg_h5u_failf(u, "no layout given");
+    if ((int)lay->model < 0 || lay->model >= FPEG_MODEL_COUNT)
+        return fpeg_h5u_failf(u, "unknown model %d", (int)lay->model);
+    if (lay->kind == FPEG_H5_GRID) {
+        if (lay->ndims < 1 || lay->ndims > H5S_MAX_RANK || !lay->dims)
+            return fpeg_h5u_failf(u, "a grid needs 1 to %d axes, got %d",
+                                  H5S_MAX_RANK, lay->ndims);
+        c = lay->dims;
+        nc = lay->ndims;
+        *rank = lay->ndims;
+        for (i = 0; i < nc; i++) {
+            if (c[i].n > 0 && total > SIZE_MAX / c[i].n)
+                return fpeg_h5u_failf(u, "grid too large");
+            total *= c[i].n;
+            shape[i] = c[i].n;
+        }
+    } else if (lay->kind == FPEG_H5_CASES) {
+        if (lay->nvars < 0 || (lay->nvars > 0 && !lay->vars))
+            return fpeg_h5u_failf(u, "bad varied-parameter list (%d)",
+                                  lay->nvars);
+        c = lay->vars;
+        nc = lay->nvars;
+        *rank = 1;
+        total = lay->ncases;
+        shape[0] = lay->ncases;
+        for (i = 0; i < nc; i++)
+            if (c[i].n != lay->ncases)
+                return fpeg_h5u_failf(
+                    u, "parameter '%s' has %zu values for %zu cases",
+                    c[i].name ? c[i].name : "(null)", c[i].n, lay->ncases);
+    } else {
+        return fpeg_h5u_failf(u, "unknown layout kind %d", (int)lay->kind);
+    }
+    for (i = 0; i < nc; i++) {
+        if (!fpeg_h5_name_ok(c[i].name))
+            return fpeg_h5u_failf(u, "axis/parameter %d has a bad name '%s'",
+                                  i, c[i].name ? c[i].name : "(null)");
+        if ((int)c[i].dim < 0 || c[i].dim >= FPEG_DIM_COUNT)
+            return fpeg_h5u_failf(u, "'%s' has an unknown dimension %d",
+                                  c[i].name, (int)c[i].dim);
+        if (c[i].n > 0 && !c[i].values)
+            return fpeg_h5u_failf(u, "'%s' has no values", c[i].name);
+        if (strcmp(c[i].name, "status") == 0 ||
+            (lay->kind == FPEG_H5_CASES && strcmp(c[i].name, "case") == 0))
+            return fpeg_h5u_failf(u, "'%s' is a reserved variable name",
+                                  c[i].name);
+        for (j = 0; j < i; j++)
+            if (strcmp(c[i].name, c[j].name) == 0)
+                return fpeg_h5u_failf(u, "'%s' appears twice", c[i].name);
+    }
+    if (total > 0 && !results)
+        return fpeg_h5u_failf(u, "no results given for %zu cases", total);
+    return 0;
+}
+
+static int fpeg_h5_root_attrs(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
+                              const fpeg_h5_meta *m)
+{
+    char source[256];
+    int rc = 0;
+    snprintf(source, sizeof source, "fpeg %s (%s)", fpeg_version(),
+             fpeg_git_describe());
+    rc |= fpeg_h5u_attr_str(u, f, "Conventions", "CF-1.8");
+    rc |= fpeg_h5u_attr_str(u, f, "title",
+                            m && m->title ? m->title : "fpeg sweep");
+    rc |= fpeg_h5u_attr_str(u, f, "source", source);
+    if (m && m->history)
+        rc |= fpeg_h5u_attr_str(u, f, "history", m->history);
+    rc |= fpeg_h5u_attr_str(u, f, "kind",
+                            lay->kind == FPEG_H5_GRID ? "grid" : "cases");
+    rc |= fpeg_h5u_attr_str(u, f, "model", fpeg_model_str(lay->model));
+    if (m && m->spec_text)
+        rc |= fpeg_h5u_attr_str(u, f, "spec", m->spec_text);
+    if (m && m->spec_sha256)
+        rc |= fpeg_h5u_attr_str(u, f, "spec_sha256", m->spec_sha256);
+    if (m && m->spec_path)
+        rc |= fpeg_h5u_attr_str(u, f, "spec_path", m->spec_path);
+    if (m && m->integ) {
+        const fpeg_integrator *in = m->integ;
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_steps_per_cycle",
+                                in->steps_per_cycle);
+        rc |= fpeg_h5u_attr_double(u, f, "integrator_rtol", in->rtol);
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_max_cycles", in->max_cycles);
+        rc |= fpeg_h5u_attr_double(u, f, "integrator_t_max", in->t_max);
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_accelerate", in->accelerate);
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_split", in->split);
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_time_transform",
+                                in->time_transform);
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_paper_sign", in->paper_sign);
+        rc |= fpeg_h5u_attr_int(u, f, "integrator_gamma_constant",
+                                in->gamma_constant);
+    }
+    if (m)
+        rc |= fpeg_h5u_attr_int(u, f, "threads", m->threads);
+    if (m && m->start_time)
+        rc |= fpeg_h5u_attr_str(u, f, "start_time", m->start_time);
+    if (m && m->end_time)
+        rc |= fpeg_h5u_attr_str(u, f, "end_time", m->end_time);
+    rc |= fpeg_h5u_attr_str(u, f, "fpeg_version", fpeg_version());
+    return rc ? -1 : 0;
+}
+
+/* Attaches the scales to every dimension of ds, then closes ds. */
+static int fpeg_h5_finish_var(fpeg_h5u *u, hid_t ds, const char *name,
+                              int rank, const hid_t *scales,
+                              const char *const *scale_names)
+{
+    int k, rc = 0;
+    for (k = 0; k < rank && rc == 0; k++)
+        rc = fpeg_h5u_attach(u, ds, scales[k], (unsigned)k, name,
+                             scale_names[k]);
+    if (H5Dclose(ds) < 0 && rc == 0)
+        rc = fpeg_h5u_fail(u, "H5Dclose", name);
+    return rc;
+}
+
+static int fpeg_h5_coord_name_taken(const fpeg_h5_coord *c, int nc,
+                                    const char *name)
+{
+    int i;
+    for (i = 0; i < nc; i++)
+        if (strcmp(c[i].name, name) == 0)
+            return 1;
+    return 0;
+}
+
+static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
+                        const fpeg_result *results, int rank,
+                        const hsize_t *shape, void *buf)
+{
+    hid_t scales[H5S_MAX_RANK];
+    const char *scale_names[H5S_MAX_RANK];
+    const fpeg_h5_coord *c = lay->kind == FPEG_H5_GRID ? lay->dims : lay->vars;
+    int nc = lay->kind == FPEG_H5_GRID ? lay->ndims : lay->nvars;
+    fpeg_h5_gather g;
+    int i, k, nscales = 0, rc = -1;
+    hid_t ds;
+
+    /* Coordinates first: netCDF numbers dimensions in creation order. */
+    if (lay->kind == FPEG_H5_GRID) {
+        for (k = 0; k < rank; k++) {
+            scales[k] = fpeg_h5u_coord(
+                u, f, c[k].name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, c[k].n,
+                c[k].values, fpeg_dim_si_unit(c[k].dim),
+                c[k].long_name ? c[k].long_name : c[k].name);
+            if (scales[k] < 0)
+                goto done;
+            scale_names[k] = c[k].name;
+            nscales++;
+        }
+    } else {
+        ds = fpeg_h5u_dataset(u, f, "case", H5T_STD_I64LE, 1, shape, "1",
+                              "case index");
+        if (ds < 0)
+            goto done;
+        scales[0] = ds;
+        scale_names[0] = "case";
+        nscales = 1;
+        if (fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_INT64, fpeg_h5_fill_index,
+                                 NULL, buf, FPEG_H5U_SLAB_BYTES, "case") < 0 ||
+            fpeg_h5u_set_scale(u, ds, "case") < 0)
+            goto done;
+        for (i = 0; i < nc; i++) {
+            ds = fpeg_h5u_dataset(u, f, c[i].name, H5T_IEEE_F64LE, 1, shape,
+                                  fpeg_dim_si_unit(c[i].dim),
+                                  c[i].long_name ? c[i].long_name : c[i].name);
+            if (ds < 0)
+                goto done;
+            if (c[i].n > 0 && fpeg_h5u_write(u, ds, H5T_NATIVE_DOUBLE,
+                                             c[i].values, c[i].name) < 0) {
+                H5Dclose(ds);
+                goto done;
+            }
+            if (fpeg_h5_finish_var(u, ds, c[i].name, 1, scales, scale_names) <
+                0)
+                goto done;
+        }
+    }
+
+    g.r = results;
+    for (i = 0; i < FPEG_OUT_COUNT; i++) {
+        const fpeg_output_info *info = fpeg_output_info_get((fpeg_output_id)i);
+        if (!fpeg_output_defined(lay->model, (fpeg_output_id)i))
+            continue;
+        if (fpeg_h5_coord_name_taken(c, nc, info->name))
+            continue; /* a swept input: its coordinate holds the values */
+        ds = fpeg_h5u_dataset(u, f, info->name, H5T_IEEE_F64LE, rank, shape,
+                              fpeg_dim_si_unit(info->dim), info->long_name);
+        if (ds < 0)
+            goto done;
+        g.out = i;
+        if (fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_DOUBLE, fpeg_h5_fill_output,
+                                 &g, buf, FPEG_H5U_SLAB_BYTES, info->name) < 0) {
+            H5Dclose(ds);
+            goto done;
+        }
+        if (fpeg_h5_finish_var(u, ds, info->name, rank, scales, scale_names) <
+            0)
+            goto done;
+    }
+
+    ds = fpeg_h5u_dataset(u, f, "status", H5T_STD_I8LE, rank, shape, NULL,
+                          "case status");
+    if (ds < 0)
+        goto done;
+    g.out = -1;
+    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
+                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
+                            fpeg_h5_flag_values) < 0 ||
+        fpeg_h5u_attr_str(u, ds, "flag_meanings", fpeg_h5_flag_meanings + 1) <
+            0 ||
+        fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_SCHAR, fpeg_h5_fill_status, &g,
+                             buf, FPEG_H5U_SLAB_BYTES, "status") < 0) {
+        H5Dclose(ds);
+        goto done;
+    }
+    if (fpeg_h5_finish_var(u, ds, "status", rank, scales, scale_names) < 0)
+        goto done;
+    rc = 0;
+done:
+    for (k = 0; k < nscales; k++)
+        if (H5Dclose(scales[k]) < 0 && rc == 0)
+            rc = fpeg_h5u_fail(u, "H5Dclose", scale_names[k]);
+    return rc;
+}
+
+int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
+                        const fpeg_result *results, const fpeg_h5_meta *meta,
+                        char *err, size_t errlen)
+{
+    fpeg_h5u u;
+    hsize_t shape[H5S_MAX_RANK];
+    int rank = 0, rc = -1;
+    char *tmp = NULL;
+    void *buf = NULL;
+    hid_t f = -1;
+
+    fpeg_h5u_begin(&u, path, err, errlen);
+    if (!path || !path[0]) {
+        fpeg_h5u_failf(&u, "no output path given");
+        goto done;
+    }
+    if (fpeg_h5_check(&u, lay, results, &rank, shape) < 0)
+        goto done;
+    buf = malloc(FPEG_H5U_SLAB_BYTES);
+    tmp = fpeg_h5u_tmp_path(&u, path);
+    if (!buf || !tmp) {
+        fpeg_h5u_failf(&u, "out of memory");
+        goto done;
+    }
+    f = fpeg_h5u_create(&u, tmp);
+    if (f < 0)
+        goto done;
+    if (fpeg_h5_root_attrs(&u, f, lay, meta) < 0 ||
+        fpeg_h5_body(&u, f, lay, results, rank, shape, buf) < 0) {
+        fpeg_h5u_discard(f, tmp);
+        goto done;
+    }
+    rc = fpeg_h5u_commit(&u, f, tmp, path);
+done:
+    fpeg_h5u_end(&u);
+    free(buf);
+    free(tmp);
+    return rc;
+}

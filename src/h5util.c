@@ -1,0 +1,501 @@
+/* fpeg: HDF5 helpers for netCDF-4-compatible files (see h5util.h).
+ * References: HDF5 1.10 reference manual (H5P creation order, H5Z filters,
+ * H5DS dimension scales); netCDF-4 format spec ("NetCDF-4 Format", Unidata)
+ * for what a netCDF reader expects of a plain HDF5 file. */
+#define _POSIX_C_SOURCE 200809L
+
+#include "h5util.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <hdf5_hl.h>
+
+void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen)
+{
+    u->file = file ? file : "(null)";
+    u->err = err;
+    u->errlen = err ? errlen : 0;
+    u->failed = 0;
+    u->saved_fn = NULL;
+    u->saved_data = NULL;
+    if (u->errlen > 0)
+        u->err[0] = '\0';
+    /* Failures are reported through err, not printed by HDF5. */
+    H5Eget_auto2(H5E_DEFAULT, &u->saved_fn, &u->saved_data);
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+}
+
+void fpeg_h5u_end(fpeg_h5u *u)
+{
+    H5Eset_auto2(H5E_DEFAULT, u->saved_fn, u->saved_data);
+}
+
+typedef struct {
+    char text[256];
+    int found;
+} fpeg_h5u_detail;
+
+/* H5E_WALK_UPWARD visits the innermost (most specific) error first. */
+static herr_t fpeg_h5u_walk(unsigned n, const H5E_error2_t *e, void *data)
+{
+    fpeg_h5u_detail *d = data;
+    (void)n;
+    if (!d->found && e->desc && e->desc[0]) {
+        snprintf(d->text, sizeof d->text, "%s (in %s)", e->desc,
+                 e->func_name ? e->func_name : "?");
+        d->found = 1;
+    }
+    return 0;
+}
+
+int fpeg_h5u_fail(fpeg_h5u *u, const char *call, const char *object)
+{
+    fpeg_h5u_detail d;
+    if (u->failed)
+        return -1;
+    u->failed = 1;
+    d.text[0] = '\0';
+    d.found = 0;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, fpeg_h5u_walk, &d);
+    if (u->errlen == 0)
+        return -1;
+    if (object)
+        snprintf(u->err, u->errlen, "%s: %s '%s' failed%s%s", u->file, call,
+                 object, d.found ? ": " : "", d.text);
+    else
+        snprintf(u->err, u->errlen, "%s: %s failed%s%s", u->file, call,
+                 d.found ? ": " : "", d.text);
+    return -1;
+}
+
+int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
+{
+    va_list ap;
+    size_t n;
+    if (u->failed)
+        return -1;
+    u->failed = 1;
+    if (u->errlen == 0)
+        return -1;
+    snprintf(u->err, u->errlen, "%s: ", u->file);
+    n = strlen(u->err);
+    if (n < u->errlen) {
+        va_start(ap, fmt);
+        vsnprintf(u->err + n, u->errlen - n, fmt, ap);
+        va_end(ap);
+    }
+    return -1;
+}
+
+char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path)
+{
+    size_t n = strlen(path);
+    char *tmp = malloc(n + 5);
+    if (!tmp) {
+        fpeg_h5u_failf(u, "out of memory");
+        return NULL;
+    }
+    memcpy(tmp, path, n);
+    memcpy(tmp + n, ".tmp", 5);
+    return tmp;
+}
+
+hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
+{
+    hid_t fcpl, fapl, file;
+    const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
+    fcpl = H5Pcreate(H5P_FILE_CREATE);
+    fapl = H5Pcreate(H5P_FILE_ACCESS);
+    if (fcpl < 0 || fapl < 0 || H5Pset_link_creation_order(fcpl, order) < 0 ||
+        H5Pset_attr_creation_order(fcpl, order) < 0 ||
+        /* 1.8 file format: creation order and dense (large) attributes,
+         * readable by netCDF-C built on HDF5 1.8 or later. */
+        H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) {
+        fpeg_h5u_fail(u, "H5Pcreate/H5Pset (file properties)", NULL);
+        if (fcpl >= 0)
+            H5Pclose(fcpl);
+        if (fapl >= 0)
+            H5Pclose(fapl);
+        return -1;
+    }
+    file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    if (file < 0)
+        fpeg_h5u_fail(u, "H5Fcreate", tmp);
+    H5Pclose(fcpl);
+    H5Pclose(fapl);
+    return file;
+}
+
+int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
+{
+    int fd;
+    if (H5Fclose(file) < 0) {
+        fpeg_h5u_fail(u, "H5Fclose", tmp);
+        remove(tmp);
+        return -1;
+    }
+    /* The data must be on disk before the name points at them. */
+    fd = open(tmp, O_RDONLY);
+    if (fd < 0 || fsync(fd) != 0) {
+        fpeg_h5u_failf(u, "cannot sync '%s': %s", tmp, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        remove(tmp);
+        return -1;
+    }
+    close(fd);
+    if (rename(tmp, path) != 0) {
+        fpeg_h5u_failf(u, "cannot rename '%s' to '%s': %s", tmp, path,
+                       strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+void fpeg_h5u_discard(hid_t file, const char *tmp)
+{
+    if (file >= 0)
+        H5Fclose(file);
+    if (tmp)
+        remove(tmp);
+}
+
+int fpeg_h5u_attr_str(fpeg_h5u *u, hid_t obj, const char *name,
+                      const char *value)
+{
+    hid_t type = -1, space = -1, attr = -1;
+    size_t n = strlen(value) + 1;
+    char small[2] = {0, 0};
+    const char *buf = value;
+    int rc = -1;
+    /* Size 1 would read back as a bare byte in h5py/h5netcdf. */
+    if (n < 2) {
+        n = 2;
+        buf = small;
+    }
+    type = H5Tcopy(H5T_C_S1);
+    if (type < 0 || H5Tset_size(type, n) < 0 ||
+        H5Tset_strpad(type, H5T_STR_NULLTERM) < 0 ||
+        H5Tset_cset(type, H5T_CSET_ASCII) < 0) {
+        fpeg_h5u_fail(u, "H5Tcopy/H5Tset_size (string type)", name);
+        goto done;
+    }
+    space = H5Screate(H5S_SCALAR);
+    if (space < 0) {
+        fpeg_h5u_fail(u, "H5Screate", name);
+        goto done;
+    }
+    attr = H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT);
+    if (attr < 0) {
+        fpeg_h5u_fail(u, "H5Acreate2", name);
+        goto done;
+    }
+    if (H5Awrite(attr, type, buf) < 0) {
+        fpeg_h5u_fail(u, "H5Awrite", name);
+        goto done;
+    }
+    rc = 0;
+done:
+    if (attr >= 0 && H5Aclose(attr) < 0 && rc == 0)
+        rc = fpeg_h5u_fail(u, "H5Aclose", name);
+    if (space >= 0)
+        H5Sclose(space);
+    if (type >= 0)
+        H5Tclose(type);
+    return rc;
+}
+
+static int fpeg_h5u_attr_scalar(fpeg_h5u *u, hid_t obj, const char *name,
+                                hid_t filetype, hid_t memtype, const void *v)
+{
+    hid_t space, attr;
+    int rc = 0;
+    space = H5Screate(H5S_SCALAR);
+    if (space < 0)
+        return fpeg_h5u_fail(u, "H5Screate", name);
+    attr = H5Acreate2(obj, name, filetype, space, H5P_DEFAULT, H5P_DEFAULT);
+    if (attr < 0)
+        rc = fpeg_h5u_fail(u, "H5Acreate2", name);
+    else if (H5Awrite(attr, memtype, v) < 0)
+        rc = fpeg_h5u_fail(u, "H5Awrite", name);
+    if (attr >= 0 && H5Aclose(attr) < 0 && rc == 0)
+        rc = fpeg_h5u_fail(u, "H5Aclose", name);
+    H5Sclose(space);
+    return rc;
+}
+
+int fpeg_h5u_attr_double(fpeg_h5u *u, hid_t obj, const char *name, double v)
+{
+    return fpeg_h5u_attr_scalar(u, obj, name, H5T_IEEE_F64LE,
+                                H5T_NATIVE_DOUBLE, &v);
+}
+
+int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v)
+{
+    return fpeg_h5u_attr_scalar(u, obj, name, H5T_STD_I32LE, H5T_NATIVE_INT,
+                                &v);
+}
+
+int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
+                        hid_t filetype, hid_t memtype, size_t n, const void *v)
+{
+    hsize_t dim = n;
+    hid_t space, attr;
+    int rc = 0;
+    if (n == 0)
+        return fpeg_h5u_failf(u, "attribute '%s' has no values", name);
+    space = H5Screate_simple(1, &dim, NULL);
+    if (space < 0)
+        return fpeg_h5u_fail(u, "H5Screate_simple", name);
+    attr = H5Acreate2(obj, name, filetype, space, H5P_DEFAULT, H5P_DEFAULT);
+    if (attr < 0)
+        rc = fpeg_h5u_fail(u, "H5Acreate2", name);
+    else if (H5Awrite(attr, memtype, v) < 0)
+        rc = fpeg_h5u_fail(u, "H5Awrite", name);
+    if (attr >= 0 && H5Aclose(attr) < 0 && rc == 0)
+        rc = fpeg_h5u_fail(u, "H5Aclose", name);
+    H5Sclose(space);
+    return rc;
+}
+
+/* Whole last axes while they fit the byte budget, then as much of the next
+ * axis as fits, spread evenly over the chunks that axis needs (100 rows in
+ * chunks of 81 would store 162), and 1 before it. */
+static void fpeg_h5u_chunk_shape(int rank, const hsize_t *dims, size_t elsize,
+                                 hsize_t *chunk)
+{
+    hsize_t budget = FPEG_H5U_CHUNK_BYTES / (elsize ? elsize : 1);
+    hsize_t inner = 1;
+    int k;
+    if (budget == 0)
+        budget = 1;
+    for (k = 0; k < rank; k++)
+        chunk[k] = 1;
+    for (k = rank - 1; k >= 0; k--) {
+        if (dims[k] <= budget / inner) {
+            chunk[k] = dims[k];
+            inner *= dims[k];
+        } else {
+            hsize_t c = budget / inner, nchunks;
+            if (c == 0)
+                c = 1;
+            nchunks = (dims[k] + c - 1) / c;
+            chunk[k] = (dims[k] + nchunks - 1) / nchunks;
+            break;
+        }
+    }
+}
+
+hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name,
+                       hid_t filetype, int rank, const hsize_t *dims,
+                       const char *units, const char *long_name)
+{
+    hid_t space = -1, dcpl = -1, ds = -1;
+    hsize_t chunk[H5S_MAX_RANK];
+    const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
+    int k, empty = 0;
+    size_t elsize;
+    if (rank < 1 || rank > H5S_MAX_RANK) {
+        fpeg_h5u_failf(u, "dataset '%s': rank %d out of range 1..%d", name,
+                       rank, H5S_MAX_RANK);
+        return -1;
+    }
+    for (k = 0; k < rank; k++)
+        if (dims[k] == 0)
+            empty = 1;
+    elsize = H5Tget_size(filetype);
+    if (elsize == 0) {
+        fpeg_h5u_fail(u, "H5Tget_size", name);
+        return -1;
+    }
+    space = H5Screate_simple(rank, dims, NULL);
+    if (space < 0) {
+        fpeg_h5u_fail(u, "H5Screate_simple", name);
+        goto fail;
+    }
+    dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    if (dcpl < 0 || H5Pset_attr_creation_order(dcpl, order) < 0 ||
+        H5Pset_obj_track_times(dcpl, 0) < 0) {
+        fpeg_h5u_fail(u, "H5Pcreate/H5Pset_attr_creation_order", name);
+        goto fail;
+    }
+    if (!empty) {
+        fpeg_h5u_chunk_shape(rank, dims, elsize, chunk);
+        if (H5Pset_chunk(dcpl, rank, chunk) < 0 || H5Pset_shuffle(dcpl) < 0 ||
+            H5Pset_deflate(dcpl, FPEG_H5U_DEFLATE) < 0) {
+            fpeg_h5u_fail(u, "H5Pset_chunk/H5Pset_shuffle/H5Pset_deflate",
+                          name);
+            goto fail;
+        }
+    }
+    ds = H5Dcreate2(loc, name, filetype, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    if (ds < 0) {
+        fpeg_h5u_fail(u, "H5Dcreate2", name);
+        goto fail;
+    }
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    dcpl = space = -1;
+    if ((units && fpeg_h5u_attr_str(u, ds, "units", units) < 0) ||
+        (long_name && fpeg_h5u_attr_str(u, ds, "long_name", long_name) < 0))
+        goto fail;
+    return ds;
+fail:
+    if (ds >= 0)
+        H5Dclose(ds);
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    if (space >= 0)
+        H5Sclose(space);
+    return -1;
+}
+
+int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
+                   const char *name)
+{
+    if (H5Dwrite(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+        return fpeg_h5u_fail(u, "H5Dwrite", name);
+    return 0;
+}
+
+int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
+                         fpeg_h5u_fill_fn fill, void *user, void *buf,
+                         size_t bufbytes, const char *name)
+{
+    hsize_t dims[H5S_MAX_RANK], chunk[H5S_MAX_RANK];
+    hsize_t start[H5S_MAX_RANK], count[H5S_MAX_RANK];
+    hsize_t total = 1, inner = 1, maxel, per, step, done, nel;
+    hid_t space = -1, dcpl = -1, mem = -1;
+    size_t elsize = H5Tget_size(memtype);
+    int rank, s, k, rc = -1;
+
+    space = H5Dget_space(ds);
+    if (space < 0)
+        return fpeg_h5u_fail(u, "H5Dget_space", name);
+    rank = H5Sget_simple_extent_dims(space, dims, NULL);
+    if (rank < 1) {
+        fpeg_h5u_fail(u, "H5Sget_simple_extent_dims", name);
+        goto done;
+    }
+    if (elsize == 0 || bufbytes < elsize) {
+        fpeg_h5u_failf(u, "dataset '%s': slab buffer too small", name);
+        goto done;
+    }
+    maxel = bufbytes / elsize;
+    for (k = 0; k < rank; k++) {
+        total *= dims[k];
+        chunk[k] = 1;
+    }
+    if (total == 0) {
+        rc = 0;
+        goto done;
+    }
+    dcpl = H5Dget_create_plist(ds);
+    if (dcpl < 0) {
+        fpeg_h5u_fail(u, "H5Dget_create_plist", name);
+        goto done;
+    }
+    if (H5Pget_layout(dcpl) == H5D_CHUNKED &&
+        H5Pget_chunk(dcpl, rank, chunk) < 0) {
+        fpeg_h5u_fail(u, "H5Pget_chunk", name);
+        goto done;
+    }
+    /* A slab: axes after s whole, a run of axis s (a multiple of its chunk
+     * extent where that fits), one index of each axis before s.  In C order
+     * such a slab is a contiguous run of flat indices. */
+    s = rank - 1;
+    while (s > 0 && dims[s] <= maxel / inner) {
+        inner *= dims[s];
+        s--;
+    }
+    per = maxel / inner;
+    step = chunk[s] > 0 ? chunk[s] : 1;
+    if (per >= step)
+        per = per / step * step;
+    if (per > dims[s])
+        per = dims[s];
+    for (k = 0; k < rank; k++) {
+        start[k] = 0;
+        count[k] = k > s ? dims[k] : 1;
+    }
+    for (done = 0; done < total;) {
+        count[s] = dims[s] - start[s] < per ? dims[s] - start[s] : per;
+        nel = count[s] * inner;
+        fill(user, (size_t)done, (size_t)nel, buf);
+        mem = H5Screate_simple(1, &nel, NULL);
+        if (mem < 0) {
+            fpeg_h5u_fail(u, "H5Screate_simple", name);
+            goto done;
+        }
+        if (H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count,
+                                NULL) < 0) {
+            fpeg_h5u_fail(u, "H5Sselect_hyperslab", name);
+            goto done;
+        }
+        if (H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
+            fpeg_h5u_fail(u, "H5Dwrite", name);
+            goto done;
+        }
+        H5Sclose(mem);
+        mem = -1;
+        done += nel;
+        start[s] += count[s];
+        /* Odometer over the axes before s. */
+        for (k = s; k > 0 && start[k] == dims[k]; k--) {
+            start[k] = 0;
+            start[k - 1]++;
+        }
+    }
+    rc = 0;
+done:
+    if (mem >= 0)
+        H5Sclose(mem);
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    H5Sclose(space);
+    return rc;
+}
+
+int fpeg_h5u_set_scale(fpeg_h5u *u, hid_t ds, const char *name)
+{
+    if (H5DSset_scale(ds, name) < 0)
+        return fpeg_h5u_fail(u, "H5DSset_scale", name);
+    return 0;
+}
+
+int fpeg_h5u_attach(fpeg_h5u *u, hid_t ds, hid_t scale, unsigned idx,
+                    const char *dsname, const char *scalename)
+{
+    char what[256];
+    if (H5DSattach_scale(ds, scale, idx) < 0) {
+        snprintf(what, sizeof what, "%s to %s dimension %u", scalename, dsname,
+                 idx);
+        return fpeg_h5u_fail(u, "H5DSattach_scale", what);
+    }
+    return 0;
+}
+
+hid_t fpeg_h5u_coord(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
+                     hid_t memtype, size_t n, const void *values,
+                     const char *units, const char *long_name)
+{
+    hsize_t dim = n;
+    hid_t ds = fpeg_h5u_dataset(u, loc, name, filetype, 1, &dim, units,
+                                long_name);
+    if (ds < 0)
+        return -1;
+    if ((n > 0 && fpeg_h5u_write(u, ds, memtype, values, name) < 0) ||
+        fpeg_h5u_set_scale(u, ds, name) < 0) {
+        H5Dclose(ds);
+        return -1;
+    }
+    return ds;
+}

@@ -1,0 +1,105 @@
+/* fpeg: small HDF5 helpers for netCDF-4-compatible files (used by h5out.c and
+ * the optimizer's writer).  What netCDF-4 and xarray need from a plain HDF5
+ * file: link and attribute creation order tracked, strings as fixed-length
+ * null-terminated C strings on a scalar dataspace, coordinates as dimension
+ * scales (H5DSset_scale / H5DSattach_scale, the documented API only).
+ *
+ * Errors: every helper takes a fpeg_h5u context and, on failure, records the
+ * first message ("<file>: <call> '<object>' failed: <HDF5's innermost
+ * description>") and returns -1 (or a negative hid_t).  fpeg_h5u_begin turns
+ * HDF5's automatic error printing off and fpeg_h5u_end restores it; the error
+ * stack is read into the message instead.
+ *
+ * Threads: HDF5 (serial build) and the H5DS high-level library are not
+ * thread-safe; use these from one thread only. */
+#ifndef FPEG_H5UTIL_H
+#define FPEG_H5UTIL_H
+
+#include <stddef.h>
+
+#include <hdf5.h>
+
+/* Chunk size target and slab buffer size (bytes). */
+#define FPEG_H5U_CHUNK_BYTES ((size_t)64 * 1024)
+#define FPEG_H5U_SLAB_BYTES ((size_t)1024 * 1024)
+/* Compression: shuffle + deflate at this level. */
+#define FPEG_H5U_DEFLATE 4
+
+typedef struct {
+    const char *file; /* named in messages: the path the user gave */
+    char *err;
+    size_t errlen;
+    int failed;       /* set by the first failure; later ones keep its text */
+    H5E_auto2_t saved_fn;
+    void *saved_data;
+} fpeg_h5u;
+
+void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen);
+void fpeg_h5u_end(fpeg_h5u *u);
+/* Records "<file>: <call> '<object>' failed: <HDF5 detail>" (object may be
+ * NULL) and returns -1. */
+int fpeg_h5u_fail(fpeg_h5u *u, const char *call, const char *object);
+/* Records "<file>: <formatted text>" and returns -1. */
+int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+/* Atomic files.  fpeg_h5u_tmp_path gives malloc'd "<path>.tmp" (NULL on
+ * failure).  fpeg_h5u_create creates (truncates) tmp with creation-order
+ * tracking on links and attributes.  fpeg_h5u_commit closes file, syncs tmp
+ * and renames it over path; on failure it removes tmp.  fpeg_h5u_discard
+ * closes file (if valid) and removes tmp, for error paths. */
+char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path);
+hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp);
+int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path);
+void fpeg_h5u_discard(hid_t file, const char *tmp);
+
+/* Attributes on a file, group or dataset.  Strings: fixed length
+ * (strlen + 1, at least 2 so no reader takes them for a single char),
+ * H5T_C_S1, null-terminated, scalar dataspace: netCDF reads them as text.
+ * Integers are written as 32-bit (netCDF int). */
+int fpeg_h5u_attr_str(fpeg_h5u *u, hid_t obj, const char *name,
+                      const char *value);
+int fpeg_h5u_attr_double(fpeg_h5u *u, hid_t obj, const char *name, double v);
+int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v);
+/* A 1-D numeric attribute of n values: filetype on disk, memtype in v. */
+int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
+                        hid_t filetype, hid_t memtype, size_t n, const void *v);
+
+/* Creates an N-D dataset (rank >= 1) of filetype with attribute creation
+ * order tracked, no timestamps, chunked (whole last axes, about
+ * FPEG_H5U_CHUNK_BYTES a chunk) with shuffle + deflate, and `units` and
+ * `long_name` attributes (either may be NULL to leave it out).  A dataset
+ * with a zero-length axis is contiguous.  Returns the dataset or -1. */
+hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name,
+                       hid_t filetype, int rank, const hsize_t *dims,
+                       const char *units, const char *long_name);
+/* Writes the whole dataset from buf (memtype). */
+int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
+                   const char *name);
+
+/* Fills buf with elements [first, first + count) of the dataset in C order
+ * (flat index), as memtype. */
+typedef void (*fpeg_h5u_fill_fn)(void *user, size_t first, size_t count,
+                                 void *buf);
+/* Writes the whole dataset in hyperslabs that fit buf (bufbytes), aligned to
+ * its chunks where the shape allows, asking fill for each slab's elements. */
+int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
+                         fpeg_h5u_fill_fn fill, void *user, void *buf,
+                         size_t bufbytes, const char *name);
+
+/* A 1-D coordinate variable of n values (filetype on disk, memtype in
+ * values), with units and long_name, made a dimension scale named name.
+ * Returns the dataset (the caller closes it after attaching) or -1. */
+hid_t fpeg_h5u_coord(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
+                     hid_t memtype, size_t n, const void *values,
+                     const char *units, const char *long_name);
+/* Makes ds a dimension scale of that name. */
+int fpeg_h5u_set_scale(fpeg_h5u *u, hid_t ds, const char *name);
+/* Attaches scale to dimension idx of ds (names are for messages). */
+int fpeg_h5u_attach(fpeg_h5u *u, hid_t ds, hid_t scale, unsigned idx,
+                    const char *dsname, const char *scalename);
+
+#endif

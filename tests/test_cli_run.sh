@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# fpeg run through the binary: exit statuses, messages, JSON keys, traces.
+set -u
+BIN=${FPEG_BIN:?}
+TMP=${FPEG_TEST_TMP:-/tmp/fpeg_cli_run}
+mkdir -p "$TMP"
+fail=0 pass=0
+ok() { pass=$((pass+1)); }
+bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+
+# expect_fail EXIT PATTERN ARGS...: exit status and stderr pattern
+expect_fail() {
+    local want=$1 pat=$2; shift 2
+    local err; err=$("$BIN" "$@" 2>&1 >/dev/null); local rc=$?
+    if [ "$rc" -ne "$want" ]; then bad "fpeg $* exited $rc, want $want ($err)"; return; fi
+    if ! grep -q -- "$pat" <<<"$err"; then bad "fpeg $*: message '$err' lacks '$pat'"; return; fi
+    ok
+}
+
+expect_fail 2 "clearance"      run --set clearance=40mm
+expect_fail 2 "bore"           run --set bore=-1mm
+expect_fail 2 "mass"           run --set mass=0
+expect_fail 2 "stroke"         run --set stroke=0
+expect_fail 2 "gamma"          run --set gamma=1
+expect_fail 2 "load"           run --set load=-3
+expect_fail 2 "x0"             run --set x0=36mm
+expect_fail 2 "mass"           run --set mass=nan
+expect_fail 2 "p_intake"       run --set p_intake=inf
+expect_fail 2 "did you mean 'stroke'" run --set strok=35mm
+expect_fail 2 "length"         run --set stroke=35bar
+expect_fail 2 "unknown model"  run --model otto2
+expect_fail 2 "unrecognized option" run --frobnicate
+expect_fail 2 "steps_per_cycle" run --steps-per-cycle 3
+expect_fail 2 "unknown command" frobnicate
+
+# GNU behaviour
+"$BIN" --help | grep -q "Usage: fpeg" && ok || bad "--help"
+"$BIN" run --help | grep -q -- "--steps-per-cycle" && ok || bad "run --help"
+"$BIN" --version | grep -qE "^fpeg [0-9]+\.[0-9]+" && ok || bad "--version"
+
+# units at the edge: 35mm == 0.035
+a=$("$BIN" run --set stroke=35mm --set "load=395 N s/m" --set T_intake=25degC --set p_intake=1.01325bar --json)
+b=$("$BIN" run --json)
+[ "$a" = "$b" ] && ok || bad "units: 35mm/395 N s/m/25degC/1.01325bar differ from SI defaults"
+
+# JSON: exactly MODEL.md's outputs plus model, status, dp_comb, q_comb
+keys=$("$BIN" run --set eta_comb=0.5 --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); print(" ".join(d.keys()))')
+want="model status f_n f_air f_d zeta f x_tdc_r x_tdc_l amplitude cr_eff gap p_max v_max power efficiency cycles t_conv dp_comb q_comb"
+[ "$keys" = "$want" ] && ok || bad "JSON keys: '$keys'"
+# NaN as null (linear has no pressure)
+"$BIN" run --model linear --json | grep -q '"p_max": null' && ok || bad "linear p_max null"
+# a case that fails numerically still exits 0 with its status
+"$BIN" run --set load=1500 --json | grep -q '"status": "stalled"' && ok || bad "stalled status"
+"$BIN" run --set load=1500 >/dev/null; [ $? -eq 0 ] && ok || bad "stalled exit"
+
+# trace
+rm -f "$TMP/tr.csv"
+"$BIN" run --set eta_comb=0.5 --trace "$TMP/tr.csv" >/dev/null
+if [ -s "$TMP/tr.csv" ] && grep -q "^t,x,v,p_l,p_r$" "$TMP/tr.csv" && grep -q "^# model: otto" "$TMP/tr.csv"; then
+    rows=$(grep -vc '^#' "$TMP/tr.csv")
+    [ "$rows" -gt 1000 ] && ok || bad "trace rows $rows"
+else
+    bad "trace file"
+fi
+[ ! -e "$TMP/tr.csv.tmp" ] && ok || bad "trace tmp left behind"
+
+echo "test_cli_run: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
