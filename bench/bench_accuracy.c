@@ -59,11 +59,12 @@ int main(int argc, char **argv)
         return 2;
     const struct {
         const char *name;
-        int split, tt;
-    } cfg[] = {{"split + time transform (default)", 1, 1},
-               {"split, physical time", 1, 0},
-               {"no split, time transform", 0, 1},
-               {"no split, physical time", 0, 0}};
+        int split, tt, adapt;
+    } cfg[] = {{"split + time transform + adaptive steps (default)", 1, 1, 1},
+               {"split + time transform, fixed steps", 1, 1, 0},
+               {"split, physical time, fixed steps", 1, 0, 0},
+               {"no split, time transform, fixed steps", 0, 1, 0},
+               {"no split, physical time, fixed steps", 0, 0, 0}};
     printf("Model %s: max relative error of f, amplitude, power, efficiency\n"
            "against the same configuration at 25600 steps/cycle.\n\n",
            fpeg_model_str(m));
@@ -89,6 +90,7 @@ int main(int argc, char **argv)
             fpeg_integrator_default(&in);
             in.split = cfg[k].split;
             in.time_transform = cfg[k].tt;
+            in.adapt_steps = cfg[k].adapt;
             in.rtol = 1e-13;
             in.steps_per_cycle = 25600;
             fpeg_run_case(m, &in, &p, &ref);

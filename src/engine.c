@@ -48,6 +48,10 @@ enum {
 /* Below this many steps per half cycle the motion is no longer an
  * oscillation the step can resolve (chattering toward rest): stalled. */
 #define FPEG_MIN_HALF_STEPS 3
+/* Step-count scaling with the achieved compression ratio cr:
+ * steps = steps_per_cycle * clamp(sqrt(cr / FPEG_ADAPT_CR), 1, FPEG_ADAPT_MAX). */
+#define FPEG_ADAPT_CR 6.0
+#define FPEG_ADAPT_MAX 4.0
 /* Amplitude below this fraction of the stroke: stalled. */
 #define FPEG_MIN_AMPLITUDE 1e-6
 
@@ -701,7 +705,15 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
         if (c->h_fixed == 0.0) {
             /* The first cycle sets the step for the rest of the case, so
              * the return map stays one map. */
-            c->h_fixed = s_cycle / L->in.steps_per_cycle;
+            double mult = 1.0;
+            if (L->in.adapt_steps && L->model != FPEG_MODEL_LINEAR) {
+                /* The error at a fixed step count grows with the achieved
+                 * compression (bench/RESULTS.md, accuracy study): more
+                 * steps for a sharper pressure peak. */
+                double cr = ls / (ls - fmax(xr, -xl));
+                mult = fmin(FPEG_ADAPT_MAX, fmax(1.0, sqrt(cr / FPEG_ADAPT_CR)));
+            }
+            c->h_fixed = s_cycle / (L->in.steps_per_cycle * mult);
             L->h[l] = c->h_fixed;
             c->nz = 0;
         }
@@ -842,13 +854,14 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
 
 void fpeg_integrator_default(fpeg_integrator *in)
 {
-    in->steps_per_cycle = 200;
+    in->steps_per_cycle = 256;
     in->rtol = 1e-10;
     in->max_cycles = 1000;
     in->t_max = 0.0;
     in->accelerate = 1;
     in->split = 1;
     in->time_transform = 1;
+    in->adapt_steps = 1;
     in->paper_sign = 0;
     in->gamma_constant = 0;
 }

@@ -156,6 +156,7 @@ static void test_order(fpeg_model m, double eta, int time_transform)
     fpeg_integrator in;
     fpeg_integrator_default(&in);
     in.time_transform = time_transform;
+    in.adapt_steps = 0; /* the integrator's order, not the step policy's */
     in.rtol = 1e-13;
     fpeg_result ref, r1, r2;
     in.steps_per_cycle = 6400;
@@ -192,19 +193,57 @@ static void test_order(fpeg_model m, double eta, int time_transform)
     fpeg_run_case(m, &ns, &p, &n2);
     ns.steps_per_cycle = 960;
     fpeg_run_case(m, &ns, &p, &n3);
-    double es = max_err(&r2, &ref);
+    /* the split version at half the steps of each no-split run */
+    fpeg_result s1 = r2, s2, s3;
+    in.steps_per_cycle = 240;
+    fpeg_run_case(m, &in, &p, &s2);
+    in.steps_per_cycle = 480;
+    fpeg_run_case(m, &in, &p, &s3);
     double e1 = max_err(&n1, &ref), e2 = max_err(&n2, &ref), e3 = max_err(&n3, &ref);
     CHECK(n1.status == FPEG_STATUS_OK && n2.status == FPEG_STATUS_OK &&
               n3.status == FPEG_STATUS_OK,
           "no-split statuses %s %s %s", fpeg_status_str(n1.status),
           fpeg_status_str(n2.status), fpeg_status_str(n3.status));
-    CHECK(e1 > 100.0 * es,
-          "no split at N=240: error %.3g not >> split at N=120 %.3g", e1, es);
-    CHECK(e1 / e3 < 16.0,
-          "no split: error fell %.3g -> %.3g over two halvings (< 16x expected "
-          "for order < 2)",
+    CHECK(e1 > 100.0 * max_err(&s1, &ref) && e2 > 100.0 * max_err(&s2, &ref) &&
+              e3 > 100.0 * max_err(&s3, &ref),
+          "no split (N=240/480/960: %.3g %.3g %.3g) must stay 100x above the "
+          "split at half the steps (%.3g %.3g %.3g)",
+          e1, e2, e3, max_err(&s1, &ref), max_err(&s2, &ref), max_err(&s3, &ref));
+    CHECK(e1 / e3 < 100.0,
+          "no split: error fell %.3g -> %.3g over two halvings: order >= 3.3",
           e1, e3);
-    (void)e2;
+}
+
+/* The default settings meet 1e-6 in f, amplitude, power and efficiency
+ * across achieved compression ratios 1.5 to 25 (bench/RESULTS.md). */
+static void test_default_accuracy(void)
+{
+    static const struct {
+        double cr, eta;
+    } cases[] = {{1.5, 0.1089}, {6, 0.4946}, {13, 0.6443}, {25, 0.7441}};
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        fpeg_params p;
+        proto(&p);
+        p.compression_ratio = cases[i].cr;
+        p.eta_comb = cases[i].eta;
+        p.min_clearance = 0.0;
+        fpeg_integrator in;
+        fpeg_integrator_default(&in);
+        fpeg_result r, ref;
+        fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &r);
+        in.steps_per_cycle = 8192;
+        in.rtol = 1e-13;
+        fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &ref);
+        static const int outs[] = {FPEG_OUT_f, FPEG_OUT_amplitude,
+                                   FPEG_OUT_power, FPEG_OUT_efficiency};
+        CHECK(fabs(ref.v[FPEG_OUT_cr_eff] - cases[i].cr) < 0.05 * cases[i].cr,
+              "cr_eff %g, wanted about %g", ref.v[FPEG_OUT_cr_eff], cases[i].cr);
+        for (int k = 0; k < 4; k++)
+            CHECK(fpeg_test_rel(r.v[outs[k]], ref.v[outs[k]]) < 1e-6,
+                  "cr_eff %g: %s off by %.3g at default settings", cases[i].cr,
+                  fpeg_output_info_get(outs[k])->name,
+                  fpeg_test_rel(r.v[outs[k]], ref.v[outs[k]]));
+    }
 }
 
 /* ------------------------------------------------------------ firing rule */
@@ -420,6 +459,7 @@ int main(void)
     test_order(FPEG_MODEL_IDEAL, 0.5, 1);
     test_order(FPEG_MODEL_OTTO, 0.5, 1);
     test_order(FPEG_MODEL_OTTO, 0.62, 0);
+    test_default_accuracy();
     test_firing_rule();
     test_prototype_otto();
     test_vmax();

@@ -109,6 +109,8 @@ typedef struct {
     int accelerate;       /* Steffensen on the turning-point return map */
     int split;            /* locate turning points inside the step (keep 1) */
     int time_transform;   /* dt/ds = 1 - (x/Ls)^2 concentrates steps near TDC */
+    int adapt_steps;      /* scale steps with the achieved compression ratio,
+                           * max(1, sqrt(cr_eff / 6)), set after cycle one */
     int paper_sign;       /* test only: the paper's Eq. 4-5 firing sign */
     int gamma_constant;   /* realgas only: hold cp constant (equals otto) */
 } fpeg_integrator;

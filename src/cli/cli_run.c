@@ -20,7 +20,7 @@ static void run_usage(FILE *f)
             "  -m, --model NAME         model (default otto)\n"
             "  -s, --set NAME=VALUE     set a parameter; VALUE may carry a unit\n"
             "                           (35mm, 1.2bar, 120kPa, 25degC, 5kg, '395 N s/m')\n"
-            "  -n, --steps-per-cycle N  RK4 steps per cycle (default 200)\n"
+            "  -n, --steps-per-cycle N  RK4 steps per cycle (default 256)\n"
             "      --rtol TOL           limit-cycle tolerance (default 1e-10)\n"
             "      --max-cycles N       give up after N cycles (default 1000)\n"
             "      --t-max TIME         give up after TIME simulated (default 2000/f_n)\n"
