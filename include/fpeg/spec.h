@@ -1,0 +1,135 @@
+/* fpeg: sweep and optimisation spec files (YAML), and the cases they name.
+ *
+ *   model: otto
+ *   parameters: {mass: 5 kg, eta_comb: 0.5}
+ *   axes:                      # or design: {...}, or cases: file.csv
+ *     p_intake: {from: 1.2 bar, to: 2.0 bar, num: 41}
+ *     load:     {values: [200, 395, 600]}
+ *   integrator: {steps_per_cycle: 200}
+ *   output: fig3.h5
+ *
+ * Every problem is found at load time and reported as
+ * "FILE:LINE:COLUMN: message" (1-based, the node the user wrote), e.g.
+ * "sweeps/fig3.yaml:12:5: unknown parameter 'strok' (did you mean 'stroke'?)".
+ * Values are SI inside the struct; parameters stay unresolved (derived fields
+ * NAN unless given), so each case goes through fpeg_params_resolve later. */
+#ifndef FPEG_SPEC_H
+#define FPEG_SPEC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fpeg/engine.h"
+#include "fpeg/params.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef enum {
+    FPEG_SPEC_GRID,     /* axes: the full grid */
+    FPEG_SPEC_DESIGN,   /* design: lhs | sobol | random */
+    FPEG_SPEC_CASES,    /* cases: a CSV file */
+    FPEG_SPEC_OPTIMIZE  /* optimize: */
+} fpeg_spec_kind;
+
+/* What the caller accepts (bit flags). */
+enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
+
+/* Upper bounds, checked at load time. */
+#define FPEG_SPEC_MAX_CASES 100000000u   /* grid cases (and points per axis) */
+#define FPEG_SPEC_MAX_ROWS 10000000u     /* design samples, CSV rows */
+#define FPEG_SPEC_SOBOL_MAX_DIM 40       /* GSL's Sobol generator */
+
+/* One grid axis: SI values in the order they were written (from .. to
+ * ascending; a `values:` list as listed, without duplicates). */
+typedef struct {
+    int param;       /* fpeg_param_id */
+    size_t n;
+    double *values;
+    int log_spacing; /* 1 for spacing: log */
+} fpeg_spec_axis;
+
+/* The optimize: section.  Bounds and limits are SI. */
+typedef struct fpeg_spec_opt {
+    int objective;  /* fpeg_output_id */
+    int sense;      /* +1 maximize, -1 minimize */
+    int nvars;
+    int var_param[FPEG_PARAM_COUNT];
+    double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT];
+    double start[FPEG_PARAM_COUNT]; /* NAN where no start was given */
+    int ncons;
+    int con_output[FPEG_OUT_COUNT];
+    double con_min[FPEG_OUT_COUNT], con_max[FPEG_OUT_COUNT]; /* NAN: absent */
+    char algorithm[64]; /* "auto" unless given; validated by the optimizer */
+    int starts;         /* multistart count, default 1 */
+    long max_evals;     /* default 1000 */
+    double max_time;    /* [s], 0 = no limit (default) */
+    double xtol_rel;    /* default 1e-6; 0 = off */
+    double ftol_rel;    /* default 0 = off */
+    uint64_t seed;      /* default 1 */
+} fpeg_spec_opt;
+
+typedef struct {
+    char *path;               /* as given for messages */
+    char *text;               /* the spec text, NUL-terminated */
+    size_t text_len;
+    char sha256[65];          /* hex digest of text */
+    char *cases_path;         /* CASES: the CSV as opened, else NULL */
+    char cases_sha256[65];    /* CASES: hex digest of the CSV, else "" */
+    char *title;              /* NULL when not given */
+    char *output;             /* NULL when not given */
+    fpeg_model model;
+    fpeg_params base;                      /* defaults + `parameters:` */
+    unsigned char fixed[FPEG_PARAM_COUNT]; /* 1 where `parameters:` set it */
+    fpeg_integrator integ;                 /* defaults + `integrator:` */
+    fpeg_spec_kind kind;
+
+    /* GRID */
+    int naxes;
+    fpeg_spec_axis axes[FPEG_PARAM_COUNT];
+
+    /* DESIGN */
+    char design_kind[16];     /* "lhs", "sobol" or "random" */
+    uint64_t seed;            /* default 1 */
+    double range_lo[FPEG_PARAM_COUNT], range_hi[FPEG_PARAM_COUNT]; /* per vary */
+
+    /* DESIGN and CASES: the varied parameters and the case table */
+    int nvary;
+    int vary_param[FPEG_PARAM_COUNT];
+    size_t ncases;
+    double *vary_values;      /* ncases x nvary, row-major, SI */
+
+    /* OPTIMIZE */
+    fpeg_spec_opt opt;
+} fpeg_spec;
+
+/* Reads and checks a spec file.  `expect` is a mask of FPEG_SPEC_EXPECT_*
+ * (0 takes either kind); a spec of the other kind is an error.  NULL on
+ * error, with "FILE:LINE:COLUMN: message" in err (errlen bytes); a file that
+ * cannot be read gives "FILE: cannot read the spec: REASON". */
+fpeg_spec *fpeg_spec_load(const char *path, int expect, char *err,
+                          size_t errlen);
+/* The same from text; path_for_messages names it in messages and gives the
+ * directory a `cases:` file is relative to (NULL: "<spec>", current dir). */
+fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
+                           const char *path_for_messages, int expect,
+                           char *err, size_t errlen);
+void fpeg_spec_destroy(fpeg_spec *s); /* NULL is a no-op */
+
+/* Number of cases: the product of the axis sizes for a grid, the rows for a
+ * design or CSV, 0 for an optimize spec. */
+size_t fpeg_spec_case_count(const fpeg_spec *s);
+/* Case i's inputs: base plus this case's values (unresolved).  A grid runs in
+ * C order, the last axis fastest.  For i out of range, or an optimize spec,
+ * *out is the base. */
+void fpeg_spec_case_params(const fpeg_spec *s, size_t i, fpeg_params *out);
+/* Grid: case i's index along each axis (naxes entries).  Others: idx[0] = i. */
+void fpeg_spec_case_index(const fpeg_spec *s, size_t i, size_t idx[]);
+
+const char *fpeg_spec_kind_str(fpeg_spec_kind k);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
