@@ -36,8 +36,11 @@ if(FPEG_WERROR)
 endif()
 
 # IEEE semantics are kept (no -ffast-math: NaN checks must work).
-# -fno-math-errno lets the vectoriser call glibc's libmvec variants.
-set(FPEG_OPT -fno-math-errno)
+# -fno-math-errno lets the vectoriser call glibc's libmvec variants;
+# -fno-trapping-math lets it if-convert the selects of the realgas cv(T)
+# polynomial on AVX2/SSE (we never trap on floating-point exceptions; NaN
+# and infinity are still honoured).
+set(FPEG_OPT -fno-math-errno -fno-trapping-math)
 if(FPEG_SANITIZE)
   list(APPEND FPEG_OPT -fsanitize=address,undefined -fno-omit-frame-pointer
        -fno-sanitize-recover=undefined)
