@@ -320,6 +320,19 @@ static void result_nan(fpeg_result *r)
 static void lane_finish(fpeg_lanes *L, int l, fpeg_status st)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
+    if (L->model == FPEG_MODEL_LINEAR && st != FPEG_STATUS_INVALID &&
+        st != FPEG_STATUS_NONFINITE) {
+        /* The linear model's answer is its closed form (loaded with the
+         * case); the integrated transient only gives cycles and t_conv,
+         * which stay NaN when it did not settle within the limits. */
+        st = c->lin_status;
+        c->finished = 1;
+        c->status = st;
+        c->res.status = st;
+        L->h[l] = 0.0;
+        L->flag[l] = 0.0;
+        return;
+    }
     c->finished = 1;
     c->status = st;
     c->res.status = st;
@@ -998,6 +1011,12 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
 
     double y[NY] = {0};
     if (linear) {
+        c->t_start = 0.0;
+        linear_outputs(L, l, y, NAN, &c->res);
+        c->res.v[FPEG_OUT_cycles] = NAN;
+        c->lin_status = FPEG_STATUS_OK;
+        if (!(c->res.v[FPEG_OUT_gap] >= p->min_clearance))
+            c->lin_status = FPEG_STATUS_COLLISION;
         lane_put(L, l, y);
         memcpy(c->y_start, y, sizeof y);
         c->dir = +1;

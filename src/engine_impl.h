@@ -26,6 +26,7 @@ typedef struct {
     int busy;     /* a case is loaded */
     int finished; /* waits for harvest */
     fpeg_status status;
+    fpeg_status lin_status; /* linear: the closed form's status */
     fpeg_params p;
     fpeg_derived d;
     double mg;      /* trapped mass per cylinder (realgas) [kg] */

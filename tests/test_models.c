@@ -55,6 +55,7 @@ static void test_linear_integrated(void)
     proto(&p);
     p.load = 287.3;
     p.f_drive = 14.385;
+    p.eta_comb = 0.6;
     fpeg_params_resolve(&p, NULL, 0);
     fpeg_derived_compute(&p, &d);
     fpeg_integrator in;
@@ -103,6 +104,19 @@ static void test_linear_prototype(void)
     CHECK(fabs(r.v[FPEG_OUT_q_comb] - 268.5) < 0.05, "Q %g",
           r.v[FPEG_OUT_q_comb]);
     CHECK_REL(r.v[FPEG_OUT_gap], 0.035 - r.v[FPEG_OUT_amplitude], 1e-15);
+
+    /* the closed form decides the status: an amplitude past the collision
+     * limit is a collision, and the numbers stay the closed form's */
+    p.load = 150.0;
+    r = run(FPEG_MODEL_LINEAR, &p, 0);
+    CHECK(r.status == FPEG_STATUS_COLLISION && r.v[FPEG_OUT_gap] < 0.0005,
+          "linear light load: status %s gap %g", fpeg_status_str(r.status),
+          r.v[FPEG_OUT_gap]);
+    fpeg_derived d;
+    fpeg_params q = p;
+    fpeg_params_resolve(&q, NULL, 0);
+    fpeg_derived_compute(&q, &d);
+    CHECK_REL(r.v[FPEG_OUT_amplitude], d.x_lin, 1e-15);
 }
 
 /* ---------------------------------------------------------- energy balance */
