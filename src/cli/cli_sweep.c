@@ -1,0 +1,659 @@
+/* fpeg sweep: run a sweep spec into an HDF5 map (fpeg_sweep_*), and
+ * fpeg sweep check: validate a spec and print its plan. */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "fpeg/spec.h"
+#include "fpeg/sweep.h"
+
+/* Seconds of work a slab should take: the run answers SIGINT within about
+ * this long (plus an fsync). */
+#define FPEG_SLAB_SECONDS 1.0
+/* Cases timed by 'fpeg sweep check' for its estimate. */
+#define FPEG_CHECK_SAMPLE 64
+/* Seconds between progress lines when stderr is not a terminal. */
+#define FPEG_LOG_INTERVAL 5.0
+
+/* The one piece of process state a signal handler may touch (C11 7.14.1.1):
+ * which signal asked us to stop, 0 for none. */
+static volatile sig_atomic_t fpeg_sweep_signal = 0;
+
+static void fpeg_sweep_on_signal(int sig) { fpeg_sweep_signal = sig; }
+
+static void sweep_usage(FILE *f)
+{
+    fprintf(f,
+            "Usage: fpeg sweep SPEC [-o OUT.h5] [--threads N] [--resume] [--force] [--quiet]\n"
+            "       fpeg sweep check SPEC [-o OUT.h5] [--threads N]\n"
+            "Run every case of a sweep spec (sweeps/*.yaml: axes, design or cases)\n"
+            "through the lane engine and write them to one HDF5 (netCDF-4) file.\n"
+            "\n"
+            "  -o, --output OUT.h5  output file (default: the spec's 'output:', else\n"
+            "                       the spec's name with .h5, in the current directory)\n"
+            "  -j, --threads N      OpenMP threads (default: all, or OMP_NUM_THREADS)\n"
+            "      --resume         continue an interrupted run from OUT.h5.partial\n"
+            "      --force          overwrite an existing OUT.h5 (or start over)\n"
+            "  -q, --quiet          no progress display\n"
+            "  -h, --help           display this help and exit\n"
+            "\n"
+            "'check' validates the spec, prints the plan (dimensions, case count,\n"
+            "cases that fail parameter validation, output, a time estimate from\n"
+            "timing %d sampled cases) and runs nothing.\n"
+            "\n"
+            "Results are journaled to OUT.h5.partial after every slab of cases; the\n"
+            "HDF5 file is written only when all cases are done.  SIGINT or SIGTERM\n"
+            "stops after the slab in flight; --resume then runs the rest.\n"
+            "\n"
+            "Exit status: 0 when the sweep was written (cases with statuses other\n"
+            "than ok are results), 1 on a failure, 2 for invalid input, 130 or 143\n"
+            "when interrupted by SIGINT or SIGTERM.\n",
+            FPEG_CHECK_SAMPLE);
+}
+
+static int parse_threads(const char *s, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < 1 || v > 4096)
+        return -1;
+    *out = (int)v;
+    return 0;
+}
+
+static int file_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* "12.3 s", "4:05", "1:02:03". */
+static void fmt_duration(double s, char *buf, size_t len)
+{
+    if (!isfinite(s) || s < 0) {
+        snprintf(buf, len, "?");
+        return;
+    }
+    if (s < 0.1) {
+        snprintf(buf, len, "%.2g s", s);
+        return;
+    }
+    if (s < 60.0) {
+        snprintf(buf, len, "%.1f s", s);
+        return;
+    }
+    long t = (long)(s + 0.5);
+    if (t < 3600)
+        snprintf(buf, len, "%ld:%02ld", t / 60, t % 60);
+    else
+        snprintf(buf, len, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+}
+
+/* Appends word to buf, single-quoted for the shell when it needs it. */
+static void append_shell_word(char *buf, size_t len, const char *word)
+{
+    size_t at = strlen(buf);
+    int plain = word[0] != '\0';
+    for (const char *p = word; *p; p++)
+        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                    "0123456789_-./=+,:@%",
+                    *p))
+            plain = 0;
+    if (at && at + 1 < len)
+        buf[at++] = ' ';
+    if (plain) {
+        snprintf(buf + at, len - at, "%s", word);
+        return;
+    }
+    if (at + 1 < len)
+        buf[at++] = '\'';
+    for (const char *p = word; *p && at + 5 < len; p++) {
+        if (*p == '\'') {
+            memcpy(buf + at, "'\\''", 4);
+            at += 4;
+        } else
+            buf[at++] = *p;
+    }
+    if (at + 1 < len)
+        buf[at++] = '\'';
+    buf[at < len ? at : len - 1] = '\0';
+}
+
+/* The output path: -o, else the spec's output:, else the spec's stem.h5 in
+ * the current directory.  Returns malloc'ed text. */
+static char *output_path(const char *opt, const fpeg_spec *s,
+                         const char *spec_path)
+{
+    if (opt)
+        return strdup(opt);
+    if (s->output && s->output[0])
+        return strdup(s->output);
+    const char *base = strrchr(spec_path, '/');
+    base = base ? base + 1 : spec_path;
+    size_t n = strlen(base);
+    const char *dot = strrchr(base, '.');
+    if (dot && dot != base)
+        n = (size_t)(dot - base);
+    char *out = malloc(n + 4);
+    if (out) {
+        memcpy(out, base, n);
+        memcpy(out + n, ".h5", 4);
+    }
+    return out;
+}
+
+/* How engineers read a quantity: mm, bar, degC, MJ/kg, %.  NULL unit: the
+ * SI unit is already the display unit. */
+typedef struct {
+    const char *unit;
+    double scale, offset; /* display = SI * scale + offset */
+} display_unit;
+
+static display_unit display_for(fpeg_dim dim, const char *name)
+{
+    display_unit d = {NULL, 1.0, 0.0};
+    switch (dim) {
+    case FPEG_DIM_LENGTH: d.unit = "mm"; d.scale = 1e3; break;
+    case FPEG_DIM_PRESSURE: d.unit = "bar"; d.scale = 1e-5; break;
+    case FPEG_DIM_TEMPERATURE: d.unit = "degC"; d.offset = -273.15; break;
+    case FPEG_DIM_SPECIFIC_ENERGY: d.unit = "MJ/kg"; d.scale = 1e-6; break;
+    case FPEG_DIM_NONE:
+        if (!strcmp(name, "eta_comb")) {
+            d.unit = "%";
+            d.scale = 100.0;
+        }
+        break;
+    default: break;
+    }
+    return d;
+}
+
+/* "  p_intake      41  120000 .. 200000 Pa  (1.2 .. 2 bar)  linear" */
+static void print_dimension(FILE *f, int param, size_t n, const double *v,
+                            size_t stride, const char *note)
+{
+    const fpeg_param_info *pi = fpeg_param_info_get((fpeg_param_id)param);
+    double lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        double x = v[i * stride];
+        if (x < lo)
+            lo = x;
+        if (x > hi)
+            hi = x;
+    }
+    const char *si = pi->dim == FPEG_DIM_NONE ? "" : fpeg_dim_si_unit(pi->dim);
+    char range[160], disp[160] = "";
+    if (n == 1)
+        snprintf(range, sizeof range, "%.6g %s", lo, si);
+    else
+        snprintf(range, sizeof range, "%.6g .. %.6g %s", lo, hi, si);
+    display_unit d = display_for(pi->dim, pi->name);
+    if (d.unit) {
+        if (n == 1)
+            snprintf(disp, sizeof disp, "(%.6g %s)", lo * d.scale + d.offset,
+                     d.unit);
+        else
+            snprintf(disp, sizeof disp, "(%.6g .. %.6g %s)",
+                     lo * d.scale + d.offset, hi * d.scale + d.offset, d.unit);
+    }
+    char line[512];
+    snprintf(line, sizeof line, "  %-16s %8zu  %-28s %-22s %s", pi->name, n,
+             range, disp, note ? note : "");
+    size_t len = strlen(line);
+    while (len > 0 && line[len - 1] == ' ')
+        line[--len] = '\0';
+    fprintf(f, "%s\n", line);
+}
+
+static void print_integrator(FILE *f, const fpeg_spec *s)
+{
+    const fpeg_integrator *in = &s->integ;
+    char tmax[48];
+    if (in->t_max > 0)
+        snprintf(tmax, sizeof tmax, "%g s", in->t_max);
+    else
+        snprintf(tmax, sizeof tmax, "2000/f_n");
+    fprintf(f,
+            "integrator  steps_per_cycle %d, rtol %g, max_cycles %d, t_max %s, "
+            "accelerate %s, time_transform %s",
+            in->steps_per_cycle, in->rtol, in->max_cycles, tmax,
+            in->accelerate ? "yes" : "no", in->time_transform ? "yes" : "no");
+    if (s->model == FPEG_MODEL_REALGAS)
+        fprintf(f, ", gamma_model %s", in->gamma_constant ? "constant" : "nasa");
+    fputc('\n', f);
+}
+
+static int sweep_check(const fpeg_spec *s, const char *out, int threads)
+{
+    size_t n = fpeg_spec_case_count(s);
+    printf("spec        %s\n", s->path);
+    printf("sha256      %s\n", s->sha256);
+    if (s->title)
+        printf("title       %s\n", s->title);
+    printf("model       %s\n", fpeg_model_str(s->model));
+    if (s->kind == FPEG_SPEC_GRID) {
+        printf("kind        grid, %d dimension%s (C order, the last fastest):\n",
+               s->naxes, s->naxes == 1 ? "" : "s");
+        for (int k = 0; k < s->naxes; k++) {
+            const fpeg_spec_axis *a = &s->axes[k];
+            print_dimension(stdout, a->param, a->n, a->values, 1,
+                            a->log_spacing ? "log spacing" : "");
+        }
+    } else {
+        if (s->kind == FPEG_SPEC_DESIGN)
+            printf("kind        design %s, %zu samples, seed %llu, dimension "
+                   "'case' over %d parameter%s:\n",
+                   s->design_kind, s->ncases, (unsigned long long)s->seed,
+                   s->nvary, s->nvary == 1 ? "" : "s");
+        else
+            printf("kind        cases from %s (sha256 %s), dimension 'case' "
+                   "over %d parameter%s:\n",
+                   s->cases_path ? s->cases_path : "?", s->cases_sha256,
+                   s->nvary, s->nvary == 1 ? "" : "s");
+        for (int k = 0; k < s->nvary; k++)
+            print_dimension(stdout, s->vary_param[k], s->ncases,
+                            s->vary_values + k, (size_t)s->nvary, NULL);
+    }
+    int nfixed = 0;
+    for (int i = 0; i < FPEG_PARAM_COUNT; i++)
+        if (s->fixed[i]) {
+            const fpeg_param_info *pi = fpeg_param_info_get((fpeg_param_id)i);
+            const char *u = fpeg_dim_si_unit(pi->dim);
+            printf("%s%s = %.6g%s%s", nfixed ? ", " : "fixed       ", pi->name,
+                   fpeg_param_value(&s->base, (fpeg_param_id)i),
+                   strcmp(u, "1") ? " " : "", strcmp(u, "1") ? u : "");
+            nfixed++;
+        }
+    if (nfixed)
+        putchar('\n');
+    printf("cases       %zu\n", n);
+    size_t first = 0;
+    char msg[512] = "";
+    size_t bad = fpeg_sweep_count_invalid(s, &first, msg, sizeof msg);
+    if (bad)
+        printf("invalid     %zu (fail parameter validation and get status "
+               "invalid; first: case %zu: %s)\n",
+               bad, first, msg);
+    else
+        printf("invalid     0\n");
+    print_integrator(stdout, s);
+    printf("output      %s%s\n", out,
+           file_exists(out) ? " (exists: the sweep needs --force or --resume)"
+                            : "");
+    size_t used = 0;
+    double per = fpeg_sweep_estimate(s, FPEG_CHECK_SAMPLE, &used);
+    char total[32];
+    fmt_duration(per * (double)n / threads, total, sizeof total);
+    printf("estimate    %s on %d thread%s (%.3g ms per case on one thread, "
+           "timed on %zu cases)\n",
+           total, threads, threads == 1 ? "" : "s", per * 1e3, used);
+    fflush(stdout);
+    if (bad == n) {
+        fprintf(stderr, "fpeg: sweep: all %zu cases are invalid; case 0: %s\n",
+                n, msg);
+        return FPEG_EXIT_USAGE;
+    }
+    return FPEG_EXIT_OK;
+}
+
+typedef struct {
+    int tty, quiet;
+    double t0, last;
+    size_t start_done; /* cases done before this process ran any */
+} progress;
+
+static void progress_show(progress *p, size_t done, size_t total, int final)
+{
+    if (p->quiet)
+        return;
+    double t = now_s(), el = t - p->t0;
+    if (!final && !p->tty && t - p->last < FPEG_LOG_INTERVAL)
+        return;
+    p->last = t;
+    size_t ran = done - p->start_done;
+    double rate = el > 0 ? (double)ran / el : 0.0;
+    double left = rate > 0 ? (double)(total - done) / rate : NAN;
+    char e[32], l[32];
+    fmt_duration(el, e, sizeof e);
+    fmt_duration(left, l, sizeof l);
+    double pct = 100.0 * (double)done / (double)total;
+    if (p->tty) {
+        fprintf(stderr,
+                "\r%zu/%zu cases (%.1f%%)  %.0f cases/s  elapsed %s  left %s"
+                "\033[K",
+                done, total, pct, rate, e, l);
+        if (final)
+            fputs("\r\033[K", stderr);
+    } else {
+        fprintf(stderr,
+                "fpeg: sweep: %zu of %zu cases (%.1f%%), %.0f cases/s, "
+                "elapsed %s, left %s\n",
+                done, total, pct, rate, e, final ? "0.0 s" : l);
+    }
+    fflush(stderr);
+}
+
+/* "1200 ok, 71 collision" */
+static void status_summary(const fpeg_result *r, size_t n, char *buf,
+                           size_t len)
+{
+    size_t count[FPEG_STATUS_COUNT] = {0};
+    for (size_t i = 0; i < n; i++)
+        if ((int)r[i].status >= 0 && r[i].status < FPEG_STATUS_COUNT)
+            count[r[i].status]++;
+    buf[0] = '\0';
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++) {
+        if (!count[k])
+            continue;
+        size_t at = strlen(buf);
+        snprintf(buf + at, len - at, "%s%zu %s", at ? ", " : "", count[k],
+                 fpeg_status_str((fpeg_status)k));
+    }
+}
+
+/* Sizes the next slab from the rate of the last one: about
+ * FPEG_SLAB_SECONDS of work, at least a block per lane set, growing at most
+ * fourfold a step. */
+static size_t next_slab(size_t last, size_t ran, double dt, int threads)
+{
+    size_t lo = (size_t)threads * FPEG_LANES * 8, hi = (size_t)1 << 20;
+    size_t want = last;
+    if (ran > 0 && dt > 0)
+        want = (size_t)((double)ran / dt * FPEG_SLAB_SECONDS);
+    if (want > 4 * last)
+        want = 4 * last;
+    if (want < lo)
+        want = lo;
+    if (want > hi)
+        want = hi;
+    return want;
+}
+
+typedef struct {
+    const char *spec_path, *out_opt;
+    int threads, resume, force, quiet;
+} sweep_opts;
+
+static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
+                     const char *cmdline)
+{
+    char err[1024], msg[512] = "";
+    size_t n = fpeg_spec_case_count(s);
+    int threads = fpeg_sweep_threads(o->threads);
+
+    if (!fpeg_sweep_any_valid(s, msg, sizeof msg)) {
+        fprintf(stderr, "fpeg: sweep: all %zu cases of '%s' are invalid; case "
+                        "0: %s\n",
+                n, s->path, msg);
+        return FPEG_EXIT_USAGE;
+    }
+    fpeg_sweep *w = fpeg_sweep_create(s, out, err, sizeof err);
+    if (!w) {
+        fprintf(stderr, "fpeg: sweep: %s\n", err);
+        return FPEG_EXIT_FAIL;
+    }
+    const char *jpath = fpeg_sweep_journal_path(w);
+    int have_out = file_exists(out), have_journal = file_exists(jpath);
+    int resume = 0, rc;
+    char now[40], note[4096];
+    fpeg_sweep_utc_now(now, sizeof now);
+
+    if (o->resume && have_journal) {
+        resume = 1;
+    } else if (o->resume && have_out) {
+        fprintf(stderr,
+                "fpeg: sweep: --resume: '%s' exists and there is no journal "
+                "'%s' to resume; use --force to overwrite it\n",
+                out, jpath);
+        fpeg_sweep_destroy(w);
+        return FPEG_EXIT_USAGE;
+    } else if (!o->force && have_out) {
+        fprintf(stderr,
+                "fpeg: sweep: '%s' exists; use --force to overwrite it or "
+                "--resume to continue an interrupted run\n",
+                out);
+        fpeg_sweep_destroy(w);
+        return FPEG_EXIT_USAGE;
+    } else if (!o->force && !o->resume && have_journal) {
+        fprintf(stderr,
+                "fpeg: sweep: '%s' holds an interrupted run; use --resume to "
+                "continue it or --force to start over\n",
+                jpath);
+        fpeg_sweep_destroy(w);
+        return FPEG_EXIT_USAGE;
+    } else if (o->resume && !o->quiet) {
+        fprintf(stderr, "fpeg: sweep: no journal '%s'; starting from the "
+                        "first case\n",
+                jpath);
+    }
+
+    if (resume) {
+        rc = fpeg_sweep_resume(w, err, sizeof err);
+        if (rc != 0) {
+            if (rc == FPEG_SWEEP_EINVAL)
+                fprintf(stderr, "fpeg: sweep: %s; rerun with --force\n", err);
+            else
+                fprintf(stderr, "fpeg: sweep: %s\n", err);
+            fpeg_sweep_destroy(w);
+            return rc == FPEG_SWEEP_EFAIL ? FPEG_EXIT_FAIL : FPEG_EXIT_USAGE;
+        }
+        if (!o->quiet) {
+            fprintf(stderr, "fpeg: sweep: resuming '%s': %zu of %zu cases done",
+                    out, fpeg_sweep_done(w), n);
+            if (fpeg_sweep_dropped_bytes(w))
+                fprintf(stderr, " (ignored %llu bytes of a torn or damaged "
+                                "journal tail)",
+                        fpeg_sweep_dropped_bytes(w));
+            fputc('\n', stderr);
+        }
+    } else {
+        snprintf(note, sizeof note, "%s %s", now, cmdline);
+        rc = fpeg_sweep_begin(w, note, err, sizeof err);
+        if (rc != 0) {
+            fprintf(stderr, "fpeg: sweep: %s\n", err);
+            fpeg_sweep_destroy(w);
+            return rc == FPEG_SWEEP_EFAIL ? FPEG_EXIT_FAIL : FPEG_EXIT_USAGE;
+        }
+    }
+
+    struct sigaction sa, old_int, old_term;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = fpeg_sweep_on_signal;
+    sigemptyset(&sa.sa_mask);
+    /* SA_RESETHAND: a second signal is not caught, so a second ^C stops at
+     * once (the journal is still good up to its last whole record). */
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    fpeg_sweep_signal = 0;
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+
+    progress pr = {isatty(STDERR_FILENO), o->quiet, now_s(), 0.0,
+                   fpeg_sweep_done(w)};
+    pr.last = pr.t0;
+    size_t slab = (size_t)threads * FPEG_LANES * 8;
+    int status = FPEG_EXIT_OK;
+    while (fpeg_sweep_done(w) < n) {
+        if (fpeg_sweep_signal)
+            break;
+        size_t ran;
+        double t = now_s();
+        if (fpeg_sweep_step(w, slab, threads, &ran, err, sizeof err) != 0) {
+            fprintf(stderr, "%sfpeg: sweep: %s\n", pr.tty && !pr.quiet ? "\n" : "",
+                    err);
+            status = FPEG_EXIT_FAIL;
+            break;
+        }
+        slab = next_slab(slab, ran, now_s() - t, threads);
+        progress_show(&pr, fpeg_sweep_done(w), n, 0);
+    }
+    int sig = fpeg_sweep_signal;
+    if (status == FPEG_EXIT_OK && fpeg_sweep_done(w) < n) {
+        /* Stopped by a signal: the journal holds every finished slab. */
+        if (pr.tty && !pr.quiet)
+            fputs("\r\033[K", stderr);
+        char again[8192] = "fpeg sweep";
+        append_shell_word(again, sizeof again, o->spec_path);
+        append_shell_word(again, sizeof again, "-o");
+        append_shell_word(again, sizeof again, out);
+        append_shell_word(again, sizeof again, "--resume");
+        fprintf(stderr,
+                "fpeg: sweep: interrupted after %zu of %zu cases; resume "
+                "with: %s\n",
+                fpeg_sweep_done(w), n, again);
+        status = sig == SIGTERM ? 143 : 130;
+    }
+    if (status == FPEG_EXIT_OK) {
+        progress_show(&pr, n, n, 1);
+        char history[8192];
+        if (resume)
+            snprintf(history, sizeof history,
+                     "%s\n%s %s (resumed after %zu of %zu cases)",
+                     fpeg_sweep_note(w), now, cmdline, fpeg_sweep_resumed(w),
+                     n);
+        else
+            snprintf(history, sizeof history, "%s", fpeg_sweep_note(w));
+        char title[1024];
+        snprintf(title, sizeof title, "fpeg sweep of %s", s->path);
+        fpeg_h5_meta meta;
+        memset(&meta, 0, sizeof meta);
+        meta.title = s->title ? s->title : title;
+        meta.history = history;
+        meta.threads = threads;
+        if (fpeg_sweep_finish(w, &meta, err, sizeof err) != 0) {
+            fprintf(stderr, "fpeg: sweep: %s\n", err);
+            status = FPEG_EXIT_FAIL;
+        } else {
+            char counts[512], el[32];
+            status_summary(fpeg_sweep_results(w), n, counts, sizeof counts);
+            fmt_duration(now_s() - pr.t0, el, sizeof el);
+            printf("wrote %s (%zu cases: %s) in %s\n", out, n, counts, el);
+        }
+    }
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+    fpeg_sweep_destroy(w);
+    return status;
+}
+
+int fpeg_cli_sweep(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"output", required_argument, NULL, 'o'},
+        {"threads", required_argument, NULL, 'j'},
+        {"resume", no_argument, NULL, 1},
+        {"force", no_argument, NULL, 2},
+        {"quiet", no_argument, NULL, 'q'},
+        {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    sweep_opts o = {NULL, NULL, 0, 0, 0, 0};
+    char err[2048];
+    optind = 1;
+    opterr = 0;
+    int c;
+    while ((c = getopt_long(argc, argv, ":o:j:qh", opts, NULL)) != -1) {
+        switch (c) {
+        case 'o':
+            if (!optarg[0]) {
+                fprintf(stderr, "fpeg: sweep: --output: empty file name\n");
+                return FPEG_EXIT_USAGE;
+            }
+            o.out_opt = optarg;
+            break;
+        case 'j':
+            if (parse_threads(optarg, &o.threads)) {
+                fprintf(stderr,
+                        "fpeg: sweep: --threads: '%s' is not a whole number "
+                        "from 1 to 4096\n",
+                        optarg);
+                return FPEG_EXIT_USAGE;
+            }
+            break;
+        case 1:
+            o.resume = 1;
+            break;
+        case 2:
+            o.force = 1;
+            break;
+        case 'q':
+            o.quiet = 1;
+            break;
+        case 'h':
+            sweep_usage(stdout);
+            return FPEG_EXIT_OK;
+        case ':':
+            fprintf(stderr, "fpeg: sweep: option '%s' requires an argument\n",
+                    argv[optind - 1]);
+            fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
+            return FPEG_EXIT_USAGE;
+        default:
+            fprintf(stderr, "fpeg: sweep: unrecognized option '%s'\n",
+                    argv[optind - 1]);
+            fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
+            return FPEG_EXIT_USAGE;
+        }
+    }
+    int check = 0;
+    if (optind < argc && !strcmp(argv[optind], "check")) {
+        check = 1;
+        optind++;
+    }
+    if (optind >= argc) {
+        fprintf(stderr, "fpeg: sweep: %smissing SPEC (a sweeps/*.yaml file)\n",
+                check ? "check: " : "");
+        fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
+        return FPEG_EXIT_USAGE;
+    }
+    if (optind + 1 < argc) {
+        fprintf(stderr, "fpeg: sweep: unexpected argument '%s'\n",
+                argv[optind + 1]);
+        return FPEG_EXIT_USAGE;
+    }
+    if (o.resume && o.force) {
+        fprintf(stderr, "fpeg: sweep: --resume and --force exclude each other\n");
+        return FPEG_EXIT_USAGE;
+    }
+    o.spec_path = argv[optind];
+
+    fpeg_spec *s = fpeg_spec_load(o.spec_path, FPEG_SPEC_EXPECT_SWEEP, err,
+                                  sizeof err);
+    if (!s) {
+        fprintf(stderr, "%s\n", err);
+        return FPEG_EXIT_USAGE;
+    }
+    char *out = output_path(o.out_opt, s, o.spec_path);
+    if (!out) {
+        fprintf(stderr, "fpeg: sweep: out of memory\n");
+        fpeg_spec_destroy(s);
+        return FPEG_EXIT_FAIL;
+    }
+    int rc;
+    if (check) {
+        rc = sweep_check(s, out, fpeg_sweep_threads(o.threads));
+    } else {
+        char cmdline[4096] = "fpeg";
+        for (int i = 0; i < argc; i++)
+            append_shell_word(cmdline, sizeof cmdline, argv[i]);
+        rc = sweep_run(s, out, &o, cmdline);
+    }
+    free(out);
+    fpeg_spec_destroy(s);
+    return rc;
+}

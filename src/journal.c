@@ -1,0 +1,551 @@
+/* fpeg: the sweep journal (see journal.h).  Records are checksummed with
+ * 64-bit FNV-1a (Fowler, Noll, Vo; IETF draft-eastlake-fnv), which is enough
+ * to tell a torn or garbled record from a whole one; it is not meant to
+ * resist deliberate tampering. */
+#define _DEFAULT_SOURCE
+
+#include "journal.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define FPEG_JOURNAL_MAGIC "FPEGJRNL"
+#define FPEG_JOURNAL_BOM 0x01020304u
+/* Fixed part of the header, up to and including the note length. */
+#define FPEG_JOURNAL_FIXED 252u
+/* Records read or written per system call. */
+#define FPEG_JOURNAL_CHUNK 256u
+
+/* A record: index, status, a zero word, the outputs, the five energy terms,
+ * the checksum of all of that. */
+#define FPEG_JOURNAL_REC_DATA (8u + 4u + 4u + 8u * FPEG_OUT_COUNT + 8u * 5u)
+#define FPEG_JOURNAL_REC (FPEG_JOURNAL_REC_DATA + 8u)
+
+struct fpeg_journal {
+    int fd;
+    char *path;
+    uint64_t end;       /* offset just past the last good record */
+    uint64_t read_pos;  /* next record to read */
+    uint64_t dropped;   /* bytes after `end` found bad */
+    int reading;        /* 1 until fpeg_journal_next reaches the end */
+    unsigned char *buf; /* FPEG_JOURNAL_CHUNK records */
+};
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+static int fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt,
+                             ...);
+
+static int fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt,
+                             ...)
+{
+    va_list ap;
+    if (err && errlen) {
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return rc;
+}
+
+static uint64_t fpeg_fnv1a(const unsigned char *p, size_t n)
+{
+    uint64_t h = 14695981039346656037u;
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 1099511628211u;
+    }
+    return h;
+}
+
+/* Cursor over a byte buffer, native byte order. */
+typedef struct {
+    unsigned char *p;
+    size_t at;
+} fpeg_jbuf;
+
+static void fpeg_put(fpeg_jbuf *b, const void *v, size_t n)
+{
+    memcpy(b->p + b->at, v, n);
+    b->at += n;
+}
+
+static void fpeg_put_u32(fpeg_jbuf *b, uint32_t v) { fpeg_put(b, &v, 4); }
+static void fpeg_put_i32(fpeg_jbuf *b, int v)
+{
+    int32_t w = (int32_t)v;
+    fpeg_put(b, &w, 4);
+}
+static void fpeg_put_u64(fpeg_jbuf *b, uint64_t v) { fpeg_put(b, &v, 8); }
+static void fpeg_put_f64(fpeg_jbuf *b, double v) { fpeg_put(b, &v, 8); }
+
+static void fpeg_get(fpeg_jbuf *b, void *v, size_t n)
+{
+    memcpy(v, b->p + b->at, n);
+    b->at += n;
+}
+
+static uint32_t fpeg_get_u32(fpeg_jbuf *b)
+{
+    uint32_t v;
+    fpeg_get(b, &v, 4);
+    return v;
+}
+static int fpeg_get_i32(fpeg_jbuf *b)
+{
+    int32_t v;
+    fpeg_get(b, &v, 4);
+    return (int)v;
+}
+static uint64_t fpeg_get_u64(fpeg_jbuf *b)
+{
+    uint64_t v;
+    fpeg_get(b, &v, 8);
+    return v;
+}
+static double fpeg_get_f64(fpeg_jbuf *b)
+{
+    double v;
+    fpeg_get(b, &v, 8);
+    return v;
+}
+
+size_t fpeg_journal_record_size(void) { return FPEG_JOURNAL_REC; }
+
+static void fpeg_put_text(fpeg_jbuf *b, const char *s, size_t field)
+{
+    size_t n = strnlen(s, field);
+    memset(b->p + b->at, 0, field);
+    memcpy(b->p + b->at, s, n);
+    b->at += field;
+}
+
+static void fpeg_get_text(fpeg_jbuf *b, char *s, size_t field, size_t cap)
+{
+    size_t n = field < cap - 1 ? field : cap - 1;
+    memcpy(s, b->p + b->at, n);
+    s[n] = '\0';
+    b->at += field;
+}
+
+/* Serialises the header into buf (at least FPEG_JOURNAL_FIXED + note + 8
+ * bytes); returns its length. */
+static size_t fpeg_journal_header(const fpeg_journal_info *in,
+                                  unsigned char *buf)
+{
+    fpeg_jbuf b = {buf, 0};
+    size_t note_len = strnlen(in->note, FPEG_JOURNAL_NOTE_MAX - 1);
+    fpeg_put(&b, FPEG_JOURNAL_MAGIC, 8);
+    fpeg_put_u32(&b, FPEG_JOURNAL_VERSION);
+    fpeg_put_u32(&b, FPEG_JOURNAL_BOM);
+    fpeg_put_u32(&b, (uint32_t)(FPEG_JOURNAL_FIXED + note_len + 8u));
+    fpeg_put_u32(&b, FPEG_JOURNAL_REC);
+    fpeg_put_u32(&b, FPEG_OUT_COUNT);
+    fpeg_put_i32(&b, in->model);
+    fpeg_put_u64(&b, in->ncases);
+    fpeg_put_text(&b, in->spec_sha256, 64);
+    fpeg_put_text(&b, in->cases_sha256, 64);
+    fpeg_put_i32(&b, in->integ.steps_per_cycle);
+    fpeg_put_i32(&b, in->integ.max_cycles);
+    fpeg_put_f64(&b, in->integ.rtol);
+    fpeg_put_f64(&b, in->integ.t_max);
+    fpeg_put_i32(&b, in->integ.accelerate);
+    fpeg_put_i32(&b, in->integ.split);
+    fpeg_put_i32(&b, in->integ.time_transform);
+    fpeg_put_i32(&b, in->integ.paper_sign);
+    fpeg_put_i32(&b, in->integ.gamma_constant);
+    fpeg_put_i32(&b, 0);
+    fpeg_put_text(&b, in->start_time, FPEG_JOURNAL_TIME_LEN);
+    fpeg_put_u32(&b, (uint32_t)note_len);
+    /* b.at == FPEG_JOURNAL_FIXED here */
+    fpeg_put(&b, in->note, note_len);
+    fpeg_put_u64(&b, fpeg_fnv1a(buf, b.at));
+    return b.at;
+}
+
+/* Writes all of buf at offset, riding out short writes and EINTR. */
+static int fpeg_pwrite_all(int fd, const unsigned char *buf, size_t n,
+                           uint64_t off)
+{
+    while (n > 0) {
+        ssize_t w = pwrite(fd, buf, n, (off_t)off);
+        if (w < 0) {
+            if (errno == EINTR)
+                continue;
+            return -1;
+        }
+        buf += w;
+        n -= (size_t)w;
+        off += (uint64_t)w;
+    }
+    return 0;
+}
+
+/* Reads up to n bytes at offset; returns the count (short only at EOF). */
+static ssize_t fpeg_pread_all(int fd, unsigned char *buf, size_t n,
+                              uint64_t off)
+{
+    size_t got = 0;
+    while (got < n) {
+        ssize_t r = pread(fd, buf + got, n - got, (off_t)(off + got));
+        if (r < 0) {
+            if (errno == EINTR)
+                continue;
+            return -1;
+        }
+        if (r == 0)
+            break;
+        got += (size_t)r;
+    }
+    return (ssize_t)got;
+}
+
+static int fpeg_fsync_dir(const char *path)
+{
+    char *dir = strdup(path);
+    if (!dir)
+        return -1;
+    char *slash = strrchr(dir, '/');
+    const char *d = dir;
+    if (!slash)
+        d = ".";
+    else if (slash == dir)
+        slash[1] = '\0';
+    else
+        *slash = '\0';
+    int fd = open(d, O_RDONLY | O_CLOEXEC);
+    int rc = -1;
+    if (fd >= 0) {
+        rc = fsync(fd);
+        /* Some file systems cannot sync a directory; that is not a failure
+         * of ours. */
+        if (rc != 0 && (errno == EINVAL || errno == EBADF))
+            rc = 0;
+        close(fd);
+    }
+    free(dir);
+    return rc;
+}
+
+static fpeg_journal *fpeg_journal_alloc(const char *path)
+{
+    fpeg_journal *j = calloc(1, sizeof *j);
+    if (!j)
+        return NULL;
+    j->fd = -1;
+    j->path = strdup(path);
+    j->buf = malloc((size_t)FPEG_JOURNAL_CHUNK * FPEG_JOURNAL_REC);
+    if (!j->path || !j->buf) {
+        free(j->path);
+        free(j->buf);
+        free(j);
+        return NULL;
+    }
+    return j;
+}
+
+void fpeg_journal_close(fpeg_journal *j)
+{
+    if (!j)
+        return;
+    if (j->fd >= 0)
+        close(j->fd); /* releases the flock */
+    free(j->path);
+    free(j->buf);
+    free(j);
+}
+
+static int fpeg_journal_lock(fpeg_journal *j, char *err, size_t errlen)
+{
+    while (flock(j->fd, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EINTR)
+            continue;
+        if (errno == EWOULDBLOCK)
+            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EBUSY,
+                                     "journal '%s' is in use by another fpeg "
+                                     "sweep",
+                                     j->path);
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "cannot lock journal '%s': %s", j->path,
+                                 strerror(errno));
+    }
+    return 0;
+}
+
+fpeg_journal *fpeg_journal_create(const char *path,
+                                  const fpeg_journal_info *info, int *rc,
+                                  char *err, size_t errlen)
+{
+    unsigned char hdr[FPEG_JOURNAL_FIXED + FPEG_JOURNAL_NOTE_MAX + 8];
+    fpeg_journal *j = fpeg_journal_alloc(path);
+    int r = FPEG_JOURNAL_EIO;
+    if (!j) {
+        fpeg_journal_fail(err, errlen, r, "out of memory");
+        goto fail;
+    }
+    /* No O_TRUNC: a journal another sweep holds must survive our attempt. */
+    j->fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (j->fd < 0) {
+        fpeg_journal_fail(err, errlen, r, "cannot create journal '%s': %s",
+                          path, strerror(errno));
+        goto fail;
+    }
+    if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
+        goto fail;
+    r = FPEG_JOURNAL_EIO;
+    size_t n = fpeg_journal_header(info, hdr);
+    if (ftruncate(j->fd, 0) != 0 || fpeg_pwrite_all(j->fd, hdr, n, 0) != 0 ||
+        fsync(j->fd) != 0 || fpeg_fsync_dir(path) != 0) {
+        fpeg_journal_fail(err, errlen, r, "cannot write journal '%s': %s",
+                          path, strerror(errno));
+        goto fail;
+    }
+    j->end = j->read_pos = n;
+    j->reading = 0;
+    if (rc)
+        *rc = 0;
+    return j;
+fail:
+    fpeg_journal_close(j);
+    if (rc)
+        *rc = r;
+    return NULL;
+}
+
+fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
+                                int *rc, char *err, size_t errlen)
+{
+    unsigned char hdr[FPEG_JOURNAL_FIXED + FPEG_JOURNAL_NOTE_MAX + 8];
+    fpeg_journal *j = fpeg_journal_alloc(path);
+    int r = FPEG_JOURNAL_EIO;
+    if (!j) {
+        fpeg_journal_fail(err, errlen, r, "out of memory");
+        goto fail;
+    }
+    j->fd = open(path, O_RDWR | O_CLOEXEC);
+    if (j->fd < 0) {
+        fpeg_journal_fail(err, errlen, r, "cannot open journal '%s': %s", path,
+                          strerror(errno));
+        goto fail;
+    }
+    if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
+        goto fail;
+    ssize_t got = fpeg_pread_all(j->fd, hdr, FPEG_JOURNAL_FIXED, 0);
+    if (got < 0) {
+        r = FPEG_JOURNAL_EIO;
+        fpeg_journal_fail(err, errlen, r, "cannot read journal '%s': %s", path,
+                          strerror(errno));
+        goto fail;
+    }
+    r = FPEG_JOURNAL_EBAD;
+    fpeg_jbuf b = {hdr, 0};
+    if ((size_t)got < FPEG_JOURNAL_FIXED ||
+        memcmp(hdr, FPEG_JOURNAL_MAGIC, 8) != 0) {
+        fpeg_journal_fail(err, errlen, r,
+                          "'%s' is not an fpeg sweep journal (or its header "
+                          "is cut short)",
+                          path);
+        goto fail;
+    }
+    b.at = 8;
+    uint32_t version = fpeg_get_u32(&b), bom = fpeg_get_u32(&b);
+    uint32_t hsize = fpeg_get_u32(&b), rsize = fpeg_get_u32(&b);
+    uint32_t nout = fpeg_get_u32(&b);
+    if (bom != FPEG_JOURNAL_BOM) {
+        fpeg_journal_fail(err, errlen, r,
+                          "journal '%s' was written on a machine of another "
+                          "byte order",
+                          path);
+        goto fail;
+    }
+    if (version != FPEG_JOURNAL_VERSION || rsize != FPEG_JOURNAL_REC ||
+        nout != FPEG_OUT_COUNT) {
+        fpeg_journal_fail(err, errlen, r,
+                          "journal '%s' has format version %u with %u outputs "
+                          "per record; this fpeg writes version %u with %u",
+                          path, (unsigned)version, (unsigned)nout,
+                          (unsigned)FPEG_JOURNAL_VERSION,
+                          (unsigned)FPEG_OUT_COUNT);
+        goto fail;
+    }
+    if (hsize < FPEG_JOURNAL_FIXED + 8 || hsize > sizeof hdr) {
+        fpeg_journal_fail(err, errlen, r, "journal '%s': damaged header", path);
+        goto fail;
+    }
+    got = fpeg_pread_all(j->fd, hdr + FPEG_JOURNAL_FIXED,
+                         hsize - FPEG_JOURNAL_FIXED, FPEG_JOURNAL_FIXED);
+    uint64_t sum;
+    if (got != (ssize_t)(hsize - FPEG_JOURNAL_FIXED) ||
+        (memcpy(&sum, hdr + hsize - 8, 8), sum != fpeg_fnv1a(hdr, hsize - 8))) {
+        fpeg_journal_fail(err, errlen, r, "journal '%s': damaged header", path);
+        goto fail;
+    }
+    memset(info, 0, sizeof *info);
+    info->model = fpeg_get_i32(&b);
+    info->ncases = fpeg_get_u64(&b);
+    fpeg_get_text(&b, info->spec_sha256, 64, sizeof info->spec_sha256);
+    fpeg_get_text(&b, info->cases_sha256, 64, sizeof info->cases_sha256);
+    info->integ.steps_per_cycle = fpeg_get_i32(&b);
+    info->integ.max_cycles = fpeg_get_i32(&b);
+    info->integ.rtol = fpeg_get_f64(&b);
+    info->integ.t_max = fpeg_get_f64(&b);
+    info->integ.accelerate = fpeg_get_i32(&b);
+    info->integ.split = fpeg_get_i32(&b);
+    info->integ.time_transform = fpeg_get_i32(&b);
+    info->integ.paper_sign = fpeg_get_i32(&b);
+    info->integ.gamma_constant = fpeg_get_i32(&b);
+    (void)fpeg_get_i32(&b);
+    fpeg_get_text(&b, info->start_time, FPEG_JOURNAL_TIME_LEN,
+                  sizeof info->start_time);
+    uint32_t note_len = fpeg_get_u32(&b);
+    if (note_len != hsize - FPEG_JOURNAL_FIXED - 8) {
+        fpeg_journal_fail(err, errlen, r, "journal '%s': damaged header", path);
+        goto fail;
+    }
+    fpeg_get_text(&b, info->note, note_len, sizeof info->note);
+    j->end = j->read_pos = hsize;
+    j->reading = 1;
+    if (rc)
+        *rc = 0;
+    return j;
+fail:
+    fpeg_journal_close(j);
+    if (rc)
+        *rc = r;
+    return NULL;
+}
+
+static void fpeg_journal_encode(unsigned char *rec, uint64_t index,
+                                const fpeg_result *r)
+{
+    fpeg_jbuf b = {rec, 0};
+    fpeg_put_u64(&b, index);
+    fpeg_put_i32(&b, (int)r->status);
+    fpeg_put_u32(&b, 0);
+    for (int k = 0; k < FPEG_OUT_COUNT; k++)
+        fpeg_put_f64(&b, r->v[k]);
+    fpeg_put_f64(&b, r->w_gas);
+    fpeg_put_f64(&b, r->e_load);
+    fpeg_put_f64(&b, r->e_visc);
+    fpeg_put_f64(&b, r->q_added);
+    fpeg_put_f64(&b, r->u_scav);
+    fpeg_put_u64(&b, fpeg_fnv1a(rec, FPEG_JOURNAL_REC_DATA));
+}
+
+/* 1 for a whole record with a good checksum and a known status. */
+static int fpeg_journal_decode(unsigned char *rec, uint64_t *index,
+                               fpeg_result *r)
+{
+    fpeg_jbuf b = {rec, 0};
+    uint64_t sum;
+    memcpy(&sum, rec + FPEG_JOURNAL_REC_DATA, 8);
+    if (sum != fpeg_fnv1a(rec, FPEG_JOURNAL_REC_DATA))
+        return 0;
+    *index = fpeg_get_u64(&b);
+    int st = fpeg_get_i32(&b);
+    if (st < 0 || st >= FPEG_STATUS_COUNT || fpeg_get_u32(&b) != 0)
+        return 0;
+    r->status = (fpeg_status)st;
+    for (int k = 0; k < FPEG_OUT_COUNT; k++)
+        r->v[k] = fpeg_get_f64(&b);
+    r->w_gas = fpeg_get_f64(&b);
+    r->e_load = fpeg_get_f64(&b);
+    r->e_visc = fpeg_get_f64(&b);
+    r->q_added = fpeg_get_f64(&b);
+    r->u_scav = fpeg_get_f64(&b);
+    return 1;
+}
+
+int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
+                      char *err, size_t errlen)
+{
+    unsigned char rec[FPEG_JOURNAL_REC];
+    if (!j->reading)
+        return 0;
+    ssize_t got = fpeg_pread_all(j->fd, rec, sizeof rec, j->read_pos);
+    if (got < 0)
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "cannot read journal '%s': %s", j->path,
+                                 strerror(errno));
+    if (got == (ssize_t)sizeof rec && fpeg_journal_decode(rec, index, r)) {
+        j->read_pos += sizeof rec;
+        j->end = j->read_pos;
+        return 1;
+    }
+    /* The end, clean or not: what follows the last good record is dropped. */
+    j->reading = 0;
+    struct stat st;
+    if (fstat(j->fd, &st) != 0)
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "cannot stat journal '%s': %s", j->path,
+                                 strerror(errno));
+    j->dropped = (uint64_t)st.st_size > j->end ? (uint64_t)st.st_size - j->end
+                                               : 0;
+    return 0;
+}
+
+uint64_t fpeg_journal_dropped_bytes(const fpeg_journal *j)
+{
+    return j->dropped;
+}
+
+int fpeg_journal_append(fpeg_journal *j, const size_t *index,
+                        const fpeg_result *results, size_t n, char *err,
+                        size_t errlen)
+{
+    if (j->reading)
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "journal '%s': append before its records "
+                                 "were read",
+                                 j->path);
+    if (j->dropped) {
+        /* A torn tail: cut it off so the new records follow the good ones. */
+        if (ftruncate(j->fd, (off_t)j->end) != 0)
+            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                     "cannot truncate journal '%s': %s",
+                                     j->path, strerror(errno));
+        j->dropped = 0;
+    }
+    size_t done = 0;
+    while (done < n) {
+        size_t m = n - done < FPEG_JOURNAL_CHUNK ? n - done : FPEG_JOURNAL_CHUNK;
+        for (size_t k = 0; k < m; k++)
+            fpeg_journal_encode(j->buf + k * FPEG_JOURNAL_REC,
+                                (uint64_t)index[done + k], &results[done + k]);
+        if (fpeg_pwrite_all(j->fd, j->buf, m * FPEG_JOURNAL_REC, j->end) != 0)
+            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                     "cannot write journal '%s': %s", j->path,
+                                     strerror(errno));
+        j->end += m * FPEG_JOURNAL_REC;
+        done += m;
+    }
+    if (fsync(j->fd) != 0)
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "cannot sync journal '%s': %s", j->path,
+                                 strerror(errno));
+    return 0;
+}
+
+int fpeg_journal_remove(const char *path, char *err, size_t errlen)
+{
+    if (unlink(path) != 0) {
+        if (errno == ENOENT)
+            return 0;
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "cannot remove journal '%s': %s", path,
+                                 strerror(errno));
+    }
+    if (fpeg_fsync_dir(path) != 0)
+        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                 "cannot sync the directory of '%s': %s", path,
+                                 strerror(errno));
+    return 0;
+}

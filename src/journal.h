@@ -1,0 +1,70 @@
+/* fpeg: the sweep journal "<OUT>.partial", private to the library.
+ *
+ * An append-only binary file: a header naming the sweep (spec sha256, case
+ * count, model, integrator), then one fixed-size record per finished case
+ * {case index, result}, each closed by an FNV-1a checksum, so a torn or
+ * damaged tail is detected and ignored.  Everything is written in the
+ * machine's byte order; the header holds a byte-order mark and the record
+ * layout, so a journal from another build or machine is refused rather than
+ * misread.  The open file carries an exclusive flock(2): two sweeps cannot
+ * write one journal. */
+#ifndef FPEG_JOURNAL_H
+#define FPEG_JOURNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fpeg/engine.h"
+
+#define FPEG_JOURNAL_VERSION 1
+#define FPEG_JOURNAL_TIME_LEN 32  /* "2024-05-01T12:00:00Z" and the NUL */
+#define FPEG_JOURNAL_NOTE_MAX 4096
+
+/* What a journal was written for. */
+typedef struct {
+    char spec_sha256[65];
+    char cases_sha256[65];   /* "" unless the spec reads a CSV */
+    uint64_t ncases;
+    int model;               /* fpeg_model */
+    fpeg_integrator integ;
+    char start_time[FPEG_JOURNAL_TIME_LEN]; /* ISO 8601 UTC of the first run */
+    char note[FPEG_JOURNAL_NOTE_MAX];       /* the caller's text (history) */
+} fpeg_journal_info;
+
+typedef struct fpeg_journal fpeg_journal;
+
+/* Return codes: 0 ok; FPEG_JOURNAL_EIO for a failing system call (message
+ * names the file and the call); FPEG_JOURNAL_EBAD for a file that is not a
+ * journal this build can read; FPEG_JOURNAL_EBUSY for a journal another
+ * process holds. */
+enum { FPEG_JOURNAL_EIO = -1, FPEG_JOURNAL_EBAD = -2, FPEG_JOURNAL_EBUSY = -3 };
+
+/* Creates path (replacing what is there once the lock is held), writes and
+ * syncs the header and the directory entry.  *rc gets the return code. */
+fpeg_journal *fpeg_journal_create(const char *path,
+                                  const fpeg_journal_info *info, int *rc,
+                                  char *err, size_t errlen);
+/* Opens an existing journal for resuming: checks and reads the header into
+ * *info; records are then read with fpeg_journal_next. */
+fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
+                                int *rc, char *err, size_t errlen);
+/* The next good record: 1 with *index and *r filled, 0 at the end (a clean
+ * end, a short record or a bad checksum: everything from there on is
+ * dropped, and the next append overwrites it), or FPEG_JOURNAL_EIO. */
+int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
+                      char *err, size_t errlen);
+/* Bytes after the last good record that fpeg_journal_next gave up on. */
+uint64_t fpeg_journal_dropped_bytes(const fpeg_journal *j);
+/* Appends n records (results[k] of case index[k]), then fsyncs. */
+int fpeg_journal_append(fpeg_journal *j, const size_t *index,
+                        const fpeg_result *results, size_t n, char *err,
+                        size_t errlen);
+/* Closes (and unlocks) the file; the journal stays on disk.  NULL: no-op. */
+void fpeg_journal_close(fpeg_journal *j);
+/* Removes path and syncs its directory.  A missing file is not an error. */
+int fpeg_journal_remove(const char *path, char *err, size_t errlen);
+
+/* Size in bytes of one record on disk. */
+size_t fpeg_journal_record_size(void);
+
+#endif

@@ -1,0 +1,548 @@
+/* fpeg: the sweep driver (see include/fpeg/sweep.h).
+ *
+ * Why a journal and not the HDF5 file itself: HDF5 1.10 (Debian's) keeps
+ * metadata in its cache while a file is open for writing, and a process
+ * killed then leaves a file that cannot be opened at all (the single-writer
+ * / multiple-reader mode of 1.10 does not make a writer crash-safe either).
+ * So a sweep keeps its results in memory and, after each slab, appends them
+ * to a small append-only journal "<OUT>.partial" (journal.c: checksummed
+ * records, fsync'ed), which survives a kill -9 or a power cut minus the slab
+ * in flight.  Only when every case is done is the HDF5 file written, by
+ * fpeg_h5_write_sweep straight from the results array in slabs (no second
+ * copy), to "<OUT>.tmp" and renamed over OUT; then the journal is removed.
+ * No run leaves a half-written OUT.
+ *
+ * Case inputs are generated per slab from the spec (fpeg_spec_case_params),
+ * never for the whole sweep at once.  HDF5 is only ever called from the
+ * calling thread, outside fpeg_run_batch's OpenMP region: Debian's HDF5 and
+ * its high-level library are not thread-safe. */
+#define _POSIX_C_SOURCE 200809L
+
+#include "fpeg/sweep.h"
+
+#include <math.h>
+#include <omp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "journal.h"
+
+struct fpeg_sweep {
+    const fpeg_spec *spec;
+    char *out;
+    char *journal_path;
+    size_t n;
+    fpeg_result *results;
+    unsigned char *done; /* per case */
+    size_t ndone;
+    size_t resumed;
+    unsigned long long dropped;
+    size_t cursor;       /* no case below this is still to do */
+    fpeg_journal *journal;
+    fpeg_journal_info info;
+    /* slab workspace, grown to the largest slab asked for */
+    size_t cap;
+    size_t *idx;
+    fpeg_params *params;
+    fpeg_result *slab;
+};
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 4, 5)))
+#endif
+static int fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt,
+                           ...);
+
+static int fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt,
+                           ...)
+{
+    va_list ap;
+    if (err && errlen) {
+        va_start(ap, fmt);
+        vsnprintf(err, errlen, fmt, ap);
+        va_end(ap);
+    }
+    return rc;
+}
+
+static double fpeg_sweep_clock(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void fpeg_sweep_utc_now(char *buf, size_t len)
+{
+    time_t t = time(NULL);
+    struct tm tm;
+    if (!len)
+        return;
+    if (!gmtime_r(&t, &tm) || !strftime(buf, len, "%Y-%m-%dT%H:%M:%SZ", &tm))
+        buf[0] = '\0';
+}
+
+static char *fpeg_strdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d)
+        memcpy(d, s, n);
+    return d;
+}
+
+static void fpeg_result_blank(fpeg_result *r)
+{
+    for (int k = 0; k < FPEG_OUT_COUNT; k++)
+        r->v[k] = NAN;
+    r->status = FPEG_STATUS_INVALID;
+    r->w_gas = r->e_load = r->e_visc = r->q_added = r->u_scav = NAN;
+}
+
+fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
+                              char *err, size_t errlen)
+{
+    if (!spec || spec->kind == FPEG_SPEC_OPTIMIZE) {
+        fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                        "not a sweep spec (an optimize spec runs with 'fpeg "
+                        "optimize')");
+        return NULL;
+    }
+    if (!out_path || !out_path[0]) {
+        fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL, "no output path given");
+        return NULL;
+    }
+    size_t n = fpeg_spec_case_count(spec);
+    if (n == 0) {
+        fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL, "'%s' has no cases",
+                        spec->path ? spec->path : "<spec>");
+        return NULL;
+    }
+    fpeg_sweep *w = calloc(1, sizeof *w);
+    if (!w)
+        goto oom;
+    w->spec = spec;
+    w->n = n;
+    w->out = fpeg_strdup(out_path);
+    w->journal_path = malloc(strlen(out_path) + sizeof ".partial");
+    w->results = malloc(n * sizeof *w->results);
+    w->done = calloc(n, 1);
+    if (!w->out || !w->journal_path || !w->results || !w->done)
+        goto oom;
+    strcpy(w->journal_path, out_path);
+    strcat(w->journal_path, ".partial");
+    for (size_t i = 0; i < n; i++)
+        fpeg_result_blank(&w->results[i]);
+
+    fpeg_journal_info *in = &w->info;
+    snprintf(in->spec_sha256, sizeof in->spec_sha256, "%s", spec->sha256);
+    snprintf(in->cases_sha256, sizeof in->cases_sha256, "%s",
+             spec->cases_sha256);
+    in->ncases = (uint64_t)n;
+    in->model = (int)spec->model;
+    in->integ = spec->integ;
+    return w;
+oom:
+    fpeg_sweep_destroy(w);
+    fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+                    "out of memory for the results of %zu cases", n);
+    return NULL;
+}
+
+void fpeg_sweep_destroy(fpeg_sweep *w)
+{
+    if (!w)
+        return;
+    fpeg_journal_close(w->journal);
+    free(w->out);
+    free(w->journal_path);
+    free(w->results);
+    free(w->done);
+    free(w->idx);
+    free(w->params);
+    free(w->slab);
+    free(w);
+}
+
+const char *fpeg_sweep_output(const fpeg_sweep *w) { return w->out; }
+const char *fpeg_sweep_journal_path(const fpeg_sweep *w)
+{
+    return w->journal_path;
+}
+size_t fpeg_sweep_total(const fpeg_sweep *w) { return w->n; }
+size_t fpeg_sweep_done(const fpeg_sweep *w) { return w->ndone; }
+size_t fpeg_sweep_resumed(const fpeg_sweep *w) { return w->resumed; }
+unsigned long long fpeg_sweep_dropped_bytes(const fpeg_sweep *w)
+{
+    return w->dropped;
+}
+const char *fpeg_sweep_start_time(const fpeg_sweep *w)
+{
+    return w->info.start_time;
+}
+const char *fpeg_sweep_note(const fpeg_sweep *w) { return w->info.note; }
+const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w)
+{
+    return w->results;
+}
+
+static int fpeg_sweep_journal_rc(int rc)
+{
+    if (rc == FPEG_JOURNAL_EBUSY)
+        return FPEG_SWEEP_EBUSY;
+    return rc == FPEG_JOURNAL_EBAD ? FPEG_SWEEP_EINVAL : FPEG_SWEEP_EFAIL;
+}
+
+int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err,
+                     size_t errlen)
+{
+    int rc;
+    if (w->journal)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' already begun", w->out);
+    fpeg_sweep_utc_now(w->info.start_time, sizeof w->info.start_time);
+    snprintf(w->info.note, sizeof w->info.note, "%s", note ? note : "");
+    w->journal = fpeg_journal_create(w->journal_path, &w->info, &rc, err,
+                                     errlen);
+    return w->journal ? 0 : fpeg_sweep_journal_rc(rc);
+}
+
+/* Why a journal does not belong to this sweep, or 0. */
+static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
+                            char *err, size_t errlen)
+{
+    const fpeg_spec *s = w->spec;
+    const char *jp = w->journal_path;
+    if (strcmp(j->spec_sha256, w->info.spec_sha256) != 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "spec changed since the interrupted run "
+                               "(sha256 %s vs %s)",
+                               w->info.spec_sha256, j->spec_sha256);
+    if (strcmp(j->cases_sha256, w->info.cases_sha256) != 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "cases file '%s' changed since the interrupted "
+                               "run (sha256 %s vs %s)",
+                               s->cases_path ? s->cases_path : "?",
+                               w->info.cases_sha256, j->cases_sha256);
+    if (j->ncases != w->info.ncases || j->model != w->info.model)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "journal '%s' is of a sweep of %llu %s cases; "
+                               "this one has %llu %s cases",
+                               jp, (unsigned long long)j->ncases,
+                               fpeg_model_str((fpeg_model)j->model),
+                               (unsigned long long)w->info.ncases,
+                               fpeg_model_str(s->model));
+    const fpeg_integrator *a = &j->integ, *b = &w->info.integ;
+    if (a->steps_per_cycle != b->steps_per_cycle ||
+        a->max_cycles != b->max_cycles ||
+        memcmp(&a->rtol, &b->rtol, sizeof a->rtol) != 0 ||
+        memcmp(&a->t_max, &b->t_max, sizeof a->t_max) != 0 ||
+        a->accelerate != b->accelerate || a->split != b->split ||
+        a->time_transform != b->time_transform ||
+        a->paper_sign != b->paper_sign ||
+        a->gamma_constant != b->gamma_constant)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "journal '%s' was run with other integrator "
+                               "settings (steps_per_cycle %d, rtol %g, "
+                               "max_cycles %d)",
+                               jp, a->steps_per_cycle, a->rtol, a->max_cycles);
+    return 0;
+}
+
+int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
+{
+    fpeg_journal_info *ji;
+    int rc;
+    if (w->journal)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' already begun", w->out);
+    ji = malloc(sizeof *ji);
+    if (!ji)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL, "out of memory");
+    fpeg_journal *j = fpeg_journal_open(w->journal_path, ji, &rc, err, errlen);
+    if (!j) {
+        free(ji);
+        return fpeg_sweep_journal_rc(rc);
+    }
+    if ((rc = fpeg_sweep_match(w, ji, err, errlen)) != 0)
+        goto fail;
+    for (;;) {
+        uint64_t i;
+        fpeg_result r;
+        int got = fpeg_journal_next(j, &i, &r, err, errlen);
+        if (got < 0) {
+            rc = FPEG_SWEEP_EFAIL;
+            goto fail;
+        }
+        if (got == 0)
+            break;
+        if (i >= w->n) {
+            /* A whole record of a case that does not exist: the file is not
+             * what it claims; keep what came before. */
+            rc = fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                                 "journal '%s' names case %llu of a sweep of "
+                                 "%zu cases",
+                                 w->journal_path, (unsigned long long)i, w->n);
+            goto fail;
+        }
+        w->results[i] = r;
+        if (!w->done[i]) {
+            w->done[i] = 1;
+            w->ndone++;
+        }
+    }
+    w->resumed = w->ndone;
+    w->dropped = fpeg_journal_dropped_bytes(j);
+    memcpy(w->info.start_time, ji->start_time, sizeof w->info.start_time);
+    memcpy(w->info.note, ji->note, sizeof w->info.note);
+    w->journal = j;
+    free(ji);
+    return 0;
+fail:
+    fpeg_journal_close(j);
+    free(ji);
+    for (size_t i = 0; i < w->n; i++)
+        if (w->done[i]) {
+            w->done[i] = 0;
+            fpeg_result_blank(&w->results[i]);
+        }
+    w->ndone = 0;
+    return rc;
+}
+
+static int fpeg_sweep_reserve(fpeg_sweep *w, size_t m)
+{
+    if (m <= w->cap)
+        return 0;
+    size_t *idx = realloc(w->idx, m * sizeof *idx);
+    if (idx)
+        w->idx = idx;
+    fpeg_params *p = realloc(w->params, m * sizeof *p);
+    if (p)
+        w->params = p;
+    fpeg_result *r = realloc(w->slab, m * sizeof *r);
+    if (r)
+        w->slab = r;
+    if (!idx || !p || !r)
+        return -1;
+    w->cap = m;
+    return 0;
+}
+
+int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads,
+                    size_t *ran, char *err, size_t errlen)
+{
+    size_t m = 0;
+    if (ran)
+        *ran = 0;
+    if (!w->journal)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' not begun", w->out);
+    if (max_cases == 0)
+        return 0;
+    if (max_cases > w->n - w->ndone)
+        max_cases = w->n - w->ndone;
+    if (fpeg_sweep_reserve(w, max_cases) != 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+                               "out of memory for a slab of %zu cases",
+                               max_cases);
+    while (m < max_cases && w->cursor < w->n) {
+        size_t i = w->cursor++;
+        if (w->done[i])
+            continue;
+        w->idx[m] = i;
+        fpeg_spec_case_params(w->spec, i, &w->params[m]);
+        m++;
+    }
+    if (m == 0)
+        return 0;
+    fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab, m,
+                   threads);
+    int rc = fpeg_journal_append(w->journal, w->idx, w->slab, m, err, errlen);
+    if (rc != 0)
+        return fpeg_sweep_journal_rc(rc);
+    for (size_t k = 0; k < m; k++) {
+        w->results[w->idx[k]] = w->slab[k];
+        w->done[w->idx[k]] = 1;
+    }
+    w->ndone += m;
+    if (ran)
+        *ran = m;
+    return 0;
+}
+
+/* The file layout of the spec: its axes, or its varied parameters over
+ * `case` (columns copied out of the row-major case table into cols). */
+static int fpeg_sweep_layout(const fpeg_spec *s, fpeg_h5_layout *lay,
+                             fpeg_h5_coord *c, double **cols)
+{
+    memset(lay, 0, sizeof *lay);
+    lay->model = s->model;
+    *cols = NULL;
+    if (s->kind == FPEG_SPEC_GRID) {
+        lay->kind = FPEG_H5_GRID;
+        lay->ndims = s->naxes;
+        for (int k = 0; k < s->naxes; k++) {
+            const fpeg_param_info *pi =
+                fpeg_param_info_get((fpeg_param_id)s->axes[k].param);
+            c[k].name = pi->name;
+            c[k].dim = pi->dim;
+            c[k].long_name = pi->long_name;
+            c[k].n = s->axes[k].n;
+            c[k].values = s->axes[k].values;
+        }
+        lay->dims = c;
+        return 0;
+    }
+    size_t n = s->ncases, nv = (size_t)s->nvary;
+    lay->kind = FPEG_H5_CASES;
+    lay->ncases = n;
+    lay->nvars = s->nvary;
+    if (nv) {
+        *cols = malloc(n * nv * sizeof **cols);
+        if (!*cols)
+            return -1;
+    }
+    for (size_t k = 0; k < nv; k++) {
+        const fpeg_param_info *pi =
+            fpeg_param_info_get((fpeg_param_id)s->vary_param[k]);
+        double *col = *cols + k * n;
+        for (size_t i = 0; i < n; i++)
+            col[i] = s->vary_values[i * nv + k];
+        c[k].name = pi->name;
+        c[k].dim = pi->dim;
+        c[k].long_name = pi->long_name;
+        c[k].n = n;
+        c[k].values = col;
+    }
+    lay->vars = c;
+    return 0;
+}
+
+int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
+                      size_t errlen)
+{
+    const fpeg_spec *s = w->spec;
+    fpeg_h5_meta m;
+    fpeg_h5_layout lay;
+    fpeg_h5_coord coords[FPEG_PARAM_COUNT];
+    double *cols = NULL;
+    char title[512], end[FPEG_JOURNAL_TIME_LEN];
+    int rc;
+
+    if (!w->journal)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' not begun", w->out);
+    if (w->ndone != w->n)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' has %zu of %zu cases done",
+                               w->out, w->ndone, w->n);
+    if (meta)
+        m = *meta;
+    else
+        memset(&m, 0, sizeof m);
+    if (!m.title) {
+        snprintf(title, sizeof title, "fpeg sweep of %s",
+                 s->path ? s->path : "<spec>");
+        m.title = s->title ? s->title : title;
+    }
+    if (!m.spec_text)
+        m.spec_text = s->text;
+    if (!m.spec_sha256)
+        m.spec_sha256 = s->sha256;
+    if (!m.spec_path)
+        m.spec_path = s->path;
+    if (!m.integ)
+        m.integ = &s->integ;
+    if (!m.start_time)
+        m.start_time = w->info.start_time;
+    if (!m.end_time) {
+        fpeg_sweep_utc_now(end, sizeof end);
+        m.end_time = end;
+    }
+    if (fpeg_sweep_layout(s, &lay, coords, &cols) != 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL, "out of memory");
+    rc = fpeg_h5_write_sweep(w->out, &lay, w->results, &m, err, errlen);
+    free(cols);
+    if (rc != 0)
+        return FPEG_SWEEP_EFAIL;
+    /* The file is in place: the journal has served.  Unlink while holding
+     * its lock, then close. */
+    rc = fpeg_journal_remove(w->journal_path, err, errlen);
+    fpeg_journal_close(w->journal);
+    w->journal = NULL;
+    return rc ? FPEG_SWEEP_EFAIL : 0;
+}
+
+int fpeg_sweep_threads(int requested)
+{
+    return requested > 0 ? requested : omp_get_max_threads();
+}
+
+size_t fpeg_sweep_count_invalid(const fpeg_spec *s, size_t *first, char *msg,
+                                size_t msglen)
+{
+    size_t n = fpeg_spec_case_count(s), bad = 0;
+    char e[512];
+    for (size_t i = 0; i < n; i++) {
+        fpeg_params p;
+        fpeg_spec_case_params(s, i, &p);
+        if (fpeg_params_resolve(&p, e, sizeof e) == 0)
+            continue;
+        if (bad++ == 0) {
+            if (first)
+                *first = i;
+            if (msg && msglen)
+                snprintf(msg, msglen, "%s", e);
+        }
+    }
+    return bad;
+}
+
+int fpeg_sweep_any_valid(const fpeg_spec *s, char *msg, size_t msglen)
+{
+    size_t n = fpeg_spec_case_count(s);
+    char e[512];
+    for (size_t i = 0; i < n; i++) {
+        fpeg_params p;
+        fpeg_spec_case_params(s, i, &p);
+        if (fpeg_params_resolve(&p, e, sizeof e) == 0)
+            return 1;
+        if (i == 0 && msg && msglen)
+            snprintf(msg, msglen, "%s", e);
+    }
+    if (n == 0 && msg && msglen)
+        snprintf(msg, msglen, "no cases");
+    return 0;
+}
+
+double fpeg_sweep_estimate(const fpeg_spec *s, size_t nsample, size_t *used)
+{
+    size_t n = fpeg_spec_case_count(s);
+    size_t m = nsample < n ? nsample : n;
+    if (used)
+        *used = m;
+    if (m == 0)
+        return 0.0;
+    fpeg_params *p = malloc(m * sizeof *p);
+    fpeg_result *r = malloc(m * sizeof *r);
+    double dt = NAN;
+    if (p && r) {
+        /* Evenly spread, first and last included: i_k = k (n-1) / (m-1). */
+        for (size_t k = 0; k < m; k++) {
+            size_t i = m > 1 ? (size_t)((double)k * (double)(n - 1) /
+                                        (double)(m - 1))
+                             : 0;
+            fpeg_spec_case_params(s, i, &p[k]);
+        }
+        double t0 = fpeg_sweep_clock();
+        fpeg_run_batch(s->model, &s->integ, p, r, m, 1);
+        dt = (fpeg_sweep_clock() - t0) / (double)m;
+    }
+    free(p);
+    free(r);
+    return dt;
+}

@@ -1,0 +1,477 @@
+/* Library-level tests of the sweep driver and its journal:
+ *  - journal round trip (header fields, records bit for bit), a torn last
+ *    record and a damaged record detected and dropped, new records appended
+ *    after a torn tail, foreign / damaged / other-version files refused, a
+ *    journal held by another open refused;
+ *  - a small grid run in slabs equals fpeg_run_case per case bit for bit,
+ *    for several slab sizes and thread counts;
+ *  - an interrupted sweep (destroyed after a few slabs) resumes to the same
+ *    results; a changed spec is refused; finish writes the file and removes
+ *    the journal; finish before the end is refused;
+ *  - count_invalid / any_valid / estimate on a grid with invalid cases.
+ * Scratch files go to $FPEG_TEST_TMP (default /tmp/fpeg_test_sweep). */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fpeg/engine.h"
+#include "fpeg/spec.h"
+#include "fpeg/sweep.h"
+#include "journal.h"
+#include "testutil.h"
+
+static char scratch[1024];
+
+static void path_in(char *buf, size_t len, const char *name)
+{
+    snprintf(buf, len, "%s/%s", scratch, name);
+}
+
+static int exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static long file_size(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (long)st.st_size : -1;
+}
+
+/* Bitwise equality of two results (NaN payloads included). */
+static int same_result(const fpeg_result *a, const fpeg_result *b)
+{
+    return a->status == b->status && !memcmp(a->v, b->v, sizeof a->v) &&
+           !memcmp(&a->w_gas, &b->w_gas, sizeof a->w_gas) &&
+           !memcmp(&a->e_load, &b->e_load, sizeof a->e_load) &&
+           !memcmp(&a->e_visc, &b->e_visc, sizeof a->e_visc) &&
+           !memcmp(&a->q_added, &b->q_added, sizeof a->q_added) &&
+           !memcmp(&a->u_scav, &b->u_scav, sizeof a->u_scav);
+}
+
+/* High-entropy synthetic results with NaN holes and every status. */
+static void synth(fpeg_result *r, size_t i)
+{
+    for (int k = 0; k < FPEG_OUT_COUNT; k++)
+        r->v[k] = ((i * 3 + (size_t)k) % 7 == 0)
+                      ? NAN
+                      : ((double)i + 1.0) * 2.385 - (double)k * 0.173;
+    r->status = (fpeg_status)(i % FPEG_STATUS_COUNT);
+    r->w_gas = 1.0 / ((double)i + 3.0);
+    r->e_load = -(double)i * 0.731;
+    r->e_visc = 0.0;
+    r->q_added = 1e-300 * (double)i;
+    r->u_scav = NAN;
+}
+
+static void make_info(fpeg_journal_info *in)
+{
+    memset(in, 0, sizeof *in);
+    snprintf(in->spec_sha256, sizeof in->spec_sha256, "%064d", 7);
+    in->spec_sha256[0] = 'a';
+    snprintf(in->cases_sha256, sizeof in->cases_sha256, "%s", "");
+    in->ncases = 1000003;
+    in->model = FPEG_MODEL_REALGAS;
+    fpeg_integrator_default(&in->integ);
+    in->integ.steps_per_cycle = 317;
+    in->integ.rtol = 2.385e-9;
+    in->integ.t_max = 1.25;
+    in->integ.gamma_constant = 1;
+    snprintf(in->start_time, sizeof in->start_time, "2024-05-01T12:34:56Z");
+    snprintf(in->note, sizeof in->note, "2024-05-01T12:34:56Z fpeg sweep x.yaml "
+                                        "'with space'");
+}
+
+static void write_records(fpeg_journal *j, size_t first, size_t n)
+{
+    size_t idx[16];
+    fpeg_result r[16];
+    char err[256];
+    for (size_t k = 0; k < n; k++) {
+        idx[k] = 1000 + 13 * (first + k);
+        synth(&r[k], first + k);
+    }
+    CHECK(fpeg_journal_append(j, idx, r, n, err, sizeof err) == 0, "%s", err);
+}
+
+/* Reads all records; checks they are records first.. of write_records. */
+static size_t read_records(fpeg_journal *j, size_t expect)
+{
+    size_t got = 0;
+    uint64_t i;
+    fpeg_result r, want;
+    char err[256];
+    int rc;
+    while ((rc = fpeg_journal_next(j, &i, &r, err, sizeof err)) == 1) {
+        synth(&want, got);
+        CHECK(i == 1000 + 13 * got, "record %zu has index %llu", got,
+              (unsigned long long)i);
+        CHECK(same_result(&r, &want), "record %zu differs", got);
+        got++;
+    }
+    CHECK(rc == 0, "next failed: %s", err);
+    CHECK(got == expect, "read %zu records, expected %zu", got, expect);
+    return got;
+}
+
+static void flip_byte(const char *path, long off)
+{
+    int fd = open(path, O_RDWR);
+    unsigned char c;
+    CHECK(fd >= 0, "open %s", path);
+    if (fd < 0)
+        return;
+    CHECK(pread(fd, &c, 1, off) == 1, "pread");
+    c ^= 0x5a;
+    CHECK(pwrite(fd, &c, 1, off) == 1, "pwrite");
+    close(fd);
+}
+
+static void test_journal(void)
+{
+    char path[1100], err[512];
+    fpeg_journal_info in, out;
+    int rc;
+    const long rec = (long)fpeg_journal_record_size();
+    path_in(path, sizeof path, "j.partial");
+    make_info(&in);
+
+    fpeg_journal *j = fpeg_journal_create(path, &in, &rc, err, sizeof err);
+    CHECK(j && rc == 0, "create: %s", err);
+    if (!j)
+        return;
+    long hsize = file_size(path);
+    CHECK(hsize > 252, "header of %ld bytes", hsize);
+    write_records(j, 0, 3);
+    write_records(j, 3, 2);
+    CHECK(file_size(path) == hsize + 5 * rec, "size %ld", file_size(path));
+
+    /* A second open of a held journal is refused (flock per open file). */
+    fpeg_journal *j2 = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(!j2 && rc == FPEG_JOURNAL_EBUSY && strstr(err, "in use"),
+          "second open: rc %d '%s'", rc, err);
+    fpeg_journal_close(j2);
+    fpeg_journal_close(j);
+
+    /* Round trip. */
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(j && rc == 0, "open: %s", err);
+    if (!j)
+        return;
+    CHECK(!strcmp(out.spec_sha256, in.spec_sha256), "sha %s", out.spec_sha256);
+    CHECK(!strcmp(out.cases_sha256, ""), "cases sha '%s'", out.cases_sha256);
+    CHECK(out.ncases == 1000003, "ncases %llu", (unsigned long long)out.ncases);
+    CHECK(out.model == FPEG_MODEL_REALGAS, "model %d", out.model);
+    CHECK(out.integ.steps_per_cycle == 317 && out.integ.rtol == 2.385e-9 &&
+              out.integ.t_max == 1.25 && out.integ.gamma_constant == 1 &&
+              out.integ.max_cycles == in.integ.max_cycles &&
+              out.integ.accelerate == in.integ.accelerate &&
+              out.integ.time_transform == in.integ.time_transform,
+          "integrator differs");
+    CHECK(!strcmp(out.start_time, in.start_time), "start '%s'", out.start_time);
+    CHECK(!strcmp(out.note, in.note), "note '%s'", out.note);
+    read_records(j, 5);
+    CHECK(fpeg_journal_dropped_bytes(j) == 0, "dropped %llu",
+          (unsigned long long)fpeg_journal_dropped_bytes(j));
+    fpeg_journal_close(j);
+
+    /* A torn last record (kill -9 inside a write) is dropped ... */
+    CHECK(truncate(path, hsize + 5 * rec - 10) == 0, "truncate");
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(j != NULL, "open torn: %s", err);
+    if (!j)
+        return;
+    read_records(j, 4);
+    CHECK((long)fpeg_journal_dropped_bytes(j) == rec - 10, "dropped %llu",
+          (unsigned long long)fpeg_journal_dropped_bytes(j));
+    /* ... and new records go where it was. */
+    write_records(j, 4, 2);
+    fpeg_journal_close(j);
+    CHECK(file_size(path) == hsize + 6 * rec, "size after append %ld",
+          file_size(path));
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(j != NULL, "reopen: %s", err);
+    if (!j)
+        return;
+    read_records(j, 6);
+    fpeg_journal_close(j);
+
+    /* A damaged record in the middle: it and everything after are dropped. */
+    flip_byte(path, hsize + 2 * rec + 40);
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(j != NULL, "open damaged: %s", err);
+    if (!j)
+        return;
+    read_records(j, 2);
+    CHECK((long)fpeg_journal_dropped_bytes(j) == 4 * rec, "dropped %llu",
+          (unsigned long long)fpeg_journal_dropped_bytes(j));
+    fpeg_journal_close(j);
+
+    /* A damaged header (a byte of the note) is refused. */
+    flip_byte(path, hsize - 12);
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(!j && rc == FPEG_JOURNAL_EBAD && strstr(err, "damaged header"),
+          "damaged header: rc %d '%s'", rc, err);
+    fpeg_journal_close(j);
+
+    /* Another format version is refused with both versions named. */
+    flip_byte(path, hsize - 12);
+    flip_byte(path, 8);
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(!j && rc == FPEG_JOURNAL_EBAD && strstr(err, "format version"),
+          "version: rc %d '%s'", rc, err);
+    fpeg_journal_close(j);
+
+    /* Not a journal at all. */
+    FILE *f = fopen(path, "w");
+    CHECK(f != NULL, "fopen");
+    if (f) {
+        fputs("model: otto\n", f);
+        fclose(f);
+    }
+    j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
+    CHECK(!j && rc == FPEG_JOURNAL_EBAD && strstr(err, "not an fpeg"),
+          "foreign: rc %d '%s'", rc, err);
+    fpeg_journal_close(j);
+    j = fpeg_journal_open("/nonexistent/dir/x.partial", &out, &rc, err,
+                          sizeof err);
+    CHECK(!j && rc == FPEG_JOURNAL_EIO && strstr(err, "x.partial"),
+          "missing: rc %d '%s'", rc, err);
+
+    CHECK(fpeg_journal_remove(path, err, sizeof err) == 0, "remove: %s", err);
+    CHECK(!exists(path), "journal still there");
+    CHECK(fpeg_journal_remove(path, err, sizeof err) == 0,
+          "removing a missing journal: %s", err);
+}
+
+/* 4 x 3 otto grid; the eta_comb = 1.5 row is invalid (cases 6..8 of 12). */
+static const char grid_text[] =
+    "model: otto\n"
+    "parameters: {mass: 4.4 kg}\n"
+    "axes:\n"
+    "  eta_comb: {values: [0.45, 0.6, 1.5, 0.8]}\n"
+    "  stroke: {from: 31 mm, to: 36 mm, num: 3}\n"
+    "integrator: {steps_per_cycle: 96, rtol: 1e-8}\n";
+
+static fpeg_spec *grid_spec(const char *text)
+{
+    char err[512];
+    fpeg_spec *s = fpeg_spec_parse(text, strlen(text), "grid.yaml",
+                                   FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
+    CHECK(s != NULL, "spec: %s", err);
+    return s;
+}
+
+/* Runs the whole sweep in slabs of `slab` on `threads`; NULL on failure. */
+static fpeg_sweep *run_all(const fpeg_spec *s, const char *out, size_t slab,
+                           int threads)
+{
+    char err[512];
+    fpeg_sweep *w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(w != NULL, "create: %s", err);
+    if (!w)
+        return NULL;
+    CHECK(fpeg_sweep_begin(w, "note", err, sizeof err) == 0, "begin: %s", err);
+    size_t steps = 0, ran;
+    while (fpeg_sweep_done(w) < fpeg_sweep_total(w) && steps < 1000) {
+        CHECK(fpeg_sweep_step(w, slab, threads, &ran, err, sizeof err) == 0,
+              "step: %s", err);
+        CHECK(ran > 0 && ran <= slab, "ran %zu of a slab of %zu", ran, slab);
+        steps++;
+    }
+    size_t n = fpeg_sweep_total(w);
+    CHECK(steps == (n + slab - 1) / slab, "%zu steps for %zu cases / %zu",
+          steps, n, slab);
+    CHECK(fpeg_sweep_step(w, slab, threads, &ran, err, sizeof err) == 0 &&
+              ran == 0,
+          "a step after the end ran %zu", ran);
+    return w;
+}
+
+static void test_sweep_runs(void)
+{
+    char out[1100], err[512];
+    fpeg_spec *s = grid_spec(grid_text);
+    if (!s)
+        return;
+    size_t n = fpeg_spec_case_count(s);
+    CHECK(n == 12, "n = %zu", n);
+    path_in(out, sizeof out, "grid.h5");
+    remove(out);
+
+    /* Reference: one case at a time through fpeg_run_case. */
+    fpeg_result ref[12];
+    for (size_t i = 0; i < n; i++) {
+        fpeg_params p;
+        fpeg_spec_case_params(s, i, &p);
+        fpeg_run_case(s->model, &s->integ, &p, &ref[i]);
+    }
+    for (size_t i = 0; i < n; i++)
+        CHECK((ref[i].status == FPEG_STATUS_INVALID) == (i >= 6 && i < 9),
+              "case %zu: status %s", i, fpeg_status_str(ref[i].status));
+    CHECK(ref[0].status == FPEG_STATUS_OK, "case 0 is %s",
+          fpeg_status_str(ref[0].status));
+
+    static const size_t slabs[] = {1, 5, 12, 100};
+    for (int t = 1; t <= 2; t++)
+        for (size_t k = 0; k < sizeof slabs / sizeof slabs[0]; k++) {
+            fpeg_sweep *w = run_all(s, out, slabs[k], t);
+            if (!w)
+                continue;
+            const fpeg_result *r = fpeg_sweep_results(w);
+            for (size_t i = 0; i < n; i++)
+                CHECK(same_result(&r[i], &ref[i]),
+                      "slab %zu, %d threads: case %zu differs from "
+                      "fpeg_run_case",
+                      slabs[k], t, i);
+            CHECK(exists(fpeg_sweep_journal_path(w)), "no journal");
+            fpeg_sweep_destroy(w);
+        }
+
+    /* Interrupted after two slabs of 5 (10 done), then resumed. */
+    fpeg_sweep *w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(w != NULL, "%s", err);
+    if (!w)
+        goto done;
+    size_t ran;
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_SWEEP_EINVAL,
+          "finish before begin");
+    CHECK(fpeg_sweep_step(w, 5, 1, &ran, err, sizeof err) == FPEG_SWEEP_EINVAL,
+          "step before begin");
+    CHECK(fpeg_sweep_begin(w, "first run", err, sizeof err) == 0, "%s", err);
+    /* A second sweep into the same output is refused while this one runs. */
+    fpeg_sweep *busy = fpeg_sweep_create(s, out, err, sizeof err);
+    if (busy) {
+        int rc = fpeg_sweep_begin(busy, NULL, err, sizeof err);
+        CHECK(rc == FPEG_SWEEP_EBUSY && strstr(err, "in use"),
+              "second begin: rc %d '%s'", rc, err);
+        rc = fpeg_sweep_resume(busy, err, sizeof err);
+        CHECK(rc == FPEG_SWEEP_EBUSY, "second resume: rc %d '%s'", rc, err);
+        fpeg_sweep_destroy(busy);
+    }
+    char start[40];
+    snprintf(start, sizeof start, "%s", fpeg_sweep_start_time(w));
+    CHECK(strlen(start) == 20 && start[10] == 'T' && start[19] == 'Z',
+          "start time '%s'", start);
+    CHECK(fpeg_sweep_step(w, 5, 2, &ran, err, sizeof err) == 0 && ran == 5,
+          "%s", err);
+    CHECK(fpeg_sweep_step(w, 5, 2, &ran, err, sizeof err) == 0 && ran == 5,
+          "%s", err);
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_SWEEP_EINVAL &&
+              strstr(err, "10 of 12"),
+          "finish with 10 of 12 done: '%s'", err);
+    fpeg_sweep_destroy(w);
+    CHECK(!exists(out), "an output after an interruption");
+
+    /* A changed spec (one comment more) does not take over the journal. */
+    char changed[sizeof grid_text + 32];
+    snprintf(changed, sizeof changed, "%s# edited\n", grid_text);
+    fpeg_spec *s2 = grid_spec(changed);
+    if (s2) {
+        fpeg_sweep *w2 = fpeg_sweep_create(s2, out, err, sizeof err);
+        CHECK(w2 != NULL, "%s", err);
+        if (w2) {
+            int rc = fpeg_sweep_resume(w2, err, sizeof err);
+            CHECK(rc == FPEG_SWEEP_EINVAL &&
+                      strstr(err, "spec changed since the interrupted run") &&
+                      strstr(err, s->sha256) && strstr(err, s2->sha256),
+                  "changed spec: rc %d '%s'", rc, err);
+            CHECK(fpeg_sweep_done(w2) == 0, "took %zu cases",
+                  fpeg_sweep_done(w2));
+            fpeg_sweep_destroy(w2);
+        }
+        fpeg_spec_destroy(s2);
+    }
+
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(w != NULL, "%s", err);
+    if (!w)
+        goto done;
+    CHECK(fpeg_sweep_resume(w, err, sizeof err) == 0, "resume: %s", err);
+    CHECK(fpeg_sweep_done(w) == 10 && fpeg_sweep_resumed(w) == 10,
+          "resumed %zu", fpeg_sweep_done(w));
+    CHECK(!strcmp(fpeg_sweep_start_time(w), start), "start time %s vs %s",
+          fpeg_sweep_start_time(w), start);
+    CHECK(!strcmp(fpeg_sweep_note(w), "first run"), "note '%s'",
+          fpeg_sweep_note(w));
+    CHECK(fpeg_sweep_step(w, 100, 1, &ran, err, sizeof err) == 0 && ran == 2,
+          "the rest: ran %zu: %s", ran, err);
+    const fpeg_result *r = fpeg_sweep_results(w);
+    for (size_t i = 0; i < n; i++)
+        CHECK(same_result(&r[i], &ref[i]), "resumed: case %zu differs", i);
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == 0, "finish: %s", err);
+    CHECK(exists(out), "no output");
+    CHECK(!exists(fpeg_sweep_journal_path(w)), "journal left behind");
+    fpeg_sweep_destroy(w);
+
+    /* Resuming with no journal is an error that names it. */
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    if (w) {
+        int rc = fpeg_sweep_resume(w, err, sizeof err);
+        CHECK(rc == FPEG_SWEEP_EFAIL && strstr(err, ".partial"),
+              "no journal: rc %d '%s'", rc, err);
+        fpeg_sweep_destroy(w);
+    }
+done:
+    fpeg_spec_destroy(s);
+}
+
+static void test_planning(void)
+{
+    fpeg_spec *s = grid_spec(grid_text);
+    char msg[512] = "";
+    size_t first = 99;
+    if (!s)
+        return;
+    CHECK(fpeg_sweep_count_invalid(s, &first, msg, sizeof msg) == 3,
+          "invalid count");
+    CHECK(first == 6 && strstr(msg, "eta_comb"), "first %zu '%s'", first, msg);
+    CHECK(fpeg_sweep_any_valid(s, msg, sizeof msg) == 1, "any valid");
+    size_t used = 0;
+    double per = fpeg_sweep_estimate(s, 64, &used);
+    CHECK(used == 12 && isfinite(per) && per > 0 && per < 1.0,
+          "estimate %g s per case on %zu", per, used);
+    per = fpeg_sweep_estimate(s, 3, &used);
+    CHECK(used == 3 && isfinite(per) && per > 0, "estimate %g on %zu", per,
+          used);
+    CHECK(fpeg_sweep_threads(3) == 3 && fpeg_sweep_threads(0) >= 1,
+          "threads");
+    fpeg_spec_destroy(s);
+
+    static const char all_bad[] = "model: otto\n"
+                                  "axes:\n"
+                                  "  eta_comb: {values: [1.25, 2.5]}\n";
+    s = grid_spec(all_bad);
+    if (!s)
+        return;
+    msg[0] = '\0';
+    CHECK(fpeg_sweep_any_valid(s, msg, sizeof msg) == 0 &&
+              strstr(msg, "eta_comb") && strstr(msg, "1.25"),
+          "all invalid: '%s'", msg);
+    CHECK(fpeg_sweep_count_invalid(s, NULL, NULL, 0) == 2, "count");
+    fpeg_spec_destroy(s);
+}
+
+int main(void)
+{
+    const char *env = getenv("FPEG_TEST_TMP");
+    snprintf(scratch, sizeof scratch, "%s",
+             env && env[0] ? env : "/tmp/fpeg_test_sweep");
+    if (mkdir(scratch, 0755) != 0 && errno != EEXIST) {
+        fprintf(stderr, "cannot create %s: %s\n", scratch, strerror(errno));
+        return 1;
+    }
+    test_journal();
+    test_sweep_runs();
+    test_planning();
+    return fpeg_test_finish("test_sweep");
+}
