@@ -152,19 +152,7 @@ static int fpeg_h5_root_attrs(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
     if (m && m->spec_path)
         rc |= fpeg_h5u_attr_str(u, f, "spec_path", m->spec_path);
     if (m && m->integ) {
-        const fpeg_integrator *in = m->integ;
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_steps_per_cycle",
-                                in->steps_per_cycle);
-        rc |= fpeg_h5u_attr_double(u, f, "integrator_rtol", in->rtol);
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_max_cycles", in->max_cycles);
-        rc |= fpeg_h5u_attr_double(u, f, "integrator_t_max", in->t_max);
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_accelerate", in->accelerate);
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_split", in->split);
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_time_transform",
-                                in->time_transform);
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_paper_sign", in->paper_sign);
-        rc |= fpeg_h5u_attr_int(u, f, "integrator_gamma_constant",
-                                in->gamma_constant);
+        rc |= fpeg_h5u_attr_integrator(u, f, m->integ);
     }
     if (m)
         rc |= fpeg_h5u_attr_int(u, f, "threads", m->threads);

@@ -244,6 +244,20 @@ int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v)
                                 &v);
 }
 
+int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in)
+{
+    int rc = 0;
+#define FPEG_H5U_ATTR_INT fpeg_h5u_attr_int
+#define FPEG_H5U_ATTR_DOUBLE fpeg_h5u_attr_double
+#define FPEG_X(type, field)                                                    \
+    rc |= FPEG_H5U_ATTR_##type(u, obj, "integrator_" #field, in->field);
+    FPEG_INTEGRATOR_LIST(FPEG_X)
+#undef FPEG_X
+#undef FPEG_H5U_ATTR_INT
+#undef FPEG_H5U_ATTR_DOUBLE
+    return rc;
+}
+
 int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
                         hid_t filetype, hid_t memtype, size_t n, const void *v)
 {

@@ -19,6 +19,8 @@
 
 #include <hdf5.h>
 
+#include "fpeg/engine.h"
+
 /* Chunk size target and slab buffer size (bytes). */
 #define FPEG_H5U_CHUNK_BYTES ((size_t)64 * 1024)
 #define FPEG_H5U_SLAB_BYTES ((size_t)1024 * 1024)
@@ -64,6 +66,8 @@ int fpeg_h5u_attr_str(fpeg_h5u *u, hid_t obj, const char *name,
                       const char *value);
 int fpeg_h5u_attr_double(fpeg_h5u *u, hid_t obj, const char *name, double v);
 int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v);
+/* Every integrator setting as an attribute "integrator_<field>". */
+int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in);
 /* A 1-D numeric attribute of n values: filetype on disk, memtype in v. */
 int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
                         hid_t filetype, hid_t memtype, size_t n, const void *v);

@@ -162,7 +162,7 @@ static size_t fpeg_journal_header(const fpeg_journal_info *in,
     fpeg_put_i32(&b, in->integ.time_transform);
     fpeg_put_i32(&b, in->integ.paper_sign);
     fpeg_put_i32(&b, in->integ.gamma_constant);
-    fpeg_put_i32(&b, 0);
+    fpeg_put_i32(&b, in->integ.adapt_steps);
     fpeg_put_text(&b, in->start_time, FPEG_JOURNAL_TIME_LEN);
     fpeg_put_u32(&b, (uint32_t)note_len);
     /* b.at == FPEG_JOURNAL_FIXED here */
@@ -402,7 +402,7 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
     info->integ.time_transform = fpeg_get_i32(&b);
     info->integ.paper_sign = fpeg_get_i32(&b);
     info->integ.gamma_constant = fpeg_get_i32(&b);
-    (void)fpeg_get_i32(&b);
+    info->integ.adapt_steps = fpeg_get_i32(&b);
     fpeg_get_text(&b, info->start_time, FPEG_JOURNAL_TIME_LEN,
                   sizeof info->start_time);
     uint32_t note_len = fpeg_get_u32(&b);

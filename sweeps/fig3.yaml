@@ -38,6 +38,7 @@ axes:                       # a full grid, C order: the last axis runs fastest
   p_intake: {from: 1.2 bar, to: 2.0 bar, num: 41}   # 0.02 bar steps
   stroke:   {from: 30 mm,   to: 36 mm,   num: 31}   # 0.2 mm steps
 
-# integrator: left at the `fpeg run` defaults (steps_per_cycle 200, ...)
+# integrator: left at the `fpeg run` defaults (steps_per_cycle 256, scaled up
+# with the achieved compression ratio; rtol 1e-10)
 
 output: fig3.h5

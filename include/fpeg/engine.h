@@ -115,6 +115,21 @@ typedef struct {
     int gamma_constant;   /* realgas only: hold cp constant (equals otto) */
 } fpeg_integrator;
 
+/* Every integrator setting, for code that records or reads them all (output
+ * attributes "integrator_<name>", journals).  Columns: type (INT or DOUBLE),
+ * field.  Keep in step with the struct above. */
+#define FPEG_INTEGRATOR_LIST(X)                                                \
+    X(INT, steps_per_cycle)                                                    \
+    X(DOUBLE, rtol)                                                            \
+    X(INT, max_cycles)                                                         \
+    X(DOUBLE, t_max)                                                           \
+    X(INT, accelerate)                                                         \
+    X(INT, split)                                                              \
+    X(INT, time_transform)                                                     \
+    X(INT, adapt_steps)                                                        \
+    X(INT, paper_sign)                                                         \
+    X(INT, gamma_constant)
+
 void fpeg_integrator_default(fpeg_integrator *in);
 /* 0, or -1 with a message naming the setting. */
 int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen);
