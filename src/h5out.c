@@ -129,41 +129,6 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
     return 0;
 }
 
-static int fpeg_h5_root_attrs(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
-                              const fpeg_h5_meta *m)
-{
-    char source[256];
-    int rc = 0;
-    snprintf(source, sizeof source, "fpeg %s (%s)", fpeg_version(),
-             fpeg_git_describe());
-    rc |= fpeg_h5u_attr_str(u, f, "Conventions", "CF-1.8");
-    rc |= fpeg_h5u_attr_str(u, f, "title",
-                            m && m->title ? m->title : "fpeg sweep");
-    rc |= fpeg_h5u_attr_str(u, f, "source", source);
-    if (m && m->history)
-        rc |= fpeg_h5u_attr_str(u, f, "history", m->history);
-    rc |= fpeg_h5u_attr_str(u, f, "kind",
-                            lay->kind == FPEG_H5_GRID ? "grid" : "cases");
-    rc |= fpeg_h5u_attr_str(u, f, "model", fpeg_model_str(lay->model));
-    if (m && m->spec_text)
-        rc |= fpeg_h5u_attr_str(u, f, "spec", m->spec_text);
-    if (m && m->spec_sha256)
-        rc |= fpeg_h5u_attr_str(u, f, "spec_sha256", m->spec_sha256);
-    if (m && m->spec_path)
-        rc |= fpeg_h5u_attr_str(u, f, "spec_path", m->spec_path);
-    if (m && m->integ) {
-        rc |= fpeg_h5u_attr_integrator(u, f, m->integ);
-    }
-    if (m)
-        rc |= fpeg_h5u_attr_int(u, f, "threads", m->threads);
-    if (m && m->start_time)
-        rc |= fpeg_h5u_attr_str(u, f, "start_time", m->start_time);
-    if (m && m->end_time)
-        rc |= fpeg_h5u_attr_str(u, f, "end_time", m->end_time);
-    rc |= fpeg_h5u_attr_str(u, f, "fpeg_version", fpeg_version());
-    return rc ? -1 : 0;
-}
-
 /* Attaches the scales to every dimension of ds, then closes ds. */
 static int fpeg_h5_finish_var(fpeg_h5u *u, hid_t ds, const char *name,
                               int rank, const hid_t *scales,
@@ -315,7 +280,9 @@ int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
     f = fpeg_h5u_create(&u, tmp);
     if (f < 0)
         goto done;
-    if (fpeg_h5_root_attrs(&u, f, lay, meta) < 0 ||
+    if (fpeg_h5u_provenance(&u, f, meta,
+                            lay->kind == FPEG_H5_GRID ? "grid" : "cases",
+                            lay->model, "fpeg sweep") < 0 ||
         fpeg_h5_body(&u, f, lay, results, rank, shape, buf) < 0) {
         fpeg_h5u_discard(f, tmp);
         goto done;

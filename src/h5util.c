@@ -244,6 +244,40 @@ int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v)
                                 &v);
 }
 
+int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
+                        const char *kind, fpeg_model model,
+                        const char *default_title)
+{
+    char source[256];
+    int rc = 0;
+    snprintf(source, sizeof source, "fpeg %s (%s)", fpeg_version(),
+             fpeg_git_describe());
+    rc |= fpeg_h5u_attr_str(u, f, "Conventions", "CF-1.8");
+    rc |= fpeg_h5u_attr_str(u, f, "title",
+                            m && m->title ? m->title : default_title);
+    rc |= fpeg_h5u_attr_str(u, f, "source", source);
+    if (m && m->history)
+        rc |= fpeg_h5u_attr_str(u, f, "history", m->history);
+    rc |= fpeg_h5u_attr_str(u, f, "kind", kind);
+    rc |= fpeg_h5u_attr_str(u, f, "model", fpeg_model_str(model));
+    if (m && m->spec_text)
+        rc |= fpeg_h5u_attr_str(u, f, "spec", m->spec_text);
+    if (m && m->spec_sha256)
+        rc |= fpeg_h5u_attr_str(u, f, "spec_sha256", m->spec_sha256);
+    if (m && m->spec_path)
+        rc |= fpeg_h5u_attr_str(u, f, "spec_path", m->spec_path);
+    if (m && m->integ)
+        rc |= fpeg_h5u_attr_integrator(u, f, m->integ);
+    if (m)
+        rc |= fpeg_h5u_attr_int(u, f, "threads", m->threads);
+    if (m && m->start_time)
+        rc |= fpeg_h5u_attr_str(u, f, "start_time", m->start_time);
+    if (m && m->end_time)
+        rc |= fpeg_h5u_attr_str(u, f, "end_time", m->end_time);
+    rc |= fpeg_h5u_attr_str(u, f, "fpeg_version", fpeg_version());
+    return rc ? -1 : 0;
+}
+
 int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in)
 {
     int rc = 0;

@@ -20,6 +20,7 @@
 #include <hdf5.h>
 
 #include "fpeg/engine.h"
+#include "fpeg/h5out.h"
 
 /* Chunk size target and slab buffer size (bytes). */
 #define FPEG_H5U_CHUNK_BYTES ((size_t)64 * 1024)
@@ -66,6 +67,12 @@ int fpeg_h5u_attr_str(fpeg_h5u *u, hid_t obj, const char *name,
                       const char *value);
 int fpeg_h5u_attr_double(fpeg_h5u *u, hid_t obj, const char *name, double v);
 int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v);
+/* The root attributes every fpeg file carries: Conventions, title, source,
+ * history, kind, model, spec, spec_sha256, spec_path, the integrator
+ * settings, threads, start/end time, fpeg_version.  m may be NULL. */
+int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
+                        const char *kind, fpeg_model model,
+                        const char *default_title);
 /* Every integrator setting as an attribute "integrator_<field>". */
 int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in);
 /* A 1-D numeric attribute of n values: filetype on disk, memtype in v. */
