@@ -701,7 +701,8 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
         c->prev_xl = xl;
         if (c->stable >= FPEG_STABLE_CYCLES) {
             lane_put(L, l, y);
-            c->res = r;
+            if (L->model != FPEG_MODEL_LINEAR)
+                c->res = r;
             lane_finish(L, l, FPEG_STATUS_OK);
             return;
         }
@@ -1011,12 +1012,22 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
 
     double y[NY] = {0};
     if (linear) {
+        /* Closed form (MODEL.md).  The transient from rest starts at an
+         * amplitude of order X and decays as exp(-zeta w_n t): it is below
+         * rtol X after t_conv = ln(1/rtol) / (zeta w_n). */
         c->t_start = 0.0;
         linear_outputs(L, l, y, NAN, &c->res);
-        c->res.v[FPEG_OUT_cycles] = NAN;
+        double wn = 2.0 * M_PI * d->f_n;
+        double tc = log(1.0 / L->in.rtol) / (d->zeta * wn);
+        c->res.v[FPEG_OUT_t_conv] = tc;
+        c->res.v[FPEG_OUT_cycles] = ceil(tc * d->f_drive);
         c->lin_status = FPEG_STATUS_OK;
         if (!(c->res.v[FPEG_OUT_gap] >= p->min_clearance))
             c->lin_status = FPEG_STATUS_COLLISION;
+        if (!L->integrate_linear) {
+            lane_finish(L, l, c->lin_status);
+            return l;
+        }
         lane_put(L, l, y);
         memcpy(c->y_start, y, sizeof y);
         c->dir = +1;
@@ -1103,6 +1114,9 @@ fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
         r->status = FPEG_STATUS_INVALID;
         return r->status;
     }
+    /* The linear model's outputs are closed forms; its transient is only
+     * integrated when someone watches it (the paper's Fig. 4). */
+    L->integrate_linear = fn != NULL;
     int l = fpeg_lanes_load(L, p, 0);
     double row[5];
     if (fn && !L->ctl[l].finished) {

@@ -81,6 +81,7 @@ struct fpeg_lanes {
 
     fpeg_model model;
     fpeg_integrator in;
+    int integrate_linear; /* integrate the linear model's transient (traces) */
     fpeg_lane_ctl ctl[W];
 };
 
