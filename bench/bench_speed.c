@@ -1,4 +1,4 @@
-/* Speed benchmarks of the lane engine (bench/README.md, bench/RESULTS_speed.md).
+/* Speed benchmarks of the lane engine (bench/README.md, bench/RESULTS.md).
  *
  *   bench_speed [--only kernel|converged|threads|floor|million|all]
  *               [--reps N] [--cases N] [--gsl-cases N] [--million N]
