@@ -701,9 +701,9 @@ class TraceData(Scratch):
 
 
 class RealFpegOutputs(Scratch):
-    """fpeg-plot on files the real fpeg binary writes (FPEG_BIN).  Skips, with
-    the reason, while the binary cannot write them; the synthetic tests above
-    never skip.  To extend: add a spec like REAL_SWEEP_SPEC and a test."""
+    """fpeg-plot on files the real fpeg binary writes (FPEG_BIN, always set
+    under CTest; the class skips only when run by hand without it).  A binary
+    that fails to write them fails these tests."""
 
     REAL_SWEEP_SPEC = """\
 title: "test_postproc: a tiny linear grid"
@@ -726,9 +726,8 @@ output: real_sweep.h5
         path = self.out("real_trace.csv")
         r = self.fpeg("run", "--model", "otto", "--set", "eta_comb=0.5", "--json",
                       "--trace", path)
-        if r.returncode != 0 or not os.path.exists(path):
-            self.skipTest("fpeg run --json --trace does not work yet: %s"
-                          % (r.stderr.strip()[:200] or r.returncode))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.exists(path), "no trace written")
         res = json.loads(r.stdout)
         self.assertEqual(res["status"], "ok", r.stdout)
         rc, out, err = run_inproc("trace", path, "-o", self.out("real_trace.png"))
@@ -756,9 +755,8 @@ output: real_sweep.h5
             fh.write(self.REAL_SWEEP_SPEC)
         path = self.out("real_sweep.h5")
         r = self.fpeg("sweep", spec, "-o", path)
-        if r.returncode != 0 or not os.path.exists(path):
-            self.skipTest("fpeg sweep does not work yet: %s"
-                          % (r.stderr.strip()[:200] or r.returncode))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.exists(path), "no sweep file written")
         rc, text, err = run_inproc("summary", path)
         self.assertEqual(rc, 0, err)
         self.assertRegex(text, r"(?m)^cases:\s+12$")
@@ -774,6 +772,69 @@ output: real_sweep.h5
         levels = np.asarray(cbar.mappable.levels)
         self.assertLessEqual(levels[0], f_n.min())
         self.assertGreaterEqual(levels[-1], f_n.max())
+
+
+    REAL_OPT_SPEC = """\
+model: otto
+parameters: {eta_comb: 0.5}
+optimize:
+  maximize: power
+  variables:
+    load:   {from: 200, to: 900}
+    stroke: {from: 30 mm, to: 40 mm}
+  constraints:
+    gap: {min: 3 mm}
+  starts: 2
+  max_evals: 120
+  seed: 3
+"""
+
+    def test_real_optimize(self):
+        import json
+        spec = self.out("real_opt.yaml")
+        with open(spec, "w") as fh:
+            fh.write(self.REAL_OPT_SPEC)
+        path = self.out("real_opt.h5")
+        r = self.fpeg("optimize", spec, "-o", path, "--json")
+        self.assertEqual(r.returncode, 0, r.stderr)
+        best = json.loads(r.stdout)
+        rc, out, err = run_inproc("opt", path, "-o", self.out("real_opt.png"))
+        self.assertEqual(rc, 0, err)
+        self.assertPng(self.out("real_opt.png"))
+        rc, text, err = run_inproc("summary", path)
+        self.assertEqual(rc, 0, err)
+        self.assertRegex(text, r"(?m)^kind:\s+optimize$")
+        # the plotted best-so-far line ends at the optimum fpeg reported
+        with h5py.File(path, "r") as f:
+            obj = f["objective"][()]
+            feas = f["feasible"][()].astype(bool)
+        self.assertAlmostEqual(np.nanmax(obj[feas]), best["outputs"]["power"],
+                               delta=1e-9 * best["outputs"]["power"])
+
+    def test_real_otto_map_statuses(self):
+        spec = self.out("otto.yaml")
+        with open(spec, "w") as fh:
+            fh.write("""\
+model: otto
+parameters: {eta_comb: 0.7}
+axes:
+  p_intake: {from: 1.0 bar, to: 1.6 bar, num: 4}
+  load:     {from: 250, to: 900, num: 5}
+""")
+        path = self.out("otto.h5")
+        r = self.fpeg("sweep", spec, "-o", path)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        with h5py.File(path, "r") as f:
+            status = f["status"][()]
+        n_coll = int((status == 2).sum())
+        self.assertGreater(n_coll, 0, "the spec should have collided cells")
+        rc, out, err = run_inproc("map", path, "--var", "power", "-o",
+                                  self.out("otto_power.png"))
+        self.assertEqual(rc, 0, err)
+        self.assertPng(self.out("otto_power.png"))
+        _, ax, cbar = fmap.build_map(path, var="power", x="p_intake", y="load")
+        legend = " ".join(t.get_text() for t in ax.get_legend().get_texts())
+        self.assertIn("collision (%d cell" % n_coll, legend)
 
 
 if __name__ == "__main__":
