@@ -45,7 +45,8 @@ static double err_of(const fpeg_result *a, const fpeg_result *ref)
                                FPEG_OUT_efficiency};
     double e = 0.0;
     for (int i = 0; i < 4; i++) {
-        double d = fabs(a->v[outs[i]] - ref->v[outs[i]]) / fabs(ref->v[outs[i]]);
+        double d =
+            fabs(a->v[outs[i]] - ref->v[outs[i]]) / fabs(ref->v[outs[i]]);
         if (!(d <= e))
             e = d; /* NaN propagates */
     }
@@ -54,7 +55,8 @@ static double err_of(const fpeg_result *a, const fpeg_result *ref)
 
 int main(int argc, char **argv)
 {
-    fpeg_model m = argc > 1 ? (fpeg_model)fpeg_model_find(argv[1]) : FPEG_MODEL_OTTO;
+    fpeg_model m =
+        argc > 1 ? (fpeg_model)fpeg_model_find(argv[1]) : FPEG_MODEL_OTTO;
     if ((int)m < 0)
         return 2;
     const struct {

@@ -34,7 +34,8 @@ int main(int argc, char **argv)
             ok += r[i].status == FPEG_STATUS_OK;
             cyc += r[i].v[FPEG_OUT_cycles];
         }
-        printf("threads %d steps %d: %zu cases in %.3f s = %.0f cases/s (ok %zu, mean cycles %.1f)\n",
+        printf("threads %d steps %d: %zu cases in %.3f s = %.0f cases/s (ok "
+               "%zu, mean cycles %.1f)\n",
                t, steps, n, dt, n / dt, ok, cyc / n);
     }
     return 0;

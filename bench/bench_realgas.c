@@ -52,7 +52,8 @@ int main(void)
             }
         cyc[m] /= (double)(ok[m] ? ok[m] : 1);
     }
-    printf("| model | cases/s (1 thread) | ok cases | mean cycles (ok) | time / otto |\n"
+    printf("| model | cases/s (1 thread) | ok cases | mean cycles (ok) | time "
+           "/ otto |\n"
            "|---|---:|---:|---:|---:|\n");
     for (int m = 0; m < 3; m++)
         printf("| %s | %.0f | %zu | %.1f | %.2f |\n", fpeg_model_str(models[m]),

@@ -320,8 +320,9 @@ static void bench_kernel(int reps, size_t ncases)
     printf("| (c) GSL gsl_odeiv2_step_rk4, fixed h, same rhs | %.3g | %.1f | "
            "%.2f |\n",
            g, 1e9 / g, a / g);
-    printf("| (d) plain scalar C RK4, same rhs (extra) | %.3g | %.1f | %.2f |\n",
-           s, 1e9 / s, a / s);
+    printf(
+        "| (d) plain scalar C RK4, same rhs (extra) | %.3g | %.1f | %.2f |\n",
+        s, 1e9 / s, a / s);
     printf("\nSteps of (a) %.0f, of (b) summed case by case %.0f (equal: the "
            "same cases, bit for bit).  (a) and (b) include event location, "
            "firing and convergence logic; (c) and (d) are raw steps with the "
@@ -457,7 +458,10 @@ static gsl_answer gsl_case(const fpeg_params *p, double eps, double rtol,
     return ans;
 }
 
-static double relerr(double a, double b) { return fabs(a - b) / fabs(b); }
+static double relerr(double a, double b)
+{
+    return fabs(a - b) / fabs(b);
+}
 
 static double g_fpeg_cases_per_s = 0.0;
 
@@ -487,8 +491,8 @@ static void bench_converged(int reps, size_t ncases, size_t ngsl)
         for (size_t i = 0; i < ngsl; i++) {
             ga[i] = gsl_case(&c[i], epss[e], in.rtol, in.max_cycles);
             double ef = ga[i].ok ? relerr(ga[i].f, rref[i].v[FPEG_OUT_f]) : 1;
-            double ep = ga[i].ok ? relerr(ga[i].power, rref[i].v[FPEG_OUT_power])
-                                 : 1;
+            double ep =
+                ga[i].ok ? relerr(ga[i].power, rref[i].v[FPEG_OUT_power]) : 1;
             worst = fmax(worst, fmax(ef, ep));
         }
         fprintf(stderr, "gsl rkf45 eps %g: worst rel. difference %.2e\n",
@@ -535,10 +539,12 @@ static void bench_converged(int reps, size_t ncases, size_t ngsl)
     }
     double mf = median(tf, reps), mn = median(tn, reps), mg = median(tg, reps);
     g_fpeg_cases_per_s = mf;
-    printf("\n### 2. Converged cases per second, 1 thread (%d reps, medians)\n\n",
-           reps);
-    printf("| integrator | cases | cases/s | mean cycles | fpeg default / this |"
-           " worst rel. diff. f, power vs ref |\n");
+    printf(
+        "\n### 2. Converged cases per second, 1 thread (%d reps, medians)\n\n",
+        reps);
+    printf(
+        "| integrator | cases | cases/s | mean cycles | fpeg default / this |"
+        " worst rel. diff. f, power vs ref |\n");
     printf("|---|---:|---:|---:|---:|---:|\n");
     printf("| fpeg default (256 steps/cycle, Steffensen) | %zu | %.4g | %.1f |"
            " 1 | %.1e |\n",
@@ -624,11 +630,11 @@ static void bench_threads(int reps, size_t n)
 #ifndef FLOOR_EVALS
 #define FLOOR_EVALS 4
 #endif
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&      \
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&         \
     !defined(__SANITIZE_ADDRESS__)
-#define BENCH_CLONES                                                          \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3",         \
-                                 "default")))
+#define BENCH_CLONES                                                           \
+    __attribute__((                                                            \
+        target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define BENCH_CLONES
 #endif
@@ -653,7 +659,8 @@ BENCH_CLONES static void floor_loop(double *restrict x, double *restrict acc,
 
 static void bench_floor(int reps)
 {
-    double x[FPEG_LANES], acc[FPEG_LANES], *tt = malloc((size_t)reps * sizeof *tt);
+    double x[FPEG_LANES], acc[FPEG_LANES],
+        *tt = malloc((size_t)reps * sizeof *tt);
     long iters = 2000000;
     for (int k = 0; k < reps; k++) {
         for (int l = 0; l < FPEG_LANES; l++) {
@@ -682,8 +689,8 @@ static void bench_floor(int reps)
         free(c);
     }
     double kn = g_kernel_ns_per_lane_step;
-    printf("\n### 5. Transcendental floor (%d reps, medians; sink %g)\n\n", reps,
-           acc[0]);
+    printf("\n### 5. Transcendental floor (%d reps, medians; sink %g)\n\n",
+           reps, acc[0]);
     printf("| quantity | ns per lane-step |\n|---|---:|\n");
     printf("| %d log + %d exp (%d rhs evaluations), omp simd over 8 lanes "
            "(libmvec) | %.2f |\n",
@@ -719,7 +726,8 @@ static void bench_million(int reps, size_t n)
     printf("\n### 6. %zu otto cases (design4d spread, %zu ok), 2 threads, "
            "%d rep(s)\n\n",
            n, ok, reps);
-    printf("| cases | threads | time [s] (median) | cases/s |\n|---:|---:|---:|---:|\n");
+    printf("| cases | threads | time [s] (median) | cases/s "
+           "|\n|---:|---:|---:|---:|\n");
     printf("| %zu | 2 | %.2f | %.4g |\n", n, m, (double)n / m);
     free(tt);
     free(c);
@@ -782,7 +790,8 @@ int main(int argc, char **argv)
     if (reps < 1)
         reps = 1;
     gsl_set_error_handler_off();
-    printf("## bench_speed (fpeg %s, %s)\n", fpeg_version(), fpeg_git_describe());
+    printf("## bench_speed (fpeg %s, %s)\n", fpeg_version(),
+           fpeg_git_describe());
     int all = !strcmp(only, "all");
     if (all || !strcmp(only, "kernel"))
         bench_kernel(reps, ncases);

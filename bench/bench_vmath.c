@@ -49,12 +49,18 @@ static inline double own_exp(double x)
     kd -= shift;
     double r = (xc - kd * ln2hi) - kd * ln2lo;
     double p = 1.0 / 6227020800.0;
-    static const double c[] = {1.0 / 479001600.0, 1.0 / 39916800.0,
-                               1.0 / 3628800.0,   1.0 / 362880.0,
-                               1.0 / 40320.0,     1.0 / 5040.0,
-                               1.0 / 720.0,       1.0 / 120.0,
-                               1.0 / 24.0,        1.0 / 6.0,
-                               0.5,               1.0,
+    static const double c[] = {1.0 / 479001600.0,
+                               1.0 / 39916800.0,
+                               1.0 / 3628800.0,
+                               1.0 / 362880.0,
+                               1.0 / 40320.0,
+                               1.0 / 5040.0,
+                               1.0 / 720.0,
+                               1.0 / 120.0,
+                               1.0 / 24.0,
+                               1.0 / 6.0,
+                               0.5,
+                               1.0,
                                1.0};
     for (int i = 0; i < 13; i++)
         p = p * r + c[i];
@@ -85,13 +91,12 @@ static inline double own_log(double x)
 
 /* The same clones as the library's kernel (src/engine.c). */
 #define KERNEL(NAME, EXPR)                                                     \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3",          \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3",           \
                                  "default"))) static void                      \
     NAME(double *restrict a, double *restrict b, long n)                       \
     {                                                                          \
         for (long it = 0; it < n; it++) {                                      \
-            _Pragma("omp simd aligned(a, b : 64)") for (int l = 0; l < 8;      \
-                                                         l++)                  \
+            _Pragma("omp simd aligned(a, b : 64)") for (int l = 0; l < 8; l++) \
             {                                                                  \
                 double x = 0.035 + 0.001 * a[l], y = 0.035 - 0.001 * b[l];     \
                 a[l] = (EXPR(x)) * 1e-6;                                       \
@@ -129,7 +134,8 @@ int main(void)
     const char *names[3] = {"libmvec exp(gamma (log V0 - log V))",
                             "libmvec pow(V0/V, gamma)",
                             "inline Cody-Waite exp + atanh-series log"};
-    printf("| 8 lanes x two (V0/V)^gamma | ns per iteration (median of 5) |\n|---|---:|\n");
+    printf("| 8 lanes x two (V0/V)^gamma | ns per iteration (median of 5) "
+           "|\n|---|---:|\n");
     for (int j = 0; j < 3; j++) {
         double s[5];
         memcpy(s, t[j], sizeof s);
@@ -150,7 +156,8 @@ int main(void)
         me = fmax(me, ulp_err(own_exp(x), exp(x)));
         ml = fmax(ml, ulp_err(own_log(y), log(y)));
     }
-    printf("\ninline versions against glibc's scalar exp/log: max %.2f ulp (exp), %.2f ulp (log)\n",
+    printf("\ninline versions against glibc's scalar exp/log: max %.2f ulp "
+           "(exp), %.2f ulp (log)\n",
            me, ml);
     return 0;
 }

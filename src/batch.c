@@ -45,8 +45,9 @@ void fpeg_run_batch(fpeg_model model, const fpeg_integrator *in,
                             break;
                         }
                         mine = got;
-                        end = got + FPEG_BATCH_BLOCK < n ? got + FPEG_BATCH_BLOCK
-                                                         : n;
+                        end = got + FPEG_BATCH_BLOCK < n
+                                  ? got + FPEG_BATCH_BLOCK
+                                  : n;
                     }
                     fpeg_lanes_load(L, &cases[mine], (int64_t)mine);
                     mine++;

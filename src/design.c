@@ -112,8 +112,8 @@ static int fpeg_design_lhs(size_t n, int d, const double *lo, const double *hi,
             size_t k = perm[i];
             double s_lo = lo[j] + w * ((double)k / (double)n);
             double s_hi = lo[j] + w * ((double)(k + 1) / (double)n);
-            double x = lo[j] +
-                       w * (((double)k + fpeg_design_rng_uniform(r)) / (double)n);
+            double x = lo[j] + w * (((double)k + fpeg_design_rng_uniform(r)) /
+                                    (double)n);
             /* Rounding must not push a point into the next stratum. */
             if (x < s_lo)
                 x = s_lo;

@@ -35,11 +35,11 @@
 #include "vmath.h"
 
 enum {
-    F_TP = 1,     /* velocity left the direction of travel: a turning point */
-    F_PEAK = 2,   /* acceleration changed sign: a speed maximum */
-    F_COLL = 4,   /* beyond the collision limit (or not finite) */
-    F_STALL = 8,  /* no turning point for too long */
-    F_TIME = 16,  /* time limit */
+    F_TP = 1,    /* velocity left the direction of travel: a turning point */
+    F_PEAK = 2,  /* acceleration changed sign: a speed maximum */
+    F_COLL = 4,  /* beyond the collision limit (or not finite) */
+    F_STALL = 8, /* no turning point for too long */
+    F_TIME = 16, /* time limit */
     F_NAN = 32
 };
 
@@ -49,8 +49,9 @@ enum {
  * oscillation the step can resolve (chattering toward rest): stalled. */
 #define FPEG_MIN_HALF_STEPS 3
 /* Step-count scaling with the achieved compression ratio cr:
- * steps = steps_per_cycle * clamp(sqrt(cr / FPEG_ADAPT_CR), 1, FPEG_ADAPT_MAX). */
-#define FPEG_ADAPT_CR 6.0
+ * steps = steps_per_cycle * clamp(sqrt(cr / FPEG_ADAPT_CR), 1, FPEG_ADAPT_MAX).
+ */
+#define FPEG_ADAPT_CR  6.0
 #define FPEG_ADAPT_MAX 4.0
 /* Amplitude below this fraction of the stroke: stalled. */
 #define FPEG_MIN_AMPLITUDE 1e-6
@@ -223,8 +224,10 @@ static void rk4_sub(const fpeg_lanes *L, int l, const double *y0,
 /* --------------------------------------------------------- vector kernel */
 
 #define ST_LOAD(A, l)                                                          \
-    {(A)[Y_X][l],  (A)[Y_V][l],  (A)[Y_T][l],  (A)[Y_EL][l], (A)[Y_EV][l],    \
-     (A)[Y_WG][l], (A)[Y_GM][l], (A)[Y_TL][l], (A)[Y_TR][l]}
+    {                                                                          \
+        (A)[Y_X][l], (A)[Y_V][l], (A)[Y_T][l], (A)[Y_EL][l], (A)[Y_EV][l],     \
+            (A)[Y_WG][l], (A)[Y_GM][l], (A)[Y_TL][l], (A)[Y_TR][l]             \
+    }
 #define ST_STORE(A, l, s)                                                      \
     do {                                                                       \
         (A)[Y_X][l] = (s).x;                                                   \
@@ -259,8 +262,9 @@ FPEG_INLINE void rk4_lanes(fpeg_lanes *L, const fpeg_model M)
         fl += (dir * yn.v <= 0.0) ? (double)F_TP : 0.0;
         fl += ((dir * k1.v > 0.0) & (dir * kn.v <= 0.0)) ? (double)F_PEAK : 0.0;
         fl += (fabs(yn.x) < L->xlim[l]) ? 0.0 : (double)F_COLL;
-        fl += (isfinite(yn.v) & isfinite(kn.v) & isfinite(yn.x)) ? 0.0
-                                                                 : (double)F_NAN;
+        fl += (isfinite(yn.v) & isfinite(kn.v) & isfinite(yn.x))
+                  ? 0.0
+                  : (double)F_NAN;
         fl += (yn.t - L->tlast[l] > L->tstall[l]) ? (double)F_STALL : 0.0;
         fl += (yn.t > L->tmaxv[l]) ? (double)F_TIME : 0.0;
         L->flag[l] = fl;
@@ -269,11 +273,11 @@ FPEG_INLINE void rk4_lanes(fpeg_lanes *L, const fpeg_model M)
 
 /* Each model's step is its own function so the vectoriser sees a constant
  * model; target_clones gives AVX-512, AVX2 and SSE variants in one binary. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&      \
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) &&         \
     !defined(__SANITIZE_ADDRESS__)
-#define FPEG_CLONES                                                           \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3",         \
-                                 "default")))
+#define FPEG_CLONES                                                            \
+    __attribute__((                                                            \
+        target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define FPEG_CLONES
 #endif
@@ -282,7 +286,10 @@ FPEG_CLONES static void step_linear(fpeg_lanes *L)
 {
     rk4_lanes(L, FPEG_MODEL_LINEAR);
 }
-FPEG_CLONES static void step_gas(fpeg_lanes *L) { rk4_lanes(L, FPEG_MODEL_OTTO); }
+FPEG_CLONES static void step_gas(fpeg_lanes *L)
+{
+    rk4_lanes(L, FPEG_MODEL_OTTO);
+}
 FPEG_CLONES static void step_realgas(fpeg_lanes *L)
 {
     rk4_lanes(L, FPEG_MODEL_REALGAS);
@@ -379,7 +386,8 @@ static fpeg_status fire(fpeg_lanes *L, int l, double *y, int side)
         coef = L->ctl[l].p.dp_comb * pow(c->p.clearance / ls, gam);
         break;
     case FPEG_MODEL_OTTO:
-        coef = (gam - 1.0) * q * pow(lt, gam - 1.0) / (L->area[l] * pow(ls, gam));
+        coef =
+            (gam - 1.0) * q * pow(lt, gam - 1.0) / (L->area[l] * pow(ls, gam));
         break;
     case FPEG_MODEL_REALGAS: {
         double tf, tb, to = side > 0 ? y[Y_TL] : y[Y_TR];
@@ -520,8 +528,8 @@ static double locate_turning_point(const fpeg_lanes *L, int l, double *y,
         y0[j] = L->y_old[j][l];
         k0[j] = L->k1_old[j][l];
     }
-    double th = hermite_root(y0[Y_V], h * k0[Y_V], L->y[Y_V][l],
-                             h * L->k1[Y_V][l], 0);
+    double th =
+        hermite_root(y0[Y_V], h * k0[Y_V], L->y[Y_V][l], h * L->k1[Y_V][l], 0);
     if (!L->in.split) {
         double t2 = th * th, t3 = t2 * th;
         double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + th;
@@ -725,7 +733,8 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
                  * compression (bench/RESULTS.md, accuracy study): more
                  * steps for a sharper pressure peak. */
                 double cr = ls / (ls - fmax(xr, -xl));
-                mult = fmin(FPEG_ADAPT_MAX, fmax(1.0, sqrt(cr / FPEG_ADAPT_CR)));
+                mult =
+                    fmin(FPEG_ADAPT_MAX, fmax(1.0, sqrt(cr / FPEG_ADAPT_CR)));
             }
             c->h_fixed = s_cycle / (L->in.steps_per_cycle * mult);
             L->h[l] = c->h_fixed;
@@ -824,8 +833,9 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
         if (!hit && L->model != FPEG_MODEL_LINEAR &&
             fabs(y0[Y_X]) + fabs(y0[Y_V]) * L->h[l] >= L->xlim[l])
             hit = 1;
-        lane_finish(L, l, (hit || c->colliding) ? FPEG_STATUS_COLLISION
-                                                : FPEG_STATUS_NONFINITE);
+        lane_finish(L, l,
+                    (hit || c->colliding) ? FPEG_STATUS_COLLISION
+                                          : FPEG_STATUS_NONFINITE);
         return;
     }
     if (fl & F_PEAK)
@@ -935,7 +945,10 @@ fpeg_lanes *fpeg_lanes_create(fpeg_model model, const fpeg_integrator *in)
     return L;
 }
 
-void fpeg_lanes_destroy(fpeg_lanes *L) { free(L); }
+void fpeg_lanes_destroy(fpeg_lanes *L)
+{
+    free(L);
+}
 
 int fpeg_lanes_busy(const fpeg_lanes *L)
 {
@@ -992,9 +1005,8 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     L->bgas[l] = c->mg * FPEG_R_AIR / d->area;
     L->cvc[l] = L->in.gamma_constant ? FPEG_R_AIR / (p->gamma - 1.0) : 0.0;
     int linear = L->model == FPEG_MODEL_LINEAR;
-    L->ils2[l] = (L->in.time_transform && !linear)
-                     ? 1.0 / (p->stroke * p->stroke)
-                     : 0.0;
+    L->ils2[l] =
+        (L->in.time_transform && !linear) ? 1.0 / (p->stroke * p->stroke) : 0.0;
     L->xlim[l] = linear ? INFINITY : p->stroke - p->min_clearance;
     double fref = linear ? d->f_drive : d->f_n;
     double tst = 2.0 / d->f_n;

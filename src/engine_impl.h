@@ -40,7 +40,7 @@ typedef struct {
     double s_start; /* s at the start of the current cycle */
     double t_start; /* time of the turning point that started it */
     double y_start[NY];
-    double x_left;  /* left turning point of the current cycle */
+    double x_left; /* left turning point of the current cycle */
     double pmax, vmax, tmax, q_added, u_scav;
     double prev_period, prev_xr, prev_xl; /* previous cycle */
     double z[4];                          /* Steffensen iterates */
@@ -54,30 +54,31 @@ struct fpeg_lanes {
     _Alignas(64) double k1[NY][W]; /* f(y) at the current state */
     _Alignas(64) double y_old[NY][W];
     _Alignas(64) double k1_old[NY][W];
-    _Alignas(64) double h[W];     /* step in s; 0 freezes an idle lane */
-    _Alignas(64) double s[W];     /* integration variable */
-    _Alignas(64) double ls[W];    /* stroke */
-    _Alignas(64) double lnls[W];  /* log(stroke) */
-    _Alignas(64) double ils2[W];  /* time-transform weight / stroke^2 */
+    _Alignas(64) double h[W];    /* step in s; 0 freezes an idle lane */
+    _Alignas(64) double s[W];    /* integration variable */
+    _Alignas(64) double ls[W];   /* stroke */
+    _Alignas(64) double lnls[W]; /* log(stroke) */
+    _Alignas(64) double ils2[W]; /* time-transform weight / stroke^2 */
     _Alignas(64) double area[W];
     _Alignas(64) double inv_m[W];
     _Alignas(64) double cmag[W];
     _Alignas(64) double cvis[W];
     _Alignas(64) double p0[W];
     _Alignas(64) double gam[W];
-    _Alignas(64) double cl[W];    /* combustion coefficient, left (0 = off) */
+    _Alignas(64) double cl[W]; /* combustion coefficient, left (0 = off) */
     _Alignas(64) double cr[W];
-    _Alignas(64) double klin[W];  /* linear: stiffness, forcing amplitude, w */
+    _Alignas(64) double klin[W]; /* linear: stiffness, forcing amplitude, w */
     _Alignas(64) double f0[W];
     _Alignas(64) double wdrv[W];
-    _Alignas(64) double bgas[W];  /* realgas: m_g R / A */
-    _Alignas(64) double cvc[W];   /* realgas constant cv (gamma_constant) */
-    _Alignas(64) double xlim[W];  /* collision limit stroke - min_clearance */
-    _Alignas(64) double tstall[W];/* time after a turning point that means stalled */
-    _Alignas(64) double tlast[W]; /* time of the last turning point */
-    _Alignas(64) double dirv[W];  /* dir as double */
-    _Alignas(64) double tmaxv[W]; /* time limit */
-    _Alignas(64) double flag[W];  /* event bits, as doubles for the vectoriser */
+    _Alignas(64) double bgas[W];   /* realgas: m_g R / A */
+    _Alignas(64) double cvc[W];    /* realgas constant cv (gamma_constant) */
+    _Alignas(64) double xlim[W];   /* collision limit stroke - min_clearance */
+    _Alignas(64) double tstall[W]; /* time after a turning point that means
+                                      stalled */
+    _Alignas(64) double tlast[W];  /* time of the last turning point */
+    _Alignas(64) double dirv[W];   /* dir as double */
+    _Alignas(64) double tmaxv[W];  /* time limit */
+    _Alignas(64) double flag[W]; /* event bits, as doubles for the vectoriser */
 
     fpeg_model model;
     fpeg_integrator in;

@@ -109,8 +109,8 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
     }
     for (i = 0; i < nc; i++) {
         if (!fpeg_h5_name_ok(c[i].name))
-            return fpeg_h5u_failf(u, "axis/parameter %d has a bad name '%s'",
-                                  i, c[i].name ? c[i].name : "(null)");
+            return fpeg_h5u_failf(u, "axis/parameter %d has a bad name '%s'", i,
+                                  c[i].name ? c[i].name : "(null)");
         if ((int)c[i].dim < 0 || c[i].dim >= FPEG_DIM_COUNT)
             return fpeg_h5u_failf(u, "'%s' has an unknown dimension %d",
                                   c[i].name, (int)c[i].dim);
@@ -130,8 +130,8 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
 }
 
 /* Attaches the scales to every dimension of ds, then closes ds. */
-static int fpeg_h5_finish_var(fpeg_h5u *u, hid_t ds, const char *name,
-                              int rank, const hid_t *scales,
+static int fpeg_h5_finish_var(fpeg_h5u *u, hid_t ds, const char *name, int rank,
+                              const hid_t *scales,
                               const char *const *scale_names)
 {
     int k, rc = 0;
@@ -219,7 +219,8 @@ static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
             goto done;
         g.out = i;
         if (fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_DOUBLE, fpeg_h5_fill_output,
-                                 &g, buf, FPEG_H5U_SLAB_BYTES, info->name) < 0) {
+                                 &g, buf, FPEG_H5U_SLAB_BYTES,
+                                 info->name) < 0) {
             H5Dclose(ds);
             goto done;
         }

@@ -234,8 +234,8 @@ static int fpeg_h5u_attr_scalar(fpeg_h5u *u, hid_t obj, const char *name,
 
 int fpeg_h5u_attr_double(fpeg_h5u *u, hid_t obj, const char *name, double v)
 {
-    return fpeg_h5u_attr_scalar(u, obj, name, H5T_IEEE_F64LE,
-                                H5T_NATIVE_DOUBLE, &v);
+    return fpeg_h5u_attr_scalar(u, obj, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                                &v);
 }
 
 int fpeg_h5u_attr_int(fpeg_h5u *u, hid_t obj, const char *name, int v)
@@ -281,7 +281,7 @@ int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
 int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in)
 {
     int rc = 0;
-#define FPEG_H5U_ATTR_INT fpeg_h5u_attr_int
+#define FPEG_H5U_ATTR_INT    fpeg_h5u_attr_int
 #define FPEG_H5U_ATTR_DOUBLE fpeg_h5u_attr_double
 #define FPEG_X(type, field)                                                    \
     rc |= FPEG_H5U_ATTR_##type(u, obj, "integrator_" #field, in->field);
@@ -342,9 +342,9 @@ static void fpeg_h5u_chunk_shape(int rank, const hsize_t *dims, size_t elsize,
     }
 }
 
-hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name,
-                       hid_t filetype, int rank, const hsize_t *dims,
-                       const char *units, const char *long_name)
+hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
+                       int rank, const hsize_t *dims, const char *units,
+                       const char *long_name)
 {
     hid_t space = -1, dcpl = -1, ds = -1;
     hsize_t chunk[H5S_MAX_RANK];
@@ -536,8 +536,8 @@ hid_t fpeg_h5u_coord(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
                      const char *units, const char *long_name)
 {
     hsize_t dim = n;
-    hid_t ds = fpeg_h5u_dataset(u, loc, name, filetype, 1, &dim, units,
-                                long_name);
+    hid_t ds =
+        fpeg_h5u_dataset(u, loc, name, filetype, 1, &dim, units, long_name);
     if (ds < 0)
         return -1;
     if ((n > 0 && fpeg_h5u_write(u, ds, memtype, values, name) < 0) ||

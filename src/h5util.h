@@ -24,7 +24,7 @@
 
 /* Chunk size target and slab buffer size (bytes). */
 #define FPEG_H5U_CHUNK_BYTES ((size_t)64 * 1024)
-#define FPEG_H5U_SLAB_BYTES ((size_t)1024 * 1024)
+#define FPEG_H5U_SLAB_BYTES  ((size_t)1024 * 1024)
 /* Compression: shuffle + deflate at this level. */
 #define FPEG_H5U_DEFLATE 4
 
@@ -32,7 +32,7 @@ typedef struct {
     const char *file; /* named in messages: the path the user gave */
     char *err;
     size_t errlen;
-    int failed;       /* set by the first failure; later ones keep its text */
+    int failed; /* set by the first failure; later ones keep its text */
     H5E_auto2_t saved_fn;
     void *saved_data;
 } fpeg_h5u;
@@ -84,9 +84,9 @@ int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
  * FPEG_H5U_CHUNK_BYTES a chunk) with shuffle + deflate, and `units` and
  * `long_name` attributes (either may be NULL to leave it out).  A dataset
  * with a zero-length axis is contiguous.  Returns the dataset or -1. */
-hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name,
-                       hid_t filetype, int rank, const hsize_t *dims,
-                       const char *units, const char *long_name);
+hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
+                       int rank, const hsize_t *dims, const char *units,
+                       const char *long_name);
 /* Writes the whole dataset from buf (memtype). */
 int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
                    const char *name);

@@ -17,7 +17,7 @@
 #include <unistd.h>
 
 #define FPEG_JOURNAL_MAGIC "FPEGJRNL"
-#define FPEG_JOURNAL_BOM 0x01020304u
+#define FPEG_JOURNAL_BOM   0x01020304u
 /* Fixed part of the header, up to and including the note length. */
 #define FPEG_JOURNAL_FIXED 252u
 /* Records read or written per system call. */
@@ -26,7 +26,7 @@
 /* A record: index, status, a zero word, the outputs, the five energy terms,
  * the checksum of all of that. */
 #define FPEG_JOURNAL_REC_DATA (8u + 4u + 4u + 8u * FPEG_OUT_COUNT + 8u * 5u)
-#define FPEG_JOURNAL_REC (FPEG_JOURNAL_REC_DATA + 8u)
+#define FPEG_JOURNAL_REC      (FPEG_JOURNAL_REC_DATA + 8u)
 
 struct fpeg_journal {
     int fd;
@@ -41,8 +41,8 @@ struct fpeg_journal {
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
 #endif
-static int fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt,
-                             ...);
+static int
+fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt, ...);
 
 static int fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt,
                              ...)
@@ -78,14 +78,23 @@ static void fpeg_put(fpeg_jbuf *b, const void *v, size_t n)
     b->at += n;
 }
 
-static void fpeg_put_u32(fpeg_jbuf *b, uint32_t v) { fpeg_put(b, &v, 4); }
+static void fpeg_put_u32(fpeg_jbuf *b, uint32_t v)
+{
+    fpeg_put(b, &v, 4);
+}
 static void fpeg_put_i32(fpeg_jbuf *b, int v)
 {
     int32_t w = (int32_t)v;
     fpeg_put(b, &w, 4);
 }
-static void fpeg_put_u64(fpeg_jbuf *b, uint64_t v) { fpeg_put(b, &v, 8); }
-static void fpeg_put_f64(fpeg_jbuf *b, double v) { fpeg_put(b, &v, 8); }
+static void fpeg_put_u64(fpeg_jbuf *b, uint64_t v)
+{
+    fpeg_put(b, &v, 8);
+}
+static void fpeg_put_f64(fpeg_jbuf *b, double v)
+{
+    fpeg_put(b, &v, 8);
+}
 
 static void fpeg_get(fpeg_jbuf *b, void *v, size_t n)
 {
@@ -118,7 +127,10 @@ static double fpeg_get_f64(fpeg_jbuf *b)
     return v;
 }
 
-size_t fpeg_journal_record_size(void) { return FPEG_JOURNAL_REC; }
+size_t fpeg_journal_record_size(void)
+{
+    return FPEG_JOURNAL_REC;
+}
 
 static void fpeg_put_text(fpeg_jbuf *b, const char *s, size_t field)
 {
@@ -304,8 +316,8 @@ fpeg_journal *fpeg_journal_create(const char *path,
     size_t n = fpeg_journal_header(info, hdr);
     if (ftruncate(j->fd, 0) != 0 || fpeg_pwrite_all(j->fd, hdr, n, 0) != 0 ||
         fsync(j->fd) != 0 || fpeg_fsync_dir(path) != 0) {
-        fpeg_journal_fail(err, errlen, r, "cannot write journal '%s': %s",
-                          path, strerror(errno));
+        fpeg_journal_fail(err, errlen, r, "cannot write journal '%s': %s", path,
+                          strerror(errno));
         goto fail;
     }
     j->end = j->read_pos = n;
@@ -487,8 +499,8 @@ int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
         return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
                                  "cannot stat journal '%s': %s", j->path,
                                  strerror(errno));
-    j->dropped = (uint64_t)st.st_size > j->end ? (uint64_t)st.st_size - j->end
-                                               : 0;
+    j->dropped =
+        (uint64_t)st.st_size > j->end ? (uint64_t)st.st_size - j->end : 0;
     return 0;
 }
 
@@ -516,7 +528,8 @@ int fpeg_journal_append(fpeg_journal *j, const size_t *index,
     }
     size_t done = 0;
     while (done < n) {
-        size_t m = n - done < FPEG_JOURNAL_CHUNK ? n - done : FPEG_JOURNAL_CHUNK;
+        size_t m =
+            n - done < FPEG_JOURNAL_CHUNK ? n - done : FPEG_JOURNAL_CHUNK;
         for (size_t k = 0; k < m; k++)
             fpeg_journal_encode(j->buf + k * FPEG_JOURNAL_REC,
                                 (uint64_t)index[done + k], &results[done + k]);

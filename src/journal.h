@@ -16,16 +16,16 @@
 
 #include "fpeg/engine.h"
 
-#define FPEG_JOURNAL_VERSION 1
-#define FPEG_JOURNAL_TIME_LEN 32  /* "2024-05-01T12:00:00Z" and the NUL */
+#define FPEG_JOURNAL_VERSION  1
+#define FPEG_JOURNAL_TIME_LEN 32 /* "2024-05-01T12:00:00Z" and the NUL */
 #define FPEG_JOURNAL_NOTE_MAX 4096
 
 /* What a journal was written for. */
 typedef struct {
     char spec_sha256[65];
-    char cases_sha256[65];   /* "" unless the spec reads a CSV */
+    char cases_sha256[65]; /* "" unless the spec reads a CSV */
     uint64_t ncases;
-    int model;               /* fpeg_model */
+    int model; /* fpeg_model */
     fpeg_integrator integ;
     char start_time[FPEG_JOURNAL_TIME_LEN]; /* ISO 8601 UTC of the first run */
     char note[FPEG_JOURNAL_NOTE_MAX];       /* the caller's text (history) */

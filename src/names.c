@@ -74,6 +74,12 @@ int fpeg_output_defined(fpeg_model m, fpeg_output_id id)
     return (int)id >= 0 && id < FPEG_OUT_COUNT;
 }
 
-const char *fpeg_version(void) { return FPEG_VERSION_STRING; }
+const char *fpeg_version(void)
+{
+    return FPEG_VERSION_STRING;
+}
 
-const char *fpeg_git_describe(void) { return FPEG_GIT_DESCRIBE_STRING; }
+const char *fpeg_git_describe(void)
+{
+    return FPEG_GIT_DESCRIBE_STRING;
+}

@@ -50,8 +50,8 @@ static int fpeg_opt_h5_root(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r,
     rc |= fpeg_h5u_attr_str(
         u, f, "objective",
         fpeg_output_info_get((fpeg_output_id)o->objective)->name);
-    rc |= fpeg_h5u_attr_str(u, f, "sense", o->sense > 0 ? "maximize"
-                                                        : "minimize");
+    rc |= fpeg_h5u_attr_str(u, f, "sense",
+                            o->sense > 0 ? "maximize" : "minimize");
     rc |= fpeg_h5u_attr_str(u, f, "variables", vars);
     rc |= fpeg_h5u_attr_str(u, f, "algorithm", o->algorithm);
     rc |= fpeg_h5u_attr_str(u, f, "plan", r->plan);
@@ -92,8 +92,8 @@ static int fpeg_opt_h5_var(fpeg_h5u *u, hid_t f, hid_t scale, const char *name,
                            const char *long_name, hid_t *out)
 {
     hsize_t dim = n;
-    hid_t ds = fpeg_h5u_dataset(u, f, name, filetype, 1, &dim, units,
-                                long_name);
+    hid_t ds =
+        fpeg_h5u_dataset(u, f, name, filetype, 1, &dim, units, long_name);
     if (ds < 0)
         return -1;
     if (n > 0 && fpeg_h5u_write(u, ds, memtype, buf, name) < 0) {
@@ -164,8 +164,8 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
                           o->sense > 0 ? "maximize" : "minimize") < 0 ||
         fpeg_opt_h5_finish(u, ds, scale, "objective") < 0)
         goto done;
-    if (fpeg_opt_h5_var(u, f, scale, "feasible", H5T_STD_I8LE,
-                        H5T_NATIVE_SCHAR, n, e->feasible, NULL,
+    if (fpeg_opt_h5_var(u, f, scale, "feasible", H5T_STD_I8LE, H5T_NATIVE_SCHAR,
+                        n, e->feasible, NULL,
                         "status ok and every constraint met", &ds) < 0)
         goto done;
     if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
@@ -276,8 +276,7 @@ int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
     if (fpeg_opt_h5_root(&u, f, r, meta) < 0 ||
         fpeg_opt_h5_body(&u, f, r) < 0 ||
         (r->found &&
-         (fpeg_opt_h5_design(&u, f, "best", r, &r->best, r->best_steps) <
-              0 ||
+         (fpeg_opt_h5_design(&u, f, "best", r, &r->best, r->best_steps) < 0 ||
           fpeg_opt_h5_design(&u, f, "best_refined", r, &r->refined,
                              r->refine_steps) < 0))) {
         fpeg_h5u_discard(f, tmp);

@@ -213,36 +213,36 @@ static int fpeg_opt_algo_one(const char *name, const char *written,
         near = fpeg_suggest(name, names, NLOPT_NUM_ALGORITHMS + 1);
         if (near)
             return fpeg_opt_fail(err, errlen,
-                                      "unknown algorithm '%s' (did you mean "
-                                      "'%s'?)",
-                                      written, near);
+                                 "unknown algorithm '%s' (did you mean "
+                                 "'%s'?)",
+                                 written, near);
         return fpeg_opt_fail(err, errlen,
-                                  "unknown algorithm '%s' (use " FPEG_OPT_ALGO_HINT
-                                  ", or another derivative-free NLopt name)",
-                                  written);
+                             "unknown algorithm '%s' (use " FPEG_OPT_ALGO_HINT
+                             ", or another derivative-free NLopt name)",
+                             written);
     }
     if (strstr(nlopt_algorithm_name((nlopt_algorithm)id), "NOT COMPILED"))
         return fpeg_opt_fail(err, errlen,
-                                  "algorithm '%s' is not compiled into this "
-                                  "NLopt",
-                                  written);
+                             "algorithm '%s' is not compiled into this "
+                             "NLopt",
+                             written);
     if (name[0] && name[1] == 'D' && (name[0] == 'L' || name[0] == 'G'))
         return fpeg_opt_fail(err, errlen,
-                                  "algorithm '%s' needs gradients, which a "
-                                  "simulated case does not give; use a "
-                                  "derivative-free one (" FPEG_OPT_ALGO_HINT ")",
-                                  written);
+                             "algorithm '%s' needs gradients, which a "
+                             "simulated case does not give; use a "
+                             "derivative-free one (" FPEG_OPT_ALGO_HINT ")",
+                             written);
     if (id == NLOPT_AUGLAG_EQ || id == NLOPT_LN_AUGLAG_EQ)
         return fpeg_opt_fail(err, errlen,
-                                  "algorithm '%s' is for equality "
-                                  "constraints, which an optimize spec does "
-                                  "not have; use AUGLAG",
-                                  written);
+                             "algorithm '%s' is for equality "
+                             "constraints, which an optimize spec does "
+                             "not have; use AUGLAG",
+                             written);
     if (id == NLOPT_LN_NEWUOA)
         return fpeg_opt_fail(err, errlen,
-                                  "algorithm '%s' takes no bounds; use "
-                                  "LN_NEWUOA_BOUND or LN_BOBYQA",
-                                  written);
+                             "algorithm '%s' takes no bounds; use "
+                             "LN_NEWUOA_BOUND or LN_BOBYQA",
+                             written);
     *a = (nlopt_algorithm)id;
     return 0;
 }
@@ -287,10 +287,10 @@ static int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
             return rc;
         if (strncmp(tail, "LN_", 3) != 0 || loc == NLOPT_LN_AUGLAG)
             return fpeg_opt_fail(err, errlen,
-                                      "algorithm '%s': the sub-algorithm must "
-                                      "be a local derivative-free one (LN_*, "
-                                      "not AUGLAG), found '%s'",
-                                      text, plus + 1);
+                                 "algorithm '%s': the sub-algorithm must "
+                                 "be a local derivative-free one (LN_*, "
+                                 "not AUGLAG), found '%s'",
+                                 text, plus + 1);
         al->local = loc;
     } else if (a == NLOPT_AUGLAG) {
         al->local = NLOPT_LN_SBPLX;
@@ -314,9 +314,8 @@ static int fpeg_opt_word(char c)
 /* Finds `key:` (a whole word, outside comments, after byte `after`) and,
  * when value is given, that value right after it (optionally quoted).
  * Sets 1-based line and column of the value (or the key).  1 if found. */
-static int fpeg_opt_locate(const char *text, const char *key,
-                           const char *value, size_t after, size_t *line,
-                           size_t *col)
+static int fpeg_opt_locate(const char *text, const char *key, const char *value,
+                           size_t after, size_t *line, size_t *col)
 {
     size_t kn = strlen(key), i, ln = 1, ls = 0;
     int in_comment = 0;
@@ -411,15 +410,15 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
     o = &s->opt;
     if (s->kind != FPEG_SPEC_OPTIMIZE)
         return fpeg_opt_fail(err, errlen,
-                                  "%s: not an optimize spec (no 'optimize:' "
-                                  "section)",
-                                  s->path);
+                             "%s: not an optimize spec (no 'optimize:' "
+                             "section)",
+                             s->path);
     if (fpeg_opt_algo_parse(o->algorithm, &al, msg, sizeof msg))
-        return fpeg_opt_check_fail(s, "algorithm", o->algorithm, 0, err,
-                                   errlen, msg);
+        return fpeg_opt_check_fail(s, "algorithm", o->algorithm, 0, err, errlen,
+                                   msg);
     if (o->objective < 0 || o->objective >= FPEG_OUT_COUNT)
         return fpeg_opt_fail(err, errlen, "%s: optimize: no objective",
-                                  s->path);
+                             s->path);
     if (!fpeg_opt_output_usable(s->model, o->objective)) {
         const char *name =
             fpeg_output_info_get((fpeg_output_id)o->objective)->name;
@@ -439,8 +438,8 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
                  "constraint '%s': output not defined for model '%s'", name,
                  fpeg_model_str(s->model));
         return fpeg_opt_check_fail(s, name, NULL,
-                                   fpeg_opt_offset(s->text, "constraints"),
-                                   err, errlen, msg);
+                                   fpeg_opt_offset(s->text, "constraints"), err,
+                                   errlen, msg);
     }
     if (o->nvars < 1 || o->nvars > FPEG_SPEC_SOBOL_MAX_DIM) {
         snprintf(msg, sizeof msg, "variables: 1 to %d are allowed, found %d",
@@ -459,14 +458,14 @@ typedef struct {
     const fpeg_spec_opt *o;
     fpeg_opt_algo algo;
     int n;
-    int m;                         /* constraint functions */
-    int g_con[FPEG_OPT_MAXG];      /* constraint index j */
-    double g_sign[FPEG_OPT_MAXG];  /* +1: value <= bound, -1: value >= bound */
+    int m;                        /* constraint functions */
+    int g_con[FPEG_OPT_MAXG];     /* constraint index j */
+    double g_sign[FPEG_OPT_MAXG]; /* +1: value <= bound, -1: value >= bound */
     double g_bound[FPEG_OPT_MAXG];
     double g_scale[FPEG_OPT_MAXG];
     uint64_t seed;
     const volatile sig_atomic_t *interrupt;
-    double deadline;               /* monotonic seconds; INFINITY: none */
+    double deadline; /* monotonic seconds; INFINITY: none */
 } fpeg_opt_problem;
 
 static double fpeg_opt_now(void)
@@ -678,15 +677,15 @@ typedef struct {
     int id;
     fpeg_opt_origin origin;
     double u0[FPEG_PARAM_COUNT];
-    double step;         /* first step in u; 0: NLopt's default */
-    long budget;         /* cases it may simulate */
+    double step; /* first step in u; 0: NLopt's default */
+    long budget; /* cases it may simulate */
     nlopt_algorithm alg, local;
 
     nlopt_opt opt;
-    int penalty;         /* constraints folded into the objective */
+    int penalty; /* constraints folded into the objective */
     double objscale;
     int have_scale;
-    double f_worst;      /* worst f of a case that ran (status ok) */
+    double f_worst; /* worst f of a case that ran (status ok) */
     int have_worst;
 
     /* the last point, so objective and constraints share one case */
@@ -696,14 +695,14 @@ typedef struct {
 
     fpeg_opt_evals log;
     long evals;
-    long best_row;       /* best feasible row in log, -1: none */
-    double best_val;     /* sense * objective there */
-    long lv_row;         /* least-violating row whose case ran, -1: none */
+    long best_row;   /* best feasible row in log, -1: none */
+    double best_val; /* sense * objective there */
+    long lv_row;     /* least-violating row whose case ran, -1: none */
     double lv_val;
 
     int stop_budget, stop_time, stop_interrupt, oom;
     nlopt_result result;
-    int segments;        /* searches run (auto continues unfinished ones) */
+    int segments; /* searches run (auto continues unfinished ones) */
 } fpeg_opt_run;
 
 static void fpeg_opt_run_init(fpeg_opt_run *R, const fpeg_opt_problem *P,
@@ -924,9 +923,8 @@ static void fpeg_opt_run_search(fpeg_opt_run *R)
     if (P->m > 0) {
         for (i = 0; i < P->m; i++)
             tol[i] = 0.0;
-        if (nlopt_add_inequality_mconstraint(opt, (unsigned)P->m,
-                                             fpeg_opt_nlopt_g, R, tol) !=
-            NLOPT_SUCCESS)
+        if (nlopt_add_inequality_mconstraint(
+                opt, (unsigned)P->m, fpeg_opt_nlopt_g, R, tol) != NLOPT_SUCCESS)
             R->penalty = 1;
     }
     /* The cached start was scored before the penalty was known. */
@@ -974,8 +972,7 @@ static void fpeg_opt_run_search(fpeg_opt_run *R)
 /* n points of the seed-shifted Sobol sequence in [0, 1)^d. */
 static int fpeg_opt_sobol(size_t n, int d, uint64_t seed, double *u)
 {
-    double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT],
-        shift[FPEG_PARAM_COUNT];
+    double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT], shift[FPEG_PARAM_COUNT];
     fpeg_design_rng rng;
     size_t i;
     int j;
@@ -1000,8 +997,8 @@ static int fpeg_opt_sobol(size_t n, int d, uint64_t seed, double *u)
 
 /* Runs the points u (n x d) in batches into the log as start -1.  Stops
  * early (between batches) on an interrupt or the deadline. */
-static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u,
-                           size_t n, int threads, fpeg_opt_evals *log,
+static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
+                           int threads, fpeg_opt_evals *log,
                            int *stop_interrupt, int *stop_time)
 {
     size_t chunk = n < FPEG_OPT_CHUNK ? n : FPEG_OPT_CHUNK, i0, i;
@@ -1025,8 +1022,8 @@ static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u,
             break;
         }
         for (i = 0; i < m; i++)
-            fpeg_opt_point(P, u + (i0 + i) * (size_t)P->n,
-                           x + i * (size_t)P->n, &cases[i]);
+            fpeg_opt_point(P, u + (i0 + i) * (size_t)P->n, x + i * (size_t)P->n,
+                           &cases[i]);
         fpeg_run_batch(P->model, &P->integ, cases, res, m, threads);
         for (i = 0; i < m; i++) {
             int feas;
@@ -1229,12 +1226,11 @@ static void fpeg_opt_explain(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
             snprintf(buf, len, "%s %s %s (%zu of %zu evaluations)", info->name,
                      P->g_sign[k] > 0 ? ">" : "<", b1, count[best], e->n);
         else
-            snprintf(buf, len,
-                     "%s %s %s (%zu of %zu evaluations; %s %s seen %s)",
-                     info->name, P->g_sign[k] > 0 ? ">" : "<", b1, count[best],
-                     e->n, P->g_sign[k] > 0 ? "smallest" : "largest",
-                     info->name,
-                     fpeg_opt_format(b2, sizeof b2, info->dim, closest[best]));
+            snprintf(
+                buf, len, "%s %s %s (%zu of %zu evaluations; %s %s seen %s)",
+                info->name, P->g_sign[k] > 0 ? ">" : "<", b1, count[best], e->n,
+                P->g_sign[k] > 0 ? "smallest" : "largest", info->name,
+                fpeg_opt_format(b2, sizeof b2, info->dim, closest[best]));
     }
 }
 
@@ -1292,8 +1288,8 @@ static void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs,
             break;
         /* best first (insertion sort: nruns is small) */
         for (i = 1; i < nc; i++)
-            for (j = i; j > 0 && fpeg_opt_run_better(&runs[pick[j]],
-                                                     &runs[pick[j - 1]]);
+            for (j = i; j > 0 &&
+                        fpeg_opt_run_better(&runs[pick[j]], &runs[pick[j - 1]]);
                  j--) {
                 int t = pick[j];
                 pick[j] = pick[j - 1];
@@ -1316,9 +1312,9 @@ static void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs,
             R->budget = R->evals + fpeg_opt_share(left, m, i);
             R->step = step;
             R->result = NLOPT_FAILURE;
-            fpeg_opt_run_preload(R, ub, R->log.status[row],
-                                 R->log.objective[row],
-                                 R->log.cons + (size_t)row * (size_t)P->o->ncons);
+            fpeg_opt_run_preload(
+                R, ub, R->log.status[row], R->log.objective[row],
+                R->log.cons + (size_t)row * (size_t)P->o->ncons);
             sel[i] = R;
         }
         {
@@ -1463,9 +1459,9 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
         rows = malloc(((size_t)k + 1) * sizeof *rows);
         if (!rows)
             goto nomem;
-        k = stop_int || stop_time ? 0
-                                  : fpeg_opt_pick(&P, &sample, k,
-                                                  FPEG_OPT_DISTINCT * h, rows);
+        k = stop_int || stop_time
+                ? 0
+                : fpeg_opt_pick(&P, &sample, k, FPEG_OPT_DISTINCT * h, rows);
         if (k < 0) {
             free(rows);
             goto nomem;
@@ -1503,15 +1499,16 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
         }
         free(rows);
         snprintf(R->plan, sizeof R->plan,
-                 "auto: %zu-point Sobol sample + %d LN_COBYLA start%s", sample.n,
-                 nruns, nruns == 1 ? "" : "s");
+                 "auto: %zu-point Sobol sample + %d LN_COBYLA start%s",
+                 sample.n, nruns, nruns == 1 ? "" : "s");
         fpeg_opt_runs_exec(runs, nruns, threads);
         fpeg_opt_continue(&P, runs, nruns, (long)sample.n, b_min, h, threads);
     } else if (P.algo.strategy == FPEG_OPT_MULTISTART) {
         double us[FPEG_PARAM_COUNT];
         int has_spec = fpeg_opt_spec_start(&P, us), k = o->starts;
         if ((long)k + has_spec > o->max_evals)
-            k = (int)(o->max_evals - has_spec > 0 ? o->max_evals - has_spec : 0);
+            k = (int)(o->max_evals - has_spec > 0 ? o->max_evals - has_spec
+                                                  : 0);
         nruns = k + has_spec;
         u = malloc(((size_t)k + 1) * (size_t)P.n * sizeof *u);
         runs = calloc((size_t)nruns, sizeof *runs);
@@ -1663,8 +1660,8 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
             }
         }
         R->refine_rel = worst;
-        R->refine_warn = R->refined.status != R->best.status ||
-                         !(worst <= op.refine_rtol);
+        R->refine_warn =
+            R->refined.status != R->best.status || !(worst <= op.refine_rtol);
     } else {
         fpeg_opt_explain(&P, &R->evals, R->failure, sizeof R->failure);
     }

@@ -14,9 +14,9 @@
 /* MODEL.md's clearance when neither it nor compression_ratio is given. */
 #define FPEG_DEFAULT_CLEARANCE 0.0027
 /* Relative tolerances for "both given" pairs that must agree. */
-#define FPEG_CR_AGREE_TOL 1e-12
+#define FPEG_CR_AGREE_TOL   1e-12
 #define FPEG_COMB_AGREE_TOL 1e-9
-#define FPEG_PI 3.14159265358979323846
+#define FPEG_PI             3.14159265358979323846
 
 static const fpeg_param_info fpeg_param_table[FPEG_PARAM_COUNT] = {
 #define FPEG_X(id, name, dim, def, lname)                                      \

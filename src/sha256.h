@@ -7,13 +7,13 @@
 #include <stdint.h>
 
 #define FPEG_SHA256_DIGEST_LEN 32
-#define FPEG_SHA256_HEX_LEN 65 /* 64 hex digits and the NUL */
+#define FPEG_SHA256_HEX_LEN    65 /* 64 hex digits and the NUL */
 
 typedef struct {
-    uint32_t h[8];          /* running hash value H(i) */
-    uint64_t nbytes;        /* message length so far */
-    unsigned char buf[64];  /* partial block */
-    size_t nbuf;            /* bytes in buf */
+    uint32_t h[8];         /* running hash value H(i) */
+    uint64_t nbytes;       /* message length so far */
+    unsigned char buf[64]; /* partial block */
+    size_t nbuf;           /* bytes in buf */
 } fpeg_sha256_ctx;
 
 void fpeg_sha256_init(fpeg_sha256_ctx *c);

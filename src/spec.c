@@ -31,13 +31,13 @@
 #endif
 
 /* Optimizer defaults (documented in spec.h). */
-#define FPEG_OPT_DEFAULT_STARTS 1
+#define FPEG_OPT_DEFAULT_STARTS    1
 #define FPEG_OPT_DEFAULT_MAX_EVALS 1000
-#define FPEG_OPT_DEFAULT_XTOL_REL 1e-6
-#define FPEG_OPT_MAX_STARTS 1000000
-#define FPEG_DEFAULT_SEED 1
-#define FPEG_INTEG_MAX_STEPS 100000000L
-#define FPEG_INTEG_MAX_CYCLES 100000000L
+#define FPEG_OPT_DEFAULT_XTOL_REL  1e-6
+#define FPEG_OPT_MAX_STARTS        1000000
+#define FPEG_DEFAULT_SEED          1
+#define FPEG_INTEG_MAX_STEPS       100000000L
+#define FPEG_INTEG_MAX_CYCLES      100000000L
 
 /* Who holds a parameter: fixed, an axis, a design range, a column, a
  * variable.  A parameter may have one role only. */
@@ -100,10 +100,14 @@ static size_t fpeg_line(const yaml_node_t *n)
 static const char *fpeg_node_what(const yaml_node_t *n)
 {
     switch (n->type) {
-    case YAML_MAPPING_NODE: return "a mapping";
-    case YAML_SEQUENCE_NODE: return "a list";
-    case YAML_SCALAR_NODE: return "a single value";
-    case YAML_NO_NODE: break;
+    case YAML_MAPPING_NODE:
+        return "a mapping";
+    case YAML_SEQUENCE_NODE:
+        return "a list";
+    case YAML_SCALAR_NODE:
+        return "a single value";
+    case YAML_NO_NODE:
+        break;
     }
     return "nothing";
 }
@@ -251,8 +255,9 @@ static int fpeg_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
     if (!t)
         return -1;
     if (fpeg_is_null(n))
-        return fpeg_spec_fail(c, n, "%s: a value is needed (a number, with a "
-                                    "unit or in %s)",
+        return fpeg_spec_fail(c, n,
+                              "%s: a value is needed (a number, with a "
+                              "unit or in %s)",
                               what, fpeg_dim_si_unit(dim));
     if (fpeg_unit_parse(t, dim, out, msg, sizeof msg))
         return fpeg_spec_fail(c, n, "%s: %s", what, msg);
@@ -292,15 +297,13 @@ static int fpeg_seed(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
     if (!t)
         return -1;
     if (*t < '0' || *t > '9')
-        return fpeg_spec_fail(c, n,
-                              "%s: expected a whole number >= 0, found '%s'",
-                              what, t);
+        return fpeg_spec_fail(
+            c, n, "%s: expected a whole number >= 0, found '%s'", what, t);
     errno = 0;
     v = strtoull(t, &end, 10);
     if (*end != '\0')
-        return fpeg_spec_fail(c, n,
-                              "%s: expected a whole number >= 0, found '%s'",
-                              what, t);
+        return fpeg_spec_fail(
+            c, n, "%s: expected a whole number >= 0, found '%s'", what, t);
     if (errno == ERANGE)
         return fpeg_spec_fail(c, n, "%s: %s is larger than 2^64 - 1", what, t);
     *out = (uint64_t)v;
@@ -332,8 +335,8 @@ static int fpeg_bool(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
 }
 
 /* A non-empty string, copied. */
-static int fpeg_string(const fpeg_spec_ctx *c, yaml_node_t *n,
-                       const char *what, char **out)
+static int fpeg_string(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
+                       char **out)
 {
     const char *t = fpeg_scalar(c, n, what);
     if (!t)
@@ -423,15 +426,13 @@ static int fpeg_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
                             const char *hi_key, int allow_equal)
 {
     if (lo > hi)
-        return fpeg_spec_fail(c, hi_node,
-                              "%s: inverted range: %s '%s' is above %s '%s'",
-                              what, lo_key, fpeg_text(lo_node), hi_key,
-                              fpeg_text(hi_node));
+        return fpeg_spec_fail(
+            c, hi_node, "%s: inverted range: %s '%s' is above %s '%s'", what,
+            lo_key, fpeg_text(lo_node), hi_key, fpeg_text(hi_node));
     if (lo == hi && !allow_equal)
-        return fpeg_spec_fail(c, hi_node,
-                              "%s: empty range: %s '%s' equals %s '%s'", what,
-                              lo_key, fpeg_text(lo_node), hi_key,
-                              fpeg_text(hi_node));
+        return fpeg_spec_fail(
+            c, hi_node, "%s: empty range: %s '%s' equals %s '%s'", what, lo_key,
+            fpeg_text(lo_node), hi_key, fpeg_text(hi_node));
     return 0;
 }
 
@@ -535,8 +536,8 @@ static int fpeg_spec_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
                 in->gamma_constant = 1;
             else {
                 fpeg_hint(t, kinds, 2, msg, sizeof msg);
-                return fpeg_spec_fail(c, val, "gamma_model: unknown '%s' %s",
-                                      t, msg);
+                return fpeg_spec_fail(c, val, "gamma_model: unknown '%s' %s", t,
+                                      msg);
             }
             if (c->s->model != FPEG_MODEL_REALGAS)
                 return fpeg_spec_fail(c, k,
@@ -593,9 +594,8 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
         n = (size_t)(vvals->data.sequence.items.top -
                      vvals->data.sequence.items.start);
         if (n == 0)
-            return fpeg_spec_fail(c, vvals,
-                                  "axis '%s': values: the list is empty",
-                                  info->name);
+            return fpeg_spec_fail(
+                c, vvals, "axis '%s': values: the list is empty", info->name);
         ax->values = malloc(n * sizeof *ax->values);
         if (!ax->values)
             return fpeg_spec_fail(c, vvals, "out of memory");
@@ -631,7 +631,9 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
                               "axis '%s': missing key '%s' (an axis is "
                               "{from: A, to: B, num: N} or {values: [...]})",
                               info->name,
-                              !vfrom ? "from" : !vto ? "to" : "num");
+                              !vfrom ? "from"
+                              : !vto ? "to"
+                                     : "num");
     if (fpeg_quantity(c, vfrom, info->dim, info->name, &from) ||
         fpeg_quantity(c, vto, info->dim, info->name, &to))
         return -1;
@@ -672,8 +674,8 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
     ax->values[0] = from;
     for (size_t i = 1; i < ax->n; i++) {
         double t = (double)i / (double)(ax->n - 1);
-        ax->values[i] = ax->log_spacing ? from * pow(to / from, t)
-                                        : from + (to - from) * t;
+        ax->values[i] =
+            ax->log_spacing ? from * pow(to / from, t) : from + (to - from) * t;
     }
     if (ax->n > 1)
         ax->values[ax->n - 1] = to;
@@ -736,8 +738,9 @@ static int fpeg_spec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
                               "design: missing key '%s' (a design is {kind: "
                               "lhs | sobol | random, samples: N, seed: S, "
                               "ranges: {NAME: {from: A, to: B}, ...}})",
-                              !vkind ? "kind" : !vsamples ? "samples"
-                                                          : "ranges");
+                              !vkind      ? "kind"
+                              : !vsamples ? "samples"
+                                          : "ranges");
     kind = fpeg_scalar(c, vkind, "kind");
     if (!kind)
         return -1;
@@ -808,8 +811,8 @@ static int fpeg_spec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
 /* ------------------------------------------------------------------- files */
 
 /* Reads a whole file; 0, or -1 with errno's text in why. */
-static int fpeg_read_file(const char *path, char **text, size_t *len,
-                          char *why, size_t whylen)
+static int fpeg_read_file(const char *path, char **text, size_t *len, char *why,
+                          size_t whylen)
 {
     FILE *f = fopen(path, "rb");
     char *buf = NULL;
@@ -972,13 +975,15 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
                                   info->name);
         o->con_min[j] = NAN;
         o->con_max[j] = NAN;
-        if (vmin && fpeg_quantity(c, vmin, info->dim, info->name, &o->con_min[j]))
+        if (vmin &&
+            fpeg_quantity(c, vmin, info->dim, info->name, &o->con_min[j]))
             return -1;
-        if (vmax && fpeg_quantity(c, vmax, info->dim, info->name, &o->con_max[j]))
+        if (vmax &&
+            fpeg_quantity(c, vmax, info->dim, info->name, &o->con_max[j]))
             return -1;
         if (vmin && vmax &&
-            fpeg_check_order(c, vmin, vmax, o->con_min[j], o->con_max[j],
-                             where, "min", "max", 1))
+            fpeg_check_order(c, vmin, vmax, o->con_min[j], o->con_max[j], where,
+                             "min", "max", 1))
             return -1;
         o->con_output[o->ncons++] = id;
     }
@@ -988,10 +993,10 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
 static int fpeg_spec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
                               yaml_node_t *v)
 {
-    static const char *const keys[] = {
-        "maximize", "minimize", "variables", "constraints", "algorithm",
-        "starts",   "max_evals", "max_time", "xtol_rel",   "ftol_rel",
-        "seed"};
+    static const char *const keys[] = {"maximize",    "minimize",  "variables",
+                                       "constraints", "algorithm", "starts",
+                                       "max_evals",   "max_time",  "xtol_rel",
+                                       "ftol_rel",    "seed"};
     fpeg_spec_opt *o = &c->s->opt;
     yaml_node_t *kmax, *kmin, *vmax, *vmin, *kvars, *vvars, *x;
     long l;
@@ -1013,15 +1018,16 @@ static int fpeg_spec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
                               "'minimize' (the output to optimise, e.g. "
                               "maximize: power)");
     o->sense = vmax ? 1 : -1;
-    o->objective = fpeg_spec_output(c, vmax ? vmax : vmin,
-                                    vmax ? "maximize" : "minimize");
+    o->objective =
+        fpeg_spec_output(c, vmax ? vmax : vmin, vmax ? "maximize" : "minimize");
     if (o->objective < 0)
         return -1;
     vvars = fpeg_find(c, v, "variables", &kvars);
     if (!vvars)
-        return fpeg_spec_fail(c, key,
-                              "optimize: missing key 'variables' (the inputs "
-                              "to vary, e.g. stroke: {from: 25 mm, to: 45 mm})");
+        return fpeg_spec_fail(
+            c, key,
+            "optimize: missing key 'variables' (the inputs "
+            "to vary, e.g. stroke: {from: 25 mm, to: 45 mm})");
     if (fpeg_spec_variables(c, kvars, vvars))
         return -1;
     if ((x = fpeg_find(c, v, "constraints", NULL)) &&
@@ -1032,11 +1038,13 @@ static int fpeg_spec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
         if (!t)
             return -1;
         if (t[0] == '\0' || fpeg_is_null(x))
-            return fpeg_spec_fail(c, x, "algorithm: a name is needed (auto, "
-                                        "or an NLopt algorithm)");
+            return fpeg_spec_fail(c, x,
+                                  "algorithm: a name is needed (auto, "
+                                  "or an NLopt algorithm)");
         if (strlen(t) >= sizeof o->algorithm)
-            return fpeg_spec_fail(c, x, "algorithm: name longer than %zu "
-                                        "characters",
+            return fpeg_spec_fail(c, x,
+                                  "algorithm: name longer than %zu "
+                                  "characters",
                                   sizeof o->algorithm - 1);
         snprintf(o->algorithm, sizeof o->algorithm, "%s", t);
     }
@@ -1054,27 +1062,31 @@ static int fpeg_spec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
         if (fpeg_quantity(c, x, FPEG_DIM_TIME, "max_time", &o->max_time))
             return -1;
         if (o->max_time < 0)
-            return fpeg_spec_fail(c, x, "max_time: must be >= 0 (0: no "
-                                        "limit), found '%s'",
+            return fpeg_spec_fail(c, x,
+                                  "max_time: must be >= 0 (0: no "
+                                  "limit), found '%s'",
                                   fpeg_text(x));
     }
     if ((x = fpeg_find(c, v, "xtol_rel", NULL))) {
         if (fpeg_quantity(c, x, FPEG_DIM_NONE, "xtol_rel", &o->xtol_rel))
             return -1;
         if (o->xtol_rel < 0)
-            return fpeg_spec_fail(c, x, "xtol_rel: must be >= 0 (0: off), "
-                                        "found '%s'",
+            return fpeg_spec_fail(c, x,
+                                  "xtol_rel: must be >= 0 (0: off), "
+                                  "found '%s'",
                                   fpeg_text(x));
     }
     if ((x = fpeg_find(c, v, "ftol_rel", NULL))) {
         if (fpeg_quantity(c, x, FPEG_DIM_NONE, "ftol_rel", &o->ftol_rel))
             return -1;
         if (o->ftol_rel < 0)
-            return fpeg_spec_fail(c, x, "ftol_rel: must be >= 0 (0: off), "
-                                        "found '%s'",
+            return fpeg_spec_fail(c, x,
+                                  "ftol_rel: must be >= 0 (0: off), "
+                                  "found '%s'",
                                   fpeg_text(x));
     }
-    if ((x = fpeg_find(c, v, "seed", NULL)) && fpeg_seed(c, x, "seed", &o->seed))
+    if ((x = fpeg_find(c, v, "seed", NULL)) &&
+        fpeg_seed(c, x, "seed", &o->seed))
         return -1;
     return 0;
 }
@@ -1130,13 +1142,12 @@ static int fpeg_spec_build(fpeg_spec_ctx *c, yaml_node_t *root, int expect)
         sec_val = fpeg_node(c, p->value);
     }
     if (!sec_key) {
-        const char *need =
-            expect == FPEG_SPEC_EXPECT_OPTIMIZE
-                ? "missing key 'optimize'"
-                : expect == FPEG_SPEC_EXPECT_SWEEP
-                      ? "missing one of 'axes', 'design' or 'cases'"
-                      : "missing one of 'axes', 'design', 'cases' or "
-                        "'optimize'";
+        const char *need = expect == FPEG_SPEC_EXPECT_OPTIMIZE
+                               ? "missing key 'optimize'"
+                           : expect == FPEG_SPEC_EXPECT_SWEEP
+                               ? "missing one of 'axes', 'design' or 'cases'"
+                               : "missing one of 'axes', 'design', 'cases' or "
+                                 "'optimize'";
         return fpeg_spec_fail(c, root, "nothing to run: %s", need);
     }
     if (!strcmp(fpeg_text(sec_key), "optimize")) {
@@ -1175,8 +1186,7 @@ static void fpeg_offset_pos(const char *text, size_t len, size_t off,
     }
 }
 
-static int fpeg_spec_yaml_error(const fpeg_spec_ctx *c,
-                                const yaml_parser_t *yp)
+static int fpeg_spec_yaml_error(const fpeg_spec_ctx *c, const yaml_parser_t *yp)
 {
     const char *problem = yp->problem ? yp->problem : "unknown problem";
     size_t line, col;
@@ -1219,8 +1229,8 @@ static void fpeg_spec_defaults(fpeg_spec *s)
 }
 
 fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
-                           const char *path_for_messages, int expect,
-                           char *err, size_t errlen)
+                           const char *path_for_messages, int expect, char *err,
+                           size_t errlen)
 {
     fpeg_spec_ctx c;
     fpeg_spec *s;
@@ -1395,10 +1405,14 @@ void fpeg_spec_case_params(const fpeg_spec *s, size_t i, fpeg_params *out)
 const char *fpeg_spec_kind_str(fpeg_spec_kind k)
 {
     switch (k) {
-    case FPEG_SPEC_GRID: return "grid";
-    case FPEG_SPEC_DESIGN: return "design";
-    case FPEG_SPEC_CASES: return "cases";
-    case FPEG_SPEC_OPTIMIZE: return "optimize";
+    case FPEG_SPEC_GRID:
+        return "grid";
+    case FPEG_SPEC_DESIGN:
+        return "design";
+    case FPEG_SPEC_CASES:
+        return "cases";
+    case FPEG_SPEC_OPTIMIZE:
+        return "optimize";
     }
     return "unknown";
 }

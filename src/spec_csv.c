@@ -27,16 +27,17 @@ typedef struct {
 } fpeg_csv_ctx;
 
 typedef struct {
-    const char *p;  /* first character, after trimming */
-    size_t n;       /* length after trimming */
-    size_t col;     /* 1-based column of p */
+    const char *p; /* first character, after trimming */
+    size_t n;      /* length after trimming */
+    size_t col;    /* 1-based column of p */
 } fpeg_csv_cell;
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
 #endif
-static int fpeg_csv_fail(const fpeg_csv_ctx *c, size_t line, size_t col,
-                         const char *fmt, ...);
+static int
+fpeg_csv_fail(const fpeg_csv_ctx *c, size_t line, size_t col, const char *fmt,
+              ...);
 
 static int fpeg_csv_fail(const fpeg_csv_ctx *c, size_t line, size_t col,
                          const char *fmt, ...)

@@ -40,7 +40,7 @@ struct fpeg_sweep {
     size_t ndone;
     size_t resumed;
     unsigned long long dropped;
-    size_t cursor;       /* no case below this is still to do */
+    size_t cursor; /* no case below this is still to do */
     fpeg_journal *journal;
     fpeg_journal_info info;
     /* slab workspace, grown to the largest slab asked for */
@@ -53,8 +53,8 @@ struct fpeg_sweep {
 #if defined(__GNUC__)
 __attribute__((format(printf, 4, 5)))
 #endif
-static int fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt,
-                           ...);
+static int
+fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt, ...);
 
 static int fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt,
                            ...)
@@ -167,14 +167,26 @@ void fpeg_sweep_destroy(fpeg_sweep *w)
     free(w);
 }
 
-const char *fpeg_sweep_output(const fpeg_sweep *w) { return w->out; }
+const char *fpeg_sweep_output(const fpeg_sweep *w)
+{
+    return w->out;
+}
 const char *fpeg_sweep_journal_path(const fpeg_sweep *w)
 {
     return w->journal_path;
 }
-size_t fpeg_sweep_total(const fpeg_sweep *w) { return w->n; }
-size_t fpeg_sweep_done(const fpeg_sweep *w) { return w->ndone; }
-size_t fpeg_sweep_resumed(const fpeg_sweep *w) { return w->resumed; }
+size_t fpeg_sweep_total(const fpeg_sweep *w)
+{
+    return w->n;
+}
+size_t fpeg_sweep_done(const fpeg_sweep *w)
+{
+    return w->ndone;
+}
+size_t fpeg_sweep_resumed(const fpeg_sweep *w)
+{
+    return w->resumed;
+}
 unsigned long long fpeg_sweep_dropped_bytes(const fpeg_sweep *w)
 {
     return w->dropped;
@@ -183,7 +195,10 @@ const char *fpeg_sweep_start_time(const fpeg_sweep *w)
 {
     return w->info.start_time;
 }
-const char *fpeg_sweep_note(const fpeg_sweep *w) { return w->info.note; }
+const char *fpeg_sweep_note(const fpeg_sweep *w)
+{
+    return w->info.note;
+}
 const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w)
 {
     return w->results;
@@ -196,8 +211,7 @@ static int fpeg_sweep_journal_rc(int rc)
     return rc == FPEG_JOURNAL_EBAD ? FPEG_SWEEP_EINVAL : FPEG_SWEEP_EFAIL;
 }
 
-int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err,
-                     size_t errlen)
+int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen)
 {
     int rc;
     if (w->journal)
@@ -205,8 +219,8 @@ int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err,
                                "sweep into '%s' already begun", w->out);
     fpeg_sweep_utc_now(w->info.start_time, sizeof w->info.start_time);
     snprintf(w->info.note, sizeof w->info.note, "%s", note ? note : "");
-    w->journal = fpeg_journal_create(w->journal_path, &w->info, &rc, err,
-                                     errlen);
+    w->journal =
+        fpeg_journal_create(w->journal_path, &w->info, &rc, err, errlen);
     return w->journal ? 0 : fpeg_sweep_journal_rc(rc);
 }
 
@@ -332,8 +346,8 @@ static int fpeg_sweep_reserve(fpeg_sweep *w, size_t m)
     return 0;
 }
 
-int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads,
-                    size_t *ran, char *err, size_t errlen)
+int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
+                    char *err, size_t errlen)
 {
     size_t m = 0;
     if (ran)
@@ -533,9 +547,9 @@ double fpeg_sweep_estimate(const fpeg_spec *s, size_t nsample, size_t *used)
     if (p && r) {
         /* Evenly spread, first and last included: i_k = k (n-1) / (m-1). */
         for (size_t k = 0; k < m; k++) {
-            size_t i = m > 1 ? (size_t)((double)k * (double)(n - 1) /
-                                        (double)(m - 1))
-                             : 0;
+            size_t i =
+                m > 1 ? (size_t)((double)k * (double)(n - 1) / (double)(m - 1))
+                      : 0;
             fpeg_spec_case_params(s, i, &p[k]);
         }
         double t0 = fpeg_sweep_clock();

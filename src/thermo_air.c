@@ -26,14 +26,38 @@
  * fewer.  The limit only guards against a loop that cannot end. */
 #define FPEG_AIR_SOLVE_MAXIT 200
 
-double fpeg_air_cp_R(double T) { return fpeg_air_cp_R_inline(T); }
-double fpeg_air_cp(double T) { return fpeg_air_cp_inline(T); }
-double fpeg_air_cv(double T) { return fpeg_air_cv_inline(T); }
-double fpeg_air_gamma(double T) { return fpeg_air_gamma_inline(T); }
-double fpeg_air_dcv_dT(double T) { return fpeg_air_dcv_dT_inline(T); }
-double fpeg_air_h(double T) { return fpeg_air_h_inline(T); }
-double fpeg_air_u(double T) { return fpeg_air_u_inline(T); }
-double fpeg_air_s0(double T) { return fpeg_air_s0_inline(T); }
+double fpeg_air_cp_R(double T)
+{
+    return fpeg_air_cp_R_inline(T);
+}
+double fpeg_air_cp(double T)
+{
+    return fpeg_air_cp_inline(T);
+}
+double fpeg_air_cv(double T)
+{
+    return fpeg_air_cv_inline(T);
+}
+double fpeg_air_gamma(double T)
+{
+    return fpeg_air_gamma_inline(T);
+}
+double fpeg_air_dcv_dT(double T)
+{
+    return fpeg_air_dcv_dT_inline(T);
+}
+double fpeg_air_h(double T)
+{
+    return fpeg_air_h_inline(T);
+}
+double fpeg_air_u(double T)
+{
+    return fpeg_air_u_inline(T);
+}
+double fpeg_air_s0(double T)
+{
+    return fpeg_air_s0_inline(T);
+}
 
 /* Increasing function of T to be driven to a target, with its slope. */
 typedef double (*fpeg_air_monotone_fn)(double T, double *slope);
@@ -93,7 +117,8 @@ static int fpeg_air_solve_monotone(fpeg_air_monotone_fn f, double target,
         }
 
         T_new = T - r / slope;
-        if (!(T_new > lo && T_new < hi) || fabs(2.0 * r) > fabs(dT_old * slope)) {
+        if (!(T_new > lo && T_new < hi) ||
+            fabs(2.0 * r) > fabs(dT_old * slope)) {
             dT_old = dT;
             T_new = 0.5 * (lo + hi);
         } else {
@@ -101,7 +126,8 @@ static int fpeg_air_solve_monotone(fpeg_air_monotone_fn f, double target,
         }
         dT = T_new - T;
         T = T_new;
-        if (fabs(dT) < FPEG_AIR_SOLVE_RTOL * T || hi - lo < FPEG_AIR_SOLVE_RTOL * T) {
+        if (fabs(dT) < FPEG_AIR_SOLVE_RTOL * T ||
+            hi - lo < FPEG_AIR_SOLVE_RTOL * T) {
             *root = T;
             return 0;
         }
@@ -119,9 +145,8 @@ int fpeg_air_solve_u(double T_minus, double q_per_kg, double *T_plus)
     /* Constant-cv estimate from the start state. */
     cv = fpeg_air_cv_inline(T_minus);
     guess = T_minus + q_per_kg / cv;
-    return fpeg_air_solve_monotone(fpeg_air_u_slope,
-                                   fpeg_air_u_inline(T_minus) + q_per_kg, guess,
-                                   T_plus);
+    return fpeg_air_solve_monotone(
+        fpeg_air_u_slope, fpeg_air_u_inline(T_minus) + q_per_kg, guess, T_plus);
 }
 
 int fpeg_air_solve_isentrope(double Ta, double Va, double V, double *T)

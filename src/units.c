@@ -16,11 +16,11 @@ typedef struct {
     double offset;
 } fpeg_unit;
 
-#define FPEG_INCH 0.0254          /* m, exact */
-#define FPEG_ATM 101325.0         /* Pa, exact */
-#define FPEG_PSI 6894.757293168   /* Pa, lbf/in^2 */
-#define FPEG_CELSIUS_ZERO 273.15  /* K */
-#define FPEG_FAHRENHEIT_K (5.0 / 9.0)
+#define FPEG_INCH            0.0254         /* m, exact */
+#define FPEG_ATM             101325.0       /* Pa, exact */
+#define FPEG_PSI             6894.757293168 /* Pa, lbf/in^2 */
+#define FPEG_CELSIUS_ZERO    273.15         /* K */
+#define FPEG_FAHRENHEIT_K    (5.0 / 9.0)
 #define FPEG_FAHRENHEIT_ZERO (FPEG_CELSIUS_ZERO - 32.0 * FPEG_FAHRENHEIT_K)
 
 /* Per dimension, the first spellings are the ones shown in hints.  "\xc2\xb5"
@@ -49,10 +49,15 @@ static const fpeg_unit fpeg_units[] = {
 
     {FPEG_DIM_TEMPERATURE, "K", 1.0, 0.0},
     {FPEG_DIM_TEMPERATURE, "degC", 1.0, FPEG_CELSIUS_ZERO},
-    {FPEG_DIM_TEMPERATURE, "\xc2\xb0" "C", 1.0, FPEG_CELSIUS_ZERO},
+    {FPEG_DIM_TEMPERATURE,
+     "\xc2\xb0"
+     "C",
+     1.0, FPEG_CELSIUS_ZERO},
     {FPEG_DIM_TEMPERATURE, "degF", FPEG_FAHRENHEIT_K, FPEG_FAHRENHEIT_ZERO},
-    {FPEG_DIM_TEMPERATURE, "\xc2\xb0" "F", FPEG_FAHRENHEIT_K,
-     FPEG_FAHRENHEIT_ZERO},
+    {FPEG_DIM_TEMPERATURE,
+     "\xc2\xb0"
+     "F",
+     FPEG_FAHRENHEIT_K, FPEG_FAHRENHEIT_ZERO},
 
     {FPEG_DIM_MASS, "kg", 1.0, 0.0},
     {FPEG_DIM_MASS, "g", 1e-3, 0.0},
@@ -97,25 +102,38 @@ static const fpeg_unit fpeg_units[] = {
 #define FPEG_UNIT_MAXLEN 63
 /* Spellings per dimension offered in a suggestion or hint. */
 #define FPEG_UNIT_MAXPERDIM 16
-#define FPEG_UNIT_HINTS 4
+#define FPEG_UNIT_HINTS     4
 
 /* "a length", for "... but a length is needed". */
 static const char *fpeg_dim_phrase(fpeg_dim dim)
 {
     switch (dim) {
-    case FPEG_DIM_NONE: return "a dimensionless number";
-    case FPEG_DIM_LENGTH: return "a length";
-    case FPEG_DIM_PRESSURE: return "a pressure";
-    case FPEG_DIM_TEMPERATURE: return "a temperature";
-    case FPEG_DIM_MASS: return "a mass";
-    case FPEG_DIM_DAMPING: return "a damping coefficient";
-    case FPEG_DIM_ENERGY: return "an energy";
-    case FPEG_DIM_SPECIFIC_ENERGY: return "a specific energy";
-    case FPEG_DIM_FREQUENCY: return "a frequency";
-    case FPEG_DIM_TIME: return "a time";
-    case FPEG_DIM_VELOCITY: return "a velocity";
-    case FPEG_DIM_POWER: return "a power";
-    case FPEG_DIM_COUNT: break;
+    case FPEG_DIM_NONE:
+        return "a dimensionless number";
+    case FPEG_DIM_LENGTH:
+        return "a length";
+    case FPEG_DIM_PRESSURE:
+        return "a pressure";
+    case FPEG_DIM_TEMPERATURE:
+        return "a temperature";
+    case FPEG_DIM_MASS:
+        return "a mass";
+    case FPEG_DIM_DAMPING:
+        return "a damping coefficient";
+    case FPEG_DIM_ENERGY:
+        return "an energy";
+    case FPEG_DIM_SPECIFIC_ENERGY:
+        return "a specific energy";
+    case FPEG_DIM_FREQUENCY:
+        return "a frequency";
+    case FPEG_DIM_TIME:
+        return "a time";
+    case FPEG_DIM_VELOCITY:
+        return "a velocity";
+    case FPEG_DIM_POWER:
+        return "a power";
+    case FPEG_DIM_COUNT:
+        break;
     }
     return "a quantity";
 }
@@ -188,7 +206,8 @@ static const char *fpeg_unit_alias(const char *unit, fpeg_dim dim)
 #if defined(__GNUC__)
 __attribute__((format(printf, 3, 4)))
 #endif
-static int fpeg_unit_fail(char *err, size_t errlen, const char *fmt, ...);
+static int
+fpeg_unit_fail(char *err, size_t errlen, const char *fmt, ...);
 
 static int fpeg_unit_fail(char *err, size_t errlen, const char *fmt, ...)
 {
@@ -278,10 +297,9 @@ int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,
         fpeg_unit_hint(dim, hint, sizeof hint);
         found = fpeg_unit_lookup(unit, dim, 1);
         if (found)
-            return fpeg_unit_fail(err, errlen,
-                                  "unit '%s' is %s, but %s is needed %s", unit,
-                                  fpeg_dim_phrase(found->dim),
-                                  fpeg_dim_phrase(dim), hint);
+            return fpeg_unit_fail(
+                err, errlen, "unit '%s' is %s, but %s is needed %s", unit,
+                fpeg_dim_phrase(found->dim), fpeg_dim_phrase(dim), hint);
     }
 
     {

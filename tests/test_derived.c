@@ -37,7 +37,8 @@ static void test_prototype(void)
     double m_air = p0 * V0 / (287.05 * T0);
     double Q = 1.0 * 44e6 * m_air / 14.7;
     double dp = (g - 1.0) * Q / Vc;
-    double k = 2.0 * g * p0 * A / Ls + dp * A * g * pow(Lc, g) / pow(Ls, g + 1.0);
+    double k =
+        2.0 * g * p0 * A / Ls + dp * A * g * pow(Lc, g) / pow(Ls, g + 1.0);
     double fn = sqrt(k / m) / (2.0 * PI);
     double fair = sqrt(2.0 * g * p0 * A / (Ls * m)) / (2.0 * PI);
     double zeta = c / (2.0 * sqrt(k * m));
@@ -110,10 +111,10 @@ static void test_amplitude_curve(void)
     {
         double fpk = d.f_n * sqrt(1.0 - 2.0 * d.zeta * d.zeta);
         double xpk = fpeg_linear_amplitude(&d, p.mass, fpk);
-        CHECK(xpk > fpeg_linear_amplitude(&d, p.mass, fpk * 0.99),
-              "peak %.6g", xpk);
-        CHECK(xpk > fpeg_linear_amplitude(&d, p.mass, fpk * 1.01),
-              "peak %.6g", xpk);
+        CHECK(xpk > fpeg_linear_amplitude(&d, p.mass, fpk * 0.99), "peak %.6g",
+              xpk);
+        CHECK(xpk > fpeg_linear_amplitude(&d, p.mass, fpk * 1.01), "peak %.6g",
+              xpk);
         CHECK(xpk >= d.x_lin, "peak %.6g < x_lin %.6g", xpk, d.x_lin);
     }
 
@@ -197,8 +198,7 @@ static void test_dp_override(void)
               1e-13);
     CHECK_REL(d.k,
               2.0 * 1.3 * 101325.0 * A / 0.035 +
-                  7.385e6 * A * 1.3 * pow(p.clearance, 1.3) /
-                      pow(0.035, 2.3),
+                  7.385e6 * A * 1.3 * pow(p.clearance, 1.3) / pow(0.035, 2.3),
               1e-13);
     /* Motoring frequency does not depend on the combustion. */
     fpeg_params q;

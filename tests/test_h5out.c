@@ -185,8 +185,8 @@ static hid_t check_var(hid_t f, const char *name, hid_t want_class,
     H5Sclose(s);
     CHECK(r == rank, "'%s' rank %d, expected %d", name, r, rank);
     for (k = 0; k < rank && k < r; k++)
-        CHECK(dims[k] == shape[k], "'%s' dim %d = %llu, expected %llu", name,
-              k, (unsigned long long)dims[k], (unsigned long long)shape[k]);
+        CHECK(dims[k] == shape[k], "'%s' dim %d = %llu, expected %llu", name, k,
+              (unsigned long long)dims[k], (unsigned long long)shape[k]);
     dcpl = H5Dget_create_plist(ds);
     H5Pget_attr_creation_order(dcpl, &order);
     CHECK(order == (H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),
@@ -339,8 +339,9 @@ static void check_root(hid_t f, const char *kind, const char *model,
     check_str_attr(f, "kind", kind);
     check_str_attr(f, "model", model);
     check_str_attr(f, "spec", spec);
-    check_str_attr(f, "spec_sha256",
-                   "9f2c1e5d0b7a4c3e8f6d2a1b0c9e8d7f6a5b4c3d2e1f0a9b8c7d6e5f4a3b2c1d");
+    check_str_attr(
+        f, "spec_sha256",
+        "9f2c1e5d0b7a4c3e8f6d2a1b0c9e8d7f6a5b4c3d2e1f0a9b8c7d6e5f4a3b2c1d");
     check_str_attr(f, "history", "fpeg sweep test fixture");
     check_str_attr(f, "start_time", "2024-05-17T09:41:27Z");
     check_str_attr(f, "end_time", "2024-05-17T09:42:03Z");
@@ -389,8 +390,8 @@ static void grid_layout(fpeg_h5_layout *lay, fpeg_h5_coord *axes)
                               2, grid_p};
     axes[1] = (fpeg_h5_coord){"load", FPEG_DIM_DAMPING,
                               "generator load force coefficient", 3, grid_load};
-    axes[2] = (fpeg_h5_coord){"bore", FPEG_DIM_LENGTH, "cylinder bore", 4,
-                              grid_bore};
+    axes[2] =
+        (fpeg_h5_coord){"bore", FPEG_DIM_LENGTH, "cylinder bore", 4, grid_bore};
     memset(lay, 0, sizeof *lay);
     lay->kind = FPEG_H5_GRID;
     lay->ndims = 3;
@@ -489,12 +490,12 @@ static const double cases_cr[] = {9.5, 11.25, 12.75, 14.125, 17.5};
 static void cases_layout(fpeg_h5_layout *lay, fpeg_h5_coord *vars, size_t n,
                          const double *stroke, const double *cr)
 {
-    vars[0] = (fpeg_h5_coord){"stroke", FPEG_DIM_LENGTH,
-                              "distance from mid-stroke to each head", n,
-                              stroke};
-    vars[1] = (fpeg_h5_coord){"compression_ratio", FPEG_DIM_NONE,
-                              "nominal compression ratio stroke/clearance", n,
-                              cr};
+    vars[0] =
+        (fpeg_h5_coord){"stroke", FPEG_DIM_LENGTH,
+                        "distance from mid-stroke to each head", n, stroke};
+    vars[1] =
+        (fpeg_h5_coord){"compression_ratio", FPEG_DIM_NONE,
+                        "nominal compression ratio stroke/clearance", n, cr};
     memset(lay, 0, sizeof *lay);
     lay->kind = FPEG_H5_CASES;
     lay->ncases = n;
@@ -615,8 +616,8 @@ static void test_large_grid(const char *dir)
     static double a[NA], b[NB], c[NC];
     const size_t n = (size_t)NA * NB * NC;
     const hsize_t shape[3] = {NA, NB, NC};
-    const hsize_t chunk_f[3] = {1, 1, NC};    /* 8192 doubles a chunk */
-    const hsize_t chunk_s[3] = {2, NB, NC};   /* 65536 int8 a chunk */
+    const hsize_t chunk_f[3] = {1, 1, NC};  /* 8192 doubles a chunk */
+    const hsize_t chunk_s[3] = {2, NB, NC}; /* 65536 int8 a chunk */
     const char *axis_names[3] = {"bore", "stroke", "load"};
     fpeg_h5_coord axes[3];
     fpeg_h5_layout lay;
@@ -689,8 +690,8 @@ static void test_large_cases(const char *dir)
 
     for (i = 0; i < n; i++)
         x[i] = 1e5 + 0.25 * (double)i;
-    var = (fpeg_h5_coord){"p_intake", FPEG_DIM_PRESSURE, "intake pressure", n,
-                          x};
+    var =
+        (fpeg_h5_coord){"p_intake", FPEG_DIM_PRESSURE, "intake pressure", n, x};
     memset(&lay, 0, sizeof lay);
     lay.kind = FPEG_H5_CASES;
     lay.ncases = n;

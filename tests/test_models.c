@@ -137,7 +137,8 @@ static void test_energy_balance(fpeg_model m)
     CHECK(r.w_gas > 0.0, "%s: net gas work must be positive (%g)",
           fpeg_model_str(m), r.w_gas);
     CHECK(fpeg_test_rel(r.w_gas, diss) < 1e-8,
-          "%s: energy balance: gas work %.12g J vs dissipation %.12g J (rel %.2e)",
+          "%s: energy balance: gas work %.12g J vs dissipation %.12g J (rel "
+          "%.2e)",
           fpeg_model_str(m), r.w_gas, diss, fpeg_test_rel(r.w_gas, diss));
     /* the load's share and the reported power agree */
     CHECK_REL(r.v[FPEG_OUT_power], r.e_load * r.v[FPEG_OUT_f], 1e-12);
@@ -213,7 +214,8 @@ static void test_order(fpeg_model m, double eta, int time_transform)
     fpeg_run_case(m, &in, &p, &s2);
     in.steps_per_cycle = 480;
     fpeg_run_case(m, &in, &p, &s3);
-    double e1 = max_err(&n1, &ref), e2 = max_err(&n2, &ref), e3 = max_err(&n3, &ref);
+    double e1 = max_err(&n1, &ref), e2 = max_err(&n2, &ref),
+           e3 = max_err(&n3, &ref);
     CHECK(n1.status == FPEG_STATUS_OK && n2.status == FPEG_STATUS_OK &&
               n3.status == FPEG_STATUS_OK,
           "no-split statuses %s %s %s", fpeg_status_str(n1.status),
@@ -222,7 +224,8 @@ static void test_order(fpeg_model m, double eta, int time_transform)
               e3 > 100.0 * max_err(&s3, &ref),
           "no split (N=240/480/960: %.3g %.3g %.3g) must stay 100x above the "
           "split at half the steps (%.3g %.3g %.3g)",
-          e1, e2, e3, max_err(&s1, &ref), max_err(&s2, &ref), max_err(&s3, &ref));
+          e1, e2, e3, max_err(&s1, &ref), max_err(&s2, &ref),
+          max_err(&s3, &ref));
     CHECK(e1 / e3 < 100.0,
           "no split: error fell %.3g -> %.3g over two halvings: order >= 3.3",
           e1, e3);
@@ -251,7 +254,8 @@ static void test_default_accuracy(void)
         static const int outs[] = {FPEG_OUT_f, FPEG_OUT_amplitude,
                                    FPEG_OUT_power, FPEG_OUT_efficiency};
         CHECK(fabs(ref.v[FPEG_OUT_cr_eff] - cases[i].cr) < 0.05 * cases[i].cr,
-              "cr_eff %g, wanted about %g", ref.v[FPEG_OUT_cr_eff], cases[i].cr);
+              "cr_eff %g, wanted about %g", ref.v[FPEG_OUT_cr_eff],
+              cases[i].cr);
         for (int k = 0; k < 4; k++)
             CHECK(fpeg_test_rel(r.v[outs[k]], ref.v[outs[k]]) < 1e-6,
                   "cr_eff %g: %s off by %.3g at default settings", cases[i].cr,
@@ -320,10 +324,11 @@ static void test_prototype_otto(void)
           "half fuelling amplitude = %g m", r.v[FPEG_OUT_amplitude]);
     /* symmetric limit cycle */
     CHECK_REL(r.v[FPEG_OUT_x_tdc_r], -r.v[FPEG_OUT_x_tdc_l], 1e-9);
-    CHECK_REL(r.v[FPEG_OUT_cr_eff],
-              0.035 / (0.035 - r.v[FPEG_OUT_x_tdc_r]), 1e-15);
+    CHECK_REL(r.v[FPEG_OUT_cr_eff], 0.035 / (0.035 - r.v[FPEG_OUT_x_tdc_r]),
+              1e-15);
     CHECK_REL(r.v[FPEG_OUT_efficiency],
-              r.v[FPEG_OUT_power] / (2 * r.v[FPEG_OUT_f] * r.v[FPEG_OUT_q_comb]),
+              r.v[FPEG_OUT_power] /
+                  (2 * r.v[FPEG_OUT_f] * r.v[FPEG_OUT_q_comb]),
               1e-15);
     /* p_max: the fired cylinder at the turning point, closed form */
     double lt = 0.035 - r.v[FPEG_OUT_x_tdc_r], ls = 0.035, g = 1.3;
@@ -360,7 +365,8 @@ static void test_small_amplitude(void)
     CHECK(fpeg_test_rel(r.v[FPEG_OUT_f], r.v[FPEG_OUT_f_n]) > 3e-3,
           "f = %g should differ from f_n = %g", r.v[FPEG_OUT_f],
           r.v[FPEG_OUT_f_n]);
-    CHECK(fpeg_test_rel(r.v[FPEG_OUT_amplitude], lin.v[FPEG_OUT_amplitude]) < 1e-2,
+    CHECK(fpeg_test_rel(r.v[FPEG_OUT_amplitude], lin.v[FPEG_OUT_amplitude]) <
+              1e-2,
           "amplitude %g vs linear X %g", r.v[FPEG_OUT_amplitude],
           lin.v[FPEG_OUT_amplitude]);
     CHECK(fabs(r.v[FPEG_OUT_amplitude] - 0.0008) < 0.0001, "about 0.8 mm: %g",
@@ -383,9 +389,9 @@ static void test_acceleration(fpeg_model m, double eta, double load)
     in.max_cycles = 5000;
     fpeg_run_case(m, &in, &p, &b);
     CHECK(a.status == FPEG_STATUS_OK && b.status == FPEG_STATUS_OK, "statuses");
-    static const int outs[] = {FPEG_OUT_f, FPEG_OUT_amplitude, FPEG_OUT_power,
-                               FPEG_OUT_efficiency, FPEG_OUT_p_max,
-                               FPEG_OUT_v_max, FPEG_OUT_gap};
+    static const int outs[] = {
+        FPEG_OUT_f,     FPEG_OUT_amplitude, FPEG_OUT_power, FPEG_OUT_efficiency,
+        FPEG_OUT_p_max, FPEG_OUT_v_max,     FPEG_OUT_gap};
     for (size_t i = 0; i < sizeof outs / sizeof *outs; i++)
         CHECK(fpeg_test_rel(a.v[outs[i]], b.v[outs[i]]) < 1e-9,
               "%s: accelerated %s = %.15g vs transient %.15g",

@@ -172,7 +172,8 @@ static void test_linear_closed_form(void)
      * (F0 w_n). */
     {
         const double p0 = 1234.5;
-        double c_star = d.f0 * d.f0 / (2.0 * p0), x_star = 2.0 * p0 / (d.f0 * wn);
+        double c_star = d.f0 * d.f0 / (2.0 * p0),
+               x_star = 2.0 * p0 / (d.f0 * wn);
         fpeg_spec *s;
         fpeg_opt_result *r;
         snprintf(text, sizeof text,
@@ -212,19 +213,18 @@ static void test_linear_closed_form(void)
 
 /* ------------------------------------------------------------- otto, 2-D */
 
-static const char otto2[] =
-    "model: otto\n"
-    "parameters: {eta_comb: 0.5}\n"
-    "optimize:\n"
-    "  maximize: power\n"
-    "  variables:\n"
-    "    load:   {from: 100, to: 1500}\n"
-    "    stroke: {from: 25 mm, to: 45 mm}\n"
-    "  constraints:\n"
-    "    gap: {min: 3 mm}\n"
-    "  starts: 3\n"
-    "  max_evals: 300\n"
-    "  seed: 7\n";
+static const char otto2[] = "model: otto\n"
+                            "parameters: {eta_comb: 0.5}\n"
+                            "optimize:\n"
+                            "  maximize: power\n"
+                            "  variables:\n"
+                            "    load:   {from: 100, to: 1500}\n"
+                            "    stroke: {from: 25 mm, to: 45 mm}\n"
+                            "  constraints:\n"
+                            "    gap: {min: 3 mm}\n"
+                            "  starts: 3\n"
+                            "  max_evals: 300\n"
+                            "  seed: 7\n";
 
 static void test_otto_vs_sweep(void)
 {
@@ -278,7 +278,8 @@ static void test_otto_vs_sweep(void)
             CHECK(fpeg_opt_active(r, 0, &r->best, 0.01) == 1,
                   "the gap bound should be active (gap %g)",
                   r->best.v[FPEG_OUT_gap]);
-            CHECK(fabs(r->refined.v[FPEG_OUT_power] - r->best.v[FPEG_OUT_power]) <=
+            CHECK(fabs(r->refined.v[FPEG_OUT_power] -
+                       r->best.v[FPEG_OUT_power]) <=
                       1e-3 * r->best.v[FPEG_OUT_power],
                   "refined power %g far from %g", r->refined.v[FPEG_OUT_power],
                   r->best.v[FPEG_OUT_power]);
@@ -310,8 +311,8 @@ static void test_threads(void)
         r2 = run(s, 2);
         if (r1 && r2) {
             const fpeg_opt_evals *e1 = &r1->evals, *e2 = &r2->evals;
-            CHECK(r1->found && r2->found, "%s: found %d %d", algs[a],
-                  r1->found, r2->found);
+            CHECK(r1->found && r2->found, "%s: found %d %d", algs[a], r1->found,
+                  r2->found);
             CHECK(e1->n == e2->n, "%s: %zu vs %zu evaluations", algs[a], e1->n,
                   e2->n);
             CHECK(memcmp(r1->best_x, r2->best_x,
@@ -321,11 +322,11 @@ static void test_threads(void)
             CHECK(r1->best_eval == r2->best_eval, "%s: best row %zu vs %zu",
                   algs[a], r1->best_eval, r2->best_eval);
             if (e1->n == e2->n) {
-                CHECK(memcmp(e1->x, e2->x, e1->n * (size_t)e1->nvars *
-                                               sizeof(double)) == 0,
+                CHECK(memcmp(e1->x, e2->x,
+                             e1->n * (size_t)e1->nvars * sizeof(double)) == 0,
                       "%s: the evaluation logs differ", algs[a]);
-                CHECK(memcmp(e1->start, e2->start,
-                             e1->n * sizeof *e1->start) == 0,
+                CHECK(memcmp(e1->start, e2->start, e1->n * sizeof *e1->start) ==
+                          0,
                       "%s: the start columns differ", algs[a]);
             }
         }
@@ -339,8 +340,8 @@ static void test_threads(void)
 
 static void test_algorithms(void)
 {
-    static const char *const algs[] = {"GN_DIRECT_L", "AUGLAG+LN_SBPLX",
-                                       "LN_BOBYQA", "GN_ISRES",
+    static const char *const algs[] = {"GN_DIRECT_L",    "AUGLAG+LN_SBPLX",
+                                       "LN_BOBYQA",      "GN_ISRES",
                                        "nlopt_ln_sbplx", "G_MLSL_LDS"};
     int a;
     for (a = 0; a < (int)(sizeof algs / sizeof algs[0]); a++) {
@@ -479,15 +480,16 @@ static void test_checks(void)
                  "  variables: {load: {from: 100, to: 1500}}\n",
                  "bad.yaml:3:13: maximize: output 'p_max' is not defined for "
                  "model 'linear'");
-    expect_error("model: linear\n"
-                 "optimize:\n"
-                 "  minimize: power\n"
-                 "  variables: {load: {from: 100, to: 1500}}\n"
-                 "  constraints:\n"
-                 "    gap: {min: 1 mm}\n"
-                 "    p_max: {max: 80 bar}   # the linear model has no pressure\n",
-                 "bad.yaml:7:5: constraint 'p_max': output not defined for "
-                 "model 'linear'");
+    expect_error(
+        "model: linear\n"
+        "optimize:\n"
+        "  minimize: power\n"
+        "  variables: {load: {from: 100, to: 1500}}\n"
+        "  constraints:\n"
+        "    gap: {min: 1 mm}\n"
+        "    p_max: {max: 80 bar}   # the linear model has no pressure\n",
+        "bad.yaml:7:5: constraint 'p_max': output not defined for "
+        "model 'linear'");
     /* names in any case, with NLopt's prefix */
     {
         fpeg_spec *s;
@@ -504,13 +506,14 @@ static void test_checks(void)
 static void test_format(void)
 {
     char b[64];
-    CHECK(strcmp(fpeg_opt_format(b, sizeof b, FPEG_DIM_LENGTH, 0.0035), "3.5 mm") ==
-              0,
+    CHECK(strcmp(fpeg_opt_format(b, sizeof b, FPEG_DIM_LENGTH, 0.0035),
+                 "3.5 mm") == 0,
           "'%s'", b);
-    CHECK(strcmp(fpeg_opt_format(b, sizeof b, FPEG_DIM_PRESSURE, 8e6), "80 bar") ==
-              0,
+    CHECK(strcmp(fpeg_opt_format(b, sizeof b, FPEG_DIM_PRESSURE, 8e6),
+                 "80 bar") == 0,
           "'%s'", b);
-    CHECK(strcmp(fpeg_opt_format(b, sizeof b, FPEG_DIM_NONE, 0.25), "0.25") == 0,
+    CHECK(strcmp(fpeg_opt_format(b, sizeof b, FPEG_DIM_NONE, 0.25), "0.25") ==
+              0,
           "'%s'", b);
     CHECK(strcmp(fpeg_opt_stop_str(FPEG_OPT_STOP_MAX_EVALS), "max_evals") == 0,
           "stop name");

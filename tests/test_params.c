@@ -36,11 +36,10 @@ static void expect_invalid(const fpeg_params *in, const char *name,
 static void test_table(void)
 {
     static const char *const names[] = {
-        "bore",     "stroke",   "clearance", "compression_ratio",
-        "mass",     "load",     "c_visc",    "p_intake",
-        "T_intake", "gamma",    "afr",       "lhv",
-        "eta_comb", "dp_comb",  "q_comb",    "x0",
-        "min_clearance", "f_drive"};
+        "bore", "stroke",        "clearance", "compression_ratio", "mass",
+        "load", "c_visc",        "p_intake",  "T_intake",          "gamma",
+        "afr",  "lhv",           "eta_comb",  "dp_comb",           "q_comb",
+        "x0",   "min_clearance", "f_drive"};
     CHECK(sizeof names / sizeof names[0] == FPEG_PARAM_COUNT, "count %d",
           (int)FPEG_PARAM_COUNT);
     for (int i = 0; i < FPEG_PARAM_COUNT; i++) {
@@ -63,10 +62,10 @@ static void test_table(void)
     CHECK(offsetof(fpeg_params, x0) ==
               fpeg_param_info_get(FPEG_PARAM_X0)->offset,
           "x0 offset");
-    CHECK(fpeg_param_info_get(FPEG_PARAM_STROKE)->dim == FPEG_DIM_LENGTH, "dim");
+    CHECK(fpeg_param_info_get(FPEG_PARAM_STROKE)->dim == FPEG_DIM_LENGTH,
+          "dim");
     CHECK(fpeg_param_info_get(FPEG_PARAM_LOAD)->dim == FPEG_DIM_DAMPING, "dim");
-    CHECK(fpeg_param_info_get(FPEG_PARAM_T_INTAKE)->dim ==
-              FPEG_DIM_TEMPERATURE,
+    CHECK(fpeg_param_info_get(FPEG_PARAM_T_INTAKE)->dim == FPEG_DIM_TEMPERATURE,
           "dim");
     CHECK(strcmp(fpeg_dim_si_unit(FPEG_DIM_DAMPING), "N s/m") == 0, "si");
     CHECK(strcmp(fpeg_dim_si_unit(FPEG_DIM_PRESSURE), "Pa") == 0, "si");
@@ -92,8 +91,7 @@ static void test_defaults(void)
     CHECK(p.bore == 0.0525 && p.stroke == 0.035 && p.mass == 5.0, "geometry");
     CHECK(p.load == 395.0 && p.c_visc == 0.0, "damping");
     CHECK(p.p_intake == 101325.0 && p.T_intake == 298.15, "charge");
-    CHECK(p.gamma == 1.3 && p.afr == 14.7 && p.lhv == 44e6 &&
-              p.eta_comb == 1.0,
+    CHECK(p.gamma == 1.3 && p.afr == 14.7 && p.lhv == 44e6 && p.eta_comb == 1.0,
           "fuel");
     CHECK(p.min_clearance == 0.0005, "min_clearance");
     CHECK(isnan(p.clearance) && isnan(p.compression_ratio) &&
@@ -125,7 +123,8 @@ static void test_invalid(void)
     fpeg_params d, p;
     fpeg_params_default(&d);
 
-    p = d; p.clearance = 0.04;
+    p = d;
+    p.clearance = 0.04;
     INVALID(p, "clearance", "less than stroke");
     {
         char err[256];
@@ -135,41 +134,97 @@ static void test_invalid(void)
                   contains(err, "stroke = 0.035 m"),
               "message '%s'", err);
     }
-    p = d; p.clearance = 0.035;           INVALID(p, "clearance", "stroke");
-    p = d; p.clearance = 0.0;             INVALID(p, "clearance", "positive");
-    p = d; p.clearance = -0.0012;         INVALID(p, "clearance", "positive");
-    p = d; p.stroke = 0.0021;             INVALID(p, "clearance", "stroke");
-    p = d; p.bore = -0.01;                INVALID(p, "bore", "positive");
+    p = d;
+    p.clearance = 0.035;
+    INVALID(p, "clearance", "stroke");
+    p = d;
+    p.clearance = 0.0;
+    INVALID(p, "clearance", "positive");
+    p = d;
+    p.clearance = -0.0012;
+    INVALID(p, "clearance", "positive");
+    p = d;
+    p.stroke = 0.0021;
+    INVALID(p, "clearance", "stroke");
+    p = d;
+    p.bore = -0.01;
+    INVALID(p, "bore", "positive");
     {
         char err[256];
         fpeg_params q = p;
         fpeg_params_resolve(&q, err, sizeof err);
         CHECK(contains(err, "-0.01 m"), "message '%s'", err);
     }
-    p = d; p.bore = 0.0;                  INVALID(p, "bore", "positive");
-    p = d; p.stroke = 0.0;                INVALID(p, "stroke", "positive");
-    p = d; p.stroke = -0.035;             INVALID(p, "stroke", "positive");
-    p = d; p.mass = 0.0;                  INVALID(p, "mass", "positive");
-    p = d; p.mass = -2.385;               INVALID(p, "mass", "positive");
-    p = d; p.gamma = 0.9;                 INVALID(p, "gamma", "greater than 1");
-    p = d; p.gamma = 1.0;                 INVALID(p, "gamma", "greater than 1");
-    p = d; p.load = -3.85;                INVALID(p, "load", "negative");
-    p = d; p.c_visc = -0.125;             INVALID(p, "c_visc", "negative");
-    p = d; p.p_intake = 0.0;              INVALID(p, "p_intake", "positive");
-    p = d; p.T_intake = -12.5;            INVALID(p, "T_intake", "positive");
-    p = d; p.afr = 0.0;                   INVALID(p, "afr", "positive");
-    p = d; p.lhv = -44e6;                 INVALID(p, "lhv", "negative");
-    p = d; p.eta_comb = 1.0385;           INVALID(p, "eta_comb", "[0, 1]");
-    p = d; p.eta_comb = -0.25;            INVALID(p, "eta_comb", "[0, 1]");
-    p = d; p.min_clearance = -0.0005;     INVALID(p, "min_clearance", "negative");
-    p = d; p.f_drive = 0.0;               INVALID(p, "f_drive", "positive");
-    p = d; p.f_drive = -16.5;             INVALID(p, "f_drive", "positive");
-    p = d; p.dp_comb = -1.25e6;           INVALID(p, "dp_comb", "negative");
-    p = d; p.q_comb = -26.85;             INVALID(p, "q_comb", "negative");
-    p = d; p.compression_ratio = 0.85;    INVALID(p, "compression_ratio", "greater than 1");
-    p = d; p.compression_ratio = 1.0;     INVALID(p, "compression_ratio", "greater than 1");
+    p = d;
+    p.bore = 0.0;
+    INVALID(p, "bore", "positive");
+    p = d;
+    p.stroke = 0.0;
+    INVALID(p, "stroke", "positive");
+    p = d;
+    p.stroke = -0.035;
+    INVALID(p, "stroke", "positive");
+    p = d;
+    p.mass = 0.0;
+    INVALID(p, "mass", "positive");
+    p = d;
+    p.mass = -2.385;
+    INVALID(p, "mass", "positive");
+    p = d;
+    p.gamma = 0.9;
+    INVALID(p, "gamma", "greater than 1");
+    p = d;
+    p.gamma = 1.0;
+    INVALID(p, "gamma", "greater than 1");
+    p = d;
+    p.load = -3.85;
+    INVALID(p, "load", "negative");
+    p = d;
+    p.c_visc = -0.125;
+    INVALID(p, "c_visc", "negative");
+    p = d;
+    p.p_intake = 0.0;
+    INVALID(p, "p_intake", "positive");
+    p = d;
+    p.T_intake = -12.5;
+    INVALID(p, "T_intake", "positive");
+    p = d;
+    p.afr = 0.0;
+    INVALID(p, "afr", "positive");
+    p = d;
+    p.lhv = -44e6;
+    INVALID(p, "lhv", "negative");
+    p = d;
+    p.eta_comb = 1.0385;
+    INVALID(p, "eta_comb", "[0, 1]");
+    p = d;
+    p.eta_comb = -0.25;
+    INVALID(p, "eta_comb", "[0, 1]");
+    p = d;
+    p.min_clearance = -0.0005;
+    INVALID(p, "min_clearance", "negative");
+    p = d;
+    p.f_drive = 0.0;
+    INVALID(p, "f_drive", "positive");
+    p = d;
+    p.f_drive = -16.5;
+    INVALID(p, "f_drive", "positive");
+    p = d;
+    p.dp_comb = -1.25e6;
+    INVALID(p, "dp_comb", "negative");
+    p = d;
+    p.q_comb = -26.85;
+    INVALID(p, "q_comb", "negative");
+    p = d;
+    p.compression_ratio = 0.85;
+    INVALID(p, "compression_ratio", "greater than 1");
+    p = d;
+    p.compression_ratio = 1.0;
+    INVALID(p, "compression_ratio", "greater than 1");
 
-    p = d; p.x0 = 0.04;                   INVALID(p, "x0", "outside");
+    p = d;
+    p.x0 = 0.04;
+    INVALID(p, "x0", "outside");
     {
         char err[256];
         fpeg_params q = p;
@@ -177,42 +232,81 @@ static void test_invalid(void)
         CHECK(contains(err, "x0 = 0.04 m") && contains(err, "stroke = 0.035 m"),
               "message '%s'", err);
     }
-    p = d; p.x0 = -0.035;                 INVALID(p, "x0", "outside");
-    p = d; p.x0 = 0.035;                  INVALID(p, "x0", "outside");
+    p = d;
+    p.x0 = -0.035;
+    INVALID(p, "x0", "outside");
+    p = d;
+    p.x0 = 0.035;
+    INVALID(p, "x0", "outside");
 
     /* Non-finite values: inf anywhere, NaN where the default is a number. */
-    p = d; p.mass = NAN;                  INVALID(p, "mass", "not finite (nan)");
-    p = d; p.bore = INFINITY;             INVALID(p, "bore", "not finite (inf)");
-    p = d; p.stroke = -INFINITY;          INVALID(p, "stroke", "not finite (-inf)");
-    p = d; p.gamma = NAN;                 INVALID(p, "gamma", "not finite");
-    p = d; p.T_intake = NAN;              INVALID(p, "T_intake", "not finite");
-    p = d; p.eta_comb = NAN;              INVALID(p, "eta_comb", "not finite");
-    p = d; p.load = INFINITY;             INVALID(p, "load", "not finite");
-    p = d; p.clearance = INFINITY;        INVALID(p, "clearance", "not finite");
-    p = d; p.compression_ratio = -INFINITY; INVALID(p, "compression_ratio", "not finite");
-    p = d; p.q_comb = INFINITY;           INVALID(p, "q_comb", "not finite");
-    p = d; p.dp_comb = INFINITY;          INVALID(p, "dp_comb", "not finite");
-    p = d; p.x0 = -INFINITY;              INVALID(p, "x0", "not finite");
-    p = d; p.f_drive = INFINITY;          INVALID(p, "f_drive", "not finite");
-    p = d; p.min_clearance = NAN;         INVALID(p, "min_clearance", "not finite");
+    p = d;
+    p.mass = NAN;
+    INVALID(p, "mass", "not finite (nan)");
+    p = d;
+    p.bore = INFINITY;
+    INVALID(p, "bore", "not finite (inf)");
+    p = d;
+    p.stroke = -INFINITY;
+    INVALID(p, "stroke", "not finite (-inf)");
+    p = d;
+    p.gamma = NAN;
+    INVALID(p, "gamma", "not finite");
+    p = d;
+    p.T_intake = NAN;
+    INVALID(p, "T_intake", "not finite");
+    p = d;
+    p.eta_comb = NAN;
+    INVALID(p, "eta_comb", "not finite");
+    p = d;
+    p.load = INFINITY;
+    INVALID(p, "load", "not finite");
+    p = d;
+    p.clearance = INFINITY;
+    INVALID(p, "clearance", "not finite");
+    p = d;
+    p.compression_ratio = -INFINITY;
+    INVALID(p, "compression_ratio", "not finite");
+    p = d;
+    p.q_comb = INFINITY;
+    INVALID(p, "q_comb", "not finite");
+    p = d;
+    p.dp_comb = INFINITY;
+    INVALID(p, "dp_comb", "not finite");
+    p = d;
+    p.x0 = -INFINITY;
+    INVALID(p, "x0", "not finite");
+    p = d;
+    p.f_drive = INFINITY;
+    INVALID(p, "f_drive", "not finite");
+    p = d;
+    p.min_clearance = NAN;
+    INVALID(p, "min_clearance", "not finite");
 
     /* clearance and compression_ratio both given and disagreeing. */
-    p = d; p.clearance = 0.0031; p.compression_ratio = 13.0;
+    p = d;
+    p.clearance = 0.0031;
+    p.compression_ratio = 13.0;
     INVALID(p, "clearance", "not both");
     INVALID(p, "compression_ratio", NULL);
     /* ... and dp_comb with q_comb. */
-    p = d; p.dp_comb = 12.5e6; p.q_comb = 268.5;
+    p = d;
+    p.dp_comb = 12.5e6;
+    p.q_comb = 268.5;
     INVALID(p, "dp_comb", "not both");
     INVALID(p, "q_comb", NULL);
 
     /* Derived values that overflow are refused, not passed on. */
-    p = d; p.lhv = 1e308; p.p_intake = 1e300;
+    p = d;
+    p.lhv = 1e308;
+    p.p_intake = 1e300;
     INVALID(p, "q_comb", "not finite");
 
     /* A short buffer gets a truncated, terminated message; NULL is allowed. */
     {
         char small[8];
-        p = d; p.mass = -1.5;
+        p = d;
+        p.mass = -1.5;
         memset(small, 'x', sizeof small);
         CHECK(fpeg_params_resolve(&p, small, sizeof small) == -1, "small");
         CHECK(small[7] == '\0' && strncmp(small, "mass mu", 7) == 0,
@@ -229,54 +323,75 @@ static void test_alternatives(void)
     fpeg_params_default(&d);
 
     /* compression_ratio given: clearance = stroke / CR. */
-    p = d; p.compression_ratio = 11.385;
+    p = d;
+    p.compression_ratio = 11.385;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK_REL(p.clearance, 0.035 / 11.385, 1e-15);
     CHECK(p.compression_ratio == 11.385, "CR kept");
     CHECK_REL(p.x0, 0.035 - 0.035 / 11.385, 1e-15);
 
     /* clearance given: CR = stroke / clearance. */
-    p = d; p.clearance = 0.002385;
+    p = d;
+    p.clearance = 0.002385;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK_REL(p.compression_ratio, 0.035 / 0.002385, 1e-15);
 
     /* Both, consistent: accepted unchanged. */
-    p = d; p.clearance = 0.0025; p.compression_ratio = 0.035 / 0.0025;
+    p = d;
+    p.clearance = 0.0025;
+    p.compression_ratio = 0.035 / 0.0025;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK(p.clearance == 0.0025, "clearance kept");
     /* Agreement to 1e-12 relative, not more. */
-    p = d; p.clearance = 0.0025; p.compression_ratio = 14.0 * (1.0 + 3e-13);
+    p = d;
+    p.clearance = 0.0025;
+    p.compression_ratio = 14.0 * (1.0 + 3e-13);
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
-    p = d; p.clearance = 0.0025; p.compression_ratio = 14.0 * (1.0 + 3e-11);
+    p = d;
+    p.clearance = 0.0025;
+    p.compression_ratio = 14.0 * (1.0 + 3e-11);
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == -1, "3e-11 off");
 
     /* q_comb given overrides the charge derivation. */
-    p = d; p.q_comb = 187.25;
+    p = d;
+    p.q_comb = 187.25;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     double A = PI * 0.0525 * 0.0525 / 4.0, Vc = A * 0.0027;
     CHECK(p.q_comb == 187.25, "q kept");
     CHECK_REL(p.dp_comb, 0.3 * 187.25 / Vc, 1e-13);
 
     /* dp_comb given: q = dp Vc / (gamma - 1). */
-    p = d; p.dp_comb = 9.615e6; p.gamma = 1.385;
+    p = d;
+    p.dp_comb = 9.615e6;
+    p.gamma = 1.385;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK(p.dp_comb == 9.615e6, "dp kept");
     CHECK_REL(p.q_comb, 9.615e6 * Vc / 0.385, 1e-13);
 
     /* Both, consistent to 1e-9: accepted. */
-    p = d; p.q_comb = 187.25; p.dp_comb = 0.3 * 187.25 / Vc * (1.0 + 2e-10);
+    p = d;
+    p.q_comb = 187.25;
+    p.dp_comb = 0.3 * 187.25 / Vc * (1.0 + 2e-10);
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     /* Zero heat is allowed (a motored case). */
-    p = d; p.q_comb = 0.0;
+    p = d;
+    p.q_comb = 0.0;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK(p.dp_comb == 0.0, "dp %.6g", p.dp_comb);
-    p = d; p.eta_comb = 0.0;
+    p = d;
+    p.eta_comb = 0.0;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK(p.q_comb == 0.0 && p.dp_comb == 0.0, "eta 0");
 
     /* Charge derivation with non-default inputs. */
-    p = d; p.p_intake = 1.385e5; p.T_intake = 312.5; p.afr = 15.25;
-    p.lhv = 42.5e6; p.eta_comb = 0.925; p.bore = 0.04815; p.gamma = 1.3385;
+    p = d;
+    p.p_intake = 1.385e5;
+    p.T_intake = 312.5;
+    p.afr = 15.25;
+    p.lhv = 42.5e6;
+    p.eta_comb = 0.925;
+    p.bore = 0.04815;
+    p.gamma = 1.3385;
     p.compression_ratio = 9.75;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     {
@@ -288,10 +403,12 @@ static void test_alternatives(void)
     }
 
     /* x0 given, inside: kept. */
-    p = d; p.x0 = -0.02385;
+    p = d;
+    p.x0 = -0.02385;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK(p.x0 == -0.02385, "x0 kept");
-    p = d; p.f_drive = 17.25;
+    p = d;
+    p.f_drive = 17.25;
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == 0, "%s", err);
     CHECK(p.f_drive == 17.25, "f_drive kept");
 }
@@ -303,14 +420,19 @@ static void test_idempotent(void)
     for (int i = 0; i < 5; i++)
         fpeg_params_default(&cases[i]);
     cases[1].compression_ratio = 11.385;
-    cases[2].clearance = 0.002385; cases[2].q_comb = 187.25;
-    cases[3].compression_ratio = 7.3; cases[3].dp_comb = 9.615e6;
-    cases[3].x0 = 0.0125; cases[3].f_drive = 12.5;
-    cases[4].bore = 0.0615; cases[4].gamma = 1.385; cases[4].p_intake = 1.5e5;
+    cases[2].clearance = 0.002385;
+    cases[2].q_comb = 187.25;
+    cases[3].compression_ratio = 7.3;
+    cases[3].dp_comb = 9.615e6;
+    cases[3].x0 = 0.0125;
+    cases[3].f_drive = 12.5;
+    cases[4].bore = 0.0615;
+    cases[4].gamma = 1.385;
+    cases[4].p_intake = 1.5e5;
     for (int i = 0; i < 5; i++) {
         fpeg_params once = cases[i], twice;
-        CHECK(fpeg_params_resolve(&once, err, sizeof err) == 0, "case %d: %s", i,
-              err);
+        CHECK(fpeg_params_resolve(&once, err, sizeof err) == 0, "case %d: %s",
+              i, err);
         twice = once;
         CHECK(fpeg_params_resolve(&twice, err, sizeof err) == 0, "case %d: %s",
               i, err);

@@ -45,7 +45,8 @@ static void test_constant_cp_is_otto(void)
             d[s][k] = fpeg_test_rel(rg.v[outs[k]], ot.v[outs[k]]);
         if (s == 0) {
             for (int k = 0; k < 4; k++)
-                CHECK(d[0][k] < 1e-7, "default settings: realgas(constant cp) "
+                CHECK(d[0][k] < 1e-7,
+                      "default settings: realgas(constant cp) "
                       "%s differs from otto by %.3g",
                       fpeg_output_info_get(outs[k])->name, d[0][k]);
             CHECK(fabs(rg.v[FPEG_OUT_gamma_eff] - p.gamma) < 1e-12,

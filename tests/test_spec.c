@@ -102,8 +102,7 @@ static void test_grid(void)
         CHECK_REL(s->axes[1].values[i], st[i], TOL);
     for (size_t i = 0; i < 3 && s->axes[2].n == 3; i++)
         CHECK_REL(s->axes[2].values[i], ld[i], TOL);
-    CHECK(!s->axes[0].log_spacing && !s->axes[1].log_spacing,
-          "linear spacing");
+    CHECK(!s->axes[0].log_spacing && !s->axes[1].log_spacing, "linear spacing");
     CHECK(fpeg_spec_case_count(s) == 60, "cases %zu", fpeg_spec_case_count(s));
 
     /* parameters: units converted, flagged fixed; the rest default. */
@@ -121,7 +120,8 @@ static void test_grid(void)
           "derived fields stay unresolved");
 
     /* integrator: defaults overridden key by key. */
-    CHECK(s->integ.steps_per_cycle == 300, "steps %d", s->integ.steps_per_cycle);
+    CHECK(s->integ.steps_per_cycle == 300, "steps %d",
+          s->integ.steps_per_cycle);
     CHECK_REL(s->integ.rtol, 1e-9, TOL);
     CHECK(s->integ.max_cycles == 500, "max_cycles %d", s->integ.max_cycles);
     CHECK_REL(s->integ.t_max, 1.5, TOL);
@@ -195,8 +195,8 @@ static void check_lhs(const fpeg_spec *s)
         CHECK(bad == 0, "column %d: %d samples outside the range", j, bad);
         for (size_t k = 0; k < n; k++)
             if (seen[k] != 1) {
-                CHECK(seen[k] == 1, "column %d stratum %zu holds %d samples",
-                      j, k, seen[k]);
+                CHECK(seen[k] == 1, "column %d stratum %zu holds %d samples", j,
+                      k, seen[k]);
                 break;
             }
     }
@@ -239,22 +239,24 @@ static void test_lhs(void)
 
     /* A large LHS, parsed from text, and n = 1. */
     {
-        const char *txt = "model: otto\n"
-                          "design: {kind: lhs, samples: 5000, seed: 3,\n"
-                          "  ranges: {p_intake: {from: 1 bar, to: 2 bar},\n"
-                          "           T_intake: {from: 0 degC, to: 50 degC}}}\n";
+        const char *txt =
+            "model: otto\n"
+            "design: {kind: lhs, samples: 5000, seed: 3,\n"
+            "  ranges: {p_intake: {from: 1 bar, to: 2 bar},\n"
+            "           T_intake: {from: 0 degC, to: 50 degC}}}\n";
         char err[512];
-        s = fpeg_spec_parse(txt, strlen(txt), "big.yaml", FPEG_SPEC_EXPECT_SWEEP,
-                            err, sizeof err);
+        s = fpeg_spec_parse(txt, strlen(txt), "big.yaml",
+                            FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
         CHECK(s != NULL, "%s", err);
         if (s) {
             check_lhs(s);
             fpeg_spec_destroy(s);
         }
         txt = "model: otto\n"
-              "design: {kind: lhs, samples: 1, ranges: {mass: {from: 3, to: 4}}}\n";
-        s = fpeg_spec_parse(txt, strlen(txt), "one.yaml", FPEG_SPEC_EXPECT_SWEEP,
-                            err, sizeof err);
+              "design: {kind: lhs, samples: 1, ranges: {mass: {from: 3, to: "
+              "4}}}\n";
+        s = fpeg_spec_parse(txt, strlen(txt), "one.yaml",
+                            FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
         CHECK(s != NULL, "%s", err);
         if (s) {
             CHECK(s->seed == 1, "default seed 1");
@@ -285,7 +287,8 @@ static void test_sobol(void)
     for (int i = 0; i < 5 && s->nvary == 3; i++)
         for (int j = 0; j < 3; j++)
             CHECK_REL(s->vary_values[i * 3 + j],
-                      s->range_lo[j] + (s->range_hi[j] - s->range_lo[j]) * u[i][j],
+                      s->range_lo[j] +
+                          (s->range_hi[j] - s->range_lo[j]) * u[i][j],
                       TOL);
     CHECK_REL(s->vary_values[0], 0.034, TOL);
     CHECK_REL(s->vary_values[1], 1.5e5, TOL);
@@ -305,12 +308,15 @@ static void test_random(void)
     CHECK(text != NULL, "random.yaml");
     if (!text)
         return;
-    s = fpeg_spec_parse(text, len, path, FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
-    t = fpeg_spec_parse(text, len, path, FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
+    s = fpeg_spec_parse(text, len, path, FPEG_SPEC_EXPECT_SWEEP, err,
+                        sizeof err);
+    t = fpeg_spec_parse(text, len, path, FPEG_SPEC_EXPECT_SWEEP, err,
+                        sizeof err);
     pos = strstr(text, "12345");
     if (pos)
         pos[4] = '6'; /* seed 12346 */
-    u = fpeg_spec_parse(text, len, path, FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
+    u = fpeg_spec_parse(text, len, path, FPEG_SPEC_EXPECT_SWEEP, err,
+                        sizeof err);
     CHECK(s && t && u && pos, "random specs: %s", err);
     if (s && t && u) {
         size_t n = s->ncases * 2;
@@ -351,9 +357,12 @@ static void test_random(void)
     CHECK(fpeg_design_splitmix64(&x) == UINT64_C(0xe220a8397b1dcdaf),
           "splitmix64(0)");
     fpeg_design_rng_seed(&r, 1);
-    CHECK(fpeg_design_rng_next(&r) == UINT64_C(0xb3f2af6d0fc710c5), "xoshiro 1");
-    CHECK(fpeg_design_rng_next(&r) == UINT64_C(0x853b559647364cea), "xoshiro 2");
-    CHECK(fpeg_design_rng_next(&r) == UINT64_C(0x92f89756082a4514), "xoshiro 3");
+    CHECK(fpeg_design_rng_next(&r) == UINT64_C(0xb3f2af6d0fc710c5),
+          "xoshiro 1");
+    CHECK(fpeg_design_rng_next(&r) == UINT64_C(0x853b559647364cea),
+          "xoshiro 2");
+    CHECK(fpeg_design_rng_next(&r) == UINT64_C(0x92f89756082a4514),
+          "xoshiro 3");
     {
         int counts[7] = {0};
         for (int i = 0; i < 70000; i++)
@@ -367,9 +376,8 @@ static void test_random(void)
 static void test_cases(void)
 {
     fpeg_spec *s = load("cases.yaml", FPEG_SPEC_EXPECT_SWEEP);
-    static const double want[3][3] = {{0.030, 200, 298.15},
-                                      {0.0325, 395, 273.15},
-                                      {0.035, 600.5, 263.15}};
+    static const double want[3][3] = {
+        {0.030, 200, 298.15}, {0.0325, 395, 273.15}, {0.035, 600.5, 263.15}};
     char path[4200], hex[65];
     size_t len;
     char *csv;
@@ -409,8 +417,9 @@ static void test_cases(void)
         size_t nrows;
         double *v;
         char err[512];
-        int rc = fpeg_spec_csv_parse(txt, strlen(txt), "x.csv", taken, 10,
-                                     &ncols, param, &nrows, &v, err, sizeof err);
+        int rc =
+            fpeg_spec_csv_parse(txt, strlen(txt), "x.csv", taken, 10, &ncols,
+                                param, &nrows, &v, err, sizeof err);
         CHECK(rc == 0, "%s", err);
         if (rc == 0) {
             CHECK(ncols == 2 && nrows == 2 && param[0] == FPEG_PARAM_MASS &&
@@ -545,34 +554,72 @@ static void test_bad_fixture(const char *name)
 static void test_bad(void)
 {
     static const char *const fixtures[] = {
-        "bad_syntax.yaml", "bad_syntax_flow.yaml", "bad_top_key.yaml",
-        "bad_param_name.yaml", "bad_axis_key.yaml", "bad_unit.yaml",
-        "bad_unit_unknown.yaml", "bad_not_a_number.yaml",
-        "bad_type_mapping.yaml", "bad_type_axis.yaml",
-        "bad_num_fraction.yaml", "bad_num_zero.yaml", "bad_inverted.yaml",
-        "bad_empty_range.yaml", "bad_log.yaml", "bad_spacing.yaml",
-        "bad_values_empty.yaml", "bad_values_dup.yaml",
-        "bad_values_mixed.yaml", "bad_fixed_and_axis.yaml",
-        "bad_dup_key.yaml", "bad_dup_axis.yaml", "bad_dup_top.yaml",
-        "bad_missing_model.yaml", "bad_missing_num.yaml", "bad_model.yaml",
-        "bad_two_sections.yaml", "bad_no_section.yaml", "bad_empty.yaml",
-        "bad_two_docs.yaml", "bad_root_list.yaml",
-        "bad_integrator_key.yaml", "bad_integrator_value.yaml",
-        "bad_bool.yaml", "bad_gamma_model.yaml", "bad_t_max_unit.yaml",
-        "bad_design_kind.yaml", "bad_design_samples.yaml",
-        "bad_design_range.yaml", "bad_design_range_key.yaml",
-        "bad_design_missing.yaml", "bad_design_fixed.yaml",
-        "bad_cases_missing.yaml", "bad_cases_column.yaml",
-        "bad_cases_number.yaml", "bad_cases_ragged.yaml",
-        "bad_cases_short.yaml", "bad_cases_unit.yaml",
-        "bad_cases_fixed.yaml", "bad_cases_dup.yaml",
-        "bad_cases_norows.yaml", "bad_opt_output.yaml", "bad_opt_both.yaml",
-        "bad_opt_none.yaml", "bad_opt_undefined.yaml", "bad_opt_start.yaml",
-        "bad_opt_constraint_unit.yaml", "bad_opt_constraint_name.yaml",
+        "bad_syntax.yaml",
+        "bad_syntax_flow.yaml",
+        "bad_top_key.yaml",
+        "bad_param_name.yaml",
+        "bad_axis_key.yaml",
+        "bad_unit.yaml",
+        "bad_unit_unknown.yaml",
+        "bad_not_a_number.yaml",
+        "bad_type_mapping.yaml",
+        "bad_type_axis.yaml",
+        "bad_num_fraction.yaml",
+        "bad_num_zero.yaml",
+        "bad_inverted.yaml",
+        "bad_empty_range.yaml",
+        "bad_log.yaml",
+        "bad_spacing.yaml",
+        "bad_values_empty.yaml",
+        "bad_values_dup.yaml",
+        "bad_values_mixed.yaml",
+        "bad_fixed_and_axis.yaml",
+        "bad_dup_key.yaml",
+        "bad_dup_axis.yaml",
+        "bad_dup_top.yaml",
+        "bad_missing_model.yaml",
+        "bad_missing_num.yaml",
+        "bad_model.yaml",
+        "bad_two_sections.yaml",
+        "bad_no_section.yaml",
+        "bad_empty.yaml",
+        "bad_two_docs.yaml",
+        "bad_root_list.yaml",
+        "bad_integrator_key.yaml",
+        "bad_integrator_value.yaml",
+        "bad_bool.yaml",
+        "bad_gamma_model.yaml",
+        "bad_t_max_unit.yaml",
+        "bad_design_kind.yaml",
+        "bad_design_samples.yaml",
+        "bad_design_range.yaml",
+        "bad_design_range_key.yaml",
+        "bad_design_missing.yaml",
+        "bad_design_fixed.yaml",
+        "bad_cases_missing.yaml",
+        "bad_cases_column.yaml",
+        "bad_cases_number.yaml",
+        "bad_cases_ragged.yaml",
+        "bad_cases_short.yaml",
+        "bad_cases_unit.yaml",
+        "bad_cases_fixed.yaml",
+        "bad_cases_dup.yaml",
+        "bad_cases_norows.yaml",
+        "bad_opt_output.yaml",
+        "bad_opt_both.yaml",
+        "bad_opt_none.yaml",
+        "bad_opt_undefined.yaml",
+        "bad_opt_start.yaml",
+        "bad_opt_constraint_unit.yaml",
+        "bad_opt_constraint_name.yaml",
         "bad_opt_constraint_inverted.yaml",
-        "bad_opt_constraint_empty.yaml", "bad_opt_fixed.yaml",
-        "bad_opt_key.yaml", "bad_opt_starts.yaml", "bad_opt_no_vars.yaml",
-        "bad_opt_in_sweep.yaml", "bad_sweep_in_opt.yaml",
+        "bad_opt_constraint_empty.yaml",
+        "bad_opt_fixed.yaml",
+        "bad_opt_key.yaml",
+        "bad_opt_starts.yaml",
+        "bad_opt_no_vars.yaml",
+        "bad_opt_in_sweep.yaml",
+        "bad_sweep_in_opt.yaml",
         "bad_opt_with_axes.yaml",
     };
     for (size_t i = 0; i < sizeof fixtures / sizeof fixtures[0]; i++)
@@ -605,7 +652,8 @@ static void test_bad_inline(void)
 
     s = fpeg_spec_load("/nonexistent/x.yaml", FPEG_SPEC_EXPECT_SWEEP, err,
                        sizeof err);
-    CHECK(s == NULL && strncmp(err, "/nonexistent/x.yaml: cannot read", 32) == 0,
+    CHECK(s == NULL &&
+              strncmp(err, "/nonexistent/x.yaml: cannot read", 32) == 0,
           "missing file: %s", err);
 
     txt = "model: otto\naxes: {stroke: {from: 3 bar, to: 4, num: 2}}\n";
@@ -619,8 +667,8 @@ static void test_bad_inline(void)
     CHECK(s == NULL, "no err buffer");
     /* from > to is inverted even with num: 1. */
     txt = "model: otto\naxes: {stroke: {from: 36 mm, to: 30 mm, num: 1}}\n";
-    s = fpeg_spec_parse(txt, strlen(txt), "i.yaml", FPEG_SPEC_EXPECT_SWEEP,
-                        err, sizeof err);
+    s = fpeg_spec_parse(txt, strlen(txt), "i.yaml", FPEG_SPEC_EXPECT_SWEEP, err,
+                        sizeof err);
     CHECK(s == NULL && strstr(err, "i.yaml:2:34: axis 'stroke': inverted"),
           "inverted with num 1: %s", err);
     fpeg_spec_destroy(NULL);
@@ -674,7 +722,8 @@ int main(void)
 {
     const char *src = getenv("FPEG_SOURCE_DIR");
     if (!src) {
-        fprintf(stderr, "test_spec: FPEG_SOURCE_DIR is not set (run via ctest)\n");
+        fprintf(stderr,
+                "test_spec: FPEG_SOURCE_DIR is not set (run via ctest)\n");
         return 1;
     }
     snprintf(data_dir, sizeof data_dir, "%s/tests/data/spec", src);

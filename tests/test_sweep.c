@@ -87,8 +87,9 @@ static void make_info(fpeg_journal_info *in)
     in->integ.t_max = 1.25;
     in->integ.gamma_constant = 1;
     snprintf(in->start_time, sizeof in->start_time, "2024-05-01T12:34:56Z");
-    snprintf(in->note, sizeof in->note, "2024-05-01T12:34:56Z fpeg sweep x.yaml "
-                                        "'with space'");
+    snprintf(in->note, sizeof in->note,
+             "2024-05-01T12:34:56Z fpeg sweep x.yaml "
+             "'with space'");
 }
 
 static void write_records(fpeg_journal *j, size_t first, size_t n)
@@ -443,8 +444,7 @@ static void test_planning(void)
     per = fpeg_sweep_estimate(s, 3, &used);
     CHECK(used == 3 && isfinite(per) && per > 0, "estimate %g on %zu", per,
           used);
-    CHECK(fpeg_sweep_threads(3) == 3 && fpeg_sweep_threads(0) >= 1,
-          "threads");
+    CHECK(fpeg_sweep_threads(3) == 3 && fpeg_sweep_threads(0) >= 1, "threads");
     fpeg_spec_destroy(s);
 
     static const char all_bad[] = "model: otto\n"

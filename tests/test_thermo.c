@@ -136,8 +136,9 @@ static void test_solve_u(void)
             double du = fpeg_air_u(Tp) - fpeg_air_u(Tm);
             /* 1e-10 of q, plus the rounding floor of the difference of two
              * evaluated energies (a few ulp of |u|, ~1e-9 J/kg). */
-            double tol = 1e-10 * q + 8.0 * 0x1.0p-52 * (fabs(fpeg_air_u(Tp)) +
-                                                        fabs(fpeg_air_u(Tm)));
+            double tol =
+                1e-10 * q +
+                8.0 * 0x1.0p-52 * (fabs(fpeg_air_u(Tp)) + fabs(fpeg_air_u(Tm)));
             double rel = q > 0.0 ? fabs(du - q) / q : fabs(du - q);
             n_ok++;
             if (rel > worst)
@@ -150,8 +151,8 @@ static void test_solve_u(void)
             n_out++;
             CHECK(rc == -1, "rc %d", rc);
             CHECK(fpeg_air_u(FPEG_AIR_T_MAX) < target,
-                  "T- %.17g q %.17g: -1 but u(6000) %.17g >= target %.17g", Tm, q,
-                  fpeg_air_u(FPEG_AIR_T_MAX), target);
+                  "T- %.17g q %.17g: -1 but u(6000) %.17g >= target %.17g", Tm,
+                  q, fpeg_air_u(FPEG_AIR_T_MAX), target);
             CHECK(Tp == -1.0, "T+ written on error");
         }
     }
@@ -195,7 +196,8 @@ static void test_solve_u(void)
     CHECK(fpeg_air_solve_u(300.0, 1e5, NULL) == -1, "NULL out");
     CHECK(Tp == 42.0, "T+ written on error: %g", Tp);
     /* The range ends are reachable exactly. */
-    CHECK(fpeg_air_solve_u(300.0, fpeg_air_u(FPEG_AIR_T_MIN) - fpeg_air_u(300.0),
+    CHECK(fpeg_air_solve_u(300.0,
+                           fpeg_air_u(FPEG_AIR_T_MIN) - fpeg_air_u(300.0),
                            &Tp) == 0 &&
               fabs(Tp - FPEG_AIR_T_MIN) < 1e-9,
           "down to 200 K: %.17g", Tp);
@@ -209,7 +211,8 @@ static double adiabat_cv(double T, double cv_fixed)
     return cv_fixed > 0.0 ? cv_fixed : fpeg_air_cv(T);
 }
 
-static double rk4_adiabat(double cv_fixed, double Ta, double Va, double V, int n)
+static double rk4_adiabat(double cv_fixed, double Ta, double Va, double V,
+                          int n)
 {
     double h = log(V / Va) / n, T = Ta;
     int i;
@@ -226,7 +229,10 @@ static double rk4_adiabat(double cv_fixed, double Ta, double Va, double V, int n
     return T;
 }
 
-static double isen_g(double T) { return fpeg_air_s0(T) - R * log(T); }
+static double isen_g(double T)
+{
+    return fpeg_air_s0(T) - R * log(T);
+}
 
 static void test_solve_isentrope(void)
 {
@@ -241,8 +247,8 @@ static void test_solve_isentrope(void)
         double Va = rng_uniform(&g, 1e-5, 1e-3);
         double V = Va * exp(rng_uniform(&g, -log(30.0), log(30.0)));
         double cv = rng_uniform(&g, 1.5, 4.5) * R;
-        CHECK_REL(rk4_adiabat(cv, Ta, Va, V, 4000),
-                  Ta * pow(Va / V, R / cv), 1e-12);
+        CHECK_REL(rk4_adiabat(cv, Ta, Va, V, 4000), Ta * pow(Va / V, R / cv),
+                  1e-12);
     }
 
     for (i = 0; i < 1000; i++) {
@@ -270,8 +276,8 @@ static void test_solve_isentrope(void)
                 n_rk++;
                 if (d > worst_rk)
                     worst_rk = d;
-                CHECK(d < 1e-9, "Ta %.17g V/Va %.17g: solve %.17g RK4 %.17g", Ta,
-                      V / Va, T, Trk);
+                CHECK(d < 1e-9, "Ta %.17g V/Va %.17g: solve %.17g RK4 %.17g",
+                      Ta, V / Va, T, Trk);
             }
             {
                 /* Back along the same adiabat to Va. */
@@ -282,8 +288,10 @@ static void test_solve_isentrope(void)
         } else {
             n_out++;
             CHECK(rc == -1, "rc %d", rc);
-            CHECK(isen_g(FPEG_AIR_T_MAX) < target || isen_g(FPEG_AIR_T_MIN) > target,
-                  "Ta %.17g V/Va %.17g: -1 with the answer in range", Ta, V / Va);
+            CHECK(isen_g(FPEG_AIR_T_MAX) < target ||
+                      isen_g(FPEG_AIR_T_MIN) > target,
+                  "Ta %.17g V/Va %.17g: -1 with the answer in range", Ta,
+                  V / Va);
             CHECK(T == -1.0, "T written on error");
         }
     }
@@ -310,14 +318,22 @@ static void test_solve_isentrope(void)
     CHECK(T == 42.0, "T written on error: %g", T);
 }
 
-static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+static int same_bits(double a, double b)
+{
+    return memcmp(&a, &b, sizeof a) == 0;
+}
 
 static void test_inline_identical(void)
 {
     double T;
     int n = 0, bad = 0;
-    static const double extra[] = {999.9999999999999, 1000.0, 1000.0000000000001,
-                                   200.0, 6000.0, 150.0, 7000.0};
+    static const double extra[] = {999.9999999999999,
+                                   1000.0,
+                                   1000.0000000000001,
+                                   200.0,
+                                   6000.0,
+                                   150.0,
+                                   7000.0};
     unsigned k;
     for (k = 0; k < sizeof extra / sizeof extra[0] + 6000; k++) {
         T = k < sizeof extra / sizeof extra[0]

@@ -42,7 +42,7 @@ static void bad_at(const char *text, fpeg_dim dim, const char *frag1,
               line, text, err, frag2);
 }
 
-#define OK(text, dim, expect) ok_at(text, FPEG_DIM_##dim, expect, __LINE__)
+#define OK(text, dim, expect)  ok_at(text, FPEG_DIM_##dim, expect, __LINE__)
 #define BAD(text, dim, f1, f2) bad_at(text, FPEG_DIM_##dim, f1, f2, __LINE__)
 
 static void test_units_each(void)
@@ -67,7 +67,9 @@ static void test_units_each(void)
     OK("298.15 K", TEMPERATURE, 298.15);
     OK("25degC", TEMPERATURE, 298.15);
     OK("23.85 degC", TEMPERATURE, 23.85 + 273.15);
-    OK("23.85 \xc2\xb0" "C", TEMPERATURE, 23.85 + 273.15);
+    OK("23.85 \xc2\xb0"
+       "C",
+       TEMPERATURE, 23.85 + 273.15);
     OK("-40 degF", TEMPERATURE, 233.15);
     OK("77.9 degF", TEMPERATURE, (77.9 - 32.0) * 5.0 / 9.0 + 273.15);
 
@@ -128,7 +130,8 @@ static void test_numbers_and_spaces(void)
 
 static void test_errors(void)
 {
-    /* Wrong dimension: says which dimension the unit has and which is needed. */
+    /* Wrong dimension: says which dimension the unit has and which is needed.
+     */
     BAD("35 bar", LENGTH, "unit 'bar' is a pressure", "a length is needed");
     BAD("35 bar", LENGTH, "(m, mm, cm, um)", NULL);
     BAD("5 kg", LENGTH, "a mass", "a length");
@@ -144,7 +147,8 @@ static void test_errors(void)
     BAD("1.2 kpa", PRESSURE, "unknown unit 'kpa'", "did you mean 'kPa'?");
     BAD("1.2 barr", PRESSURE, "unknown unit 'barr'", "did you mean 'bar'?");
     BAD("25 C", TEMPERATURE, "unknown unit 'C'", "did you mean 'degC'?");
-    BAD("395 N s/mm", DAMPING, "unknown unit 'N s/mm'", "did you mean 'N s/m'?");
+    BAD("395 N s/mm", DAMPING, "unknown unit 'N s/mm'",
+        "did you mean 'N s/m'?");
     BAD("35 parsecs", LENGTH, "unknown unit 'parsecs'", "(m, mm, cm, um)");
     {
         double v = SENTINEL;
@@ -171,7 +175,8 @@ static void test_errors(void)
     /* NULL text and a NULL error buffer are handled. */
     {
         double v = SENTINEL;
-        CHECK(fpeg_unit_parse(NULL, FPEG_DIM_LENGTH, &v, NULL, 0) == -1, "NULL");
+        CHECK(fpeg_unit_parse(NULL, FPEG_DIM_LENGTH, &v, NULL, 0) == -1,
+              "NULL");
         CHECK(fpeg_unit_parse("35 bar", FPEG_DIM_LENGTH, &v, NULL, 0) == -1,
               "NULL err");
         CHECK(v == SENTINEL, "value untouched");

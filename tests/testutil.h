@@ -17,7 +17,7 @@ int fpeg_test_finish(const char *name);
         fpeg_test_checks++;                                                    \
         if (!(cond)) {                                                         \
             fpeg_test_failures++;                                              \
-            fprintf(stderr, "%s:%d: FAILED %s: ", __FILE__, __LINE__, #cond);   \
+            fprintf(stderr, "%s:%d: FAILED %s: ", __FILE__, __LINE__, #cond);  \
             fprintf(stderr, __VA_ARGS__);                                      \
             fputc('\n', stderr);                                               \
         }                                                                      \
@@ -27,7 +27,7 @@ int fpeg_test_finish(const char *name);
     do {                                                                       \
         double fpeg_a_ = (a), fpeg_b_ = (b);                                   \
         CHECK(fpeg_test_rel(fpeg_a_, fpeg_b_) <= (tol),                        \
-              "%s = %.12g, expected %.12g (rel %.3g > %.3g)", #a, fpeg_a_,      \
+              "%s = %.12g, expected %.12g (rel %.3g > %.3g)", #a, fpeg_a_,     \
               fpeg_b_, fpeg_test_rel(fpeg_a_, fpeg_b_), (double)(tol));        \
     } while (0)
 

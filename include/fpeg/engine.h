@@ -49,7 +49,8 @@ const char *fpeg_status_str(fpeg_status s);
 int fpeg_status_find(const char *name);
 
 /* Outputs of a simulated case, MODEL.md "What a simulated case reports".
- * Columns: name, dimension, long name.  T_max and gamma_eff are realgas-only. */
+ * Columns: name, dimension, long name.  T_max and gamma_eff are realgas-only.
+ */
 #define FPEG_OUTPUT_LIST(X)                                                    \
     X(f_n, FREQUENCY, "linearised natural frequency")                          \
     X(f_air, FREQUENCY, "motoring (no combustion) frequency")                  \
@@ -102,17 +103,17 @@ typedef struct {
 
 /* How a case is integrated.  Tolerances are parameters, recorded in outputs. */
 typedef struct {
-    int steps_per_cycle;  /* fixed RK4 steps per cycle (in transformed time) */
-    double rtol;          /* limit-cycle convergence tolerance */
-    int max_cycles;       /* not_converged beyond this */
-    double t_max;         /* [s]; <= 0 means 2000 / f_n */
-    int accelerate;       /* Steffensen on the turning-point return map */
-    int split;            /* locate turning points inside the step (keep 1) */
-    int time_transform;   /* dt/ds = 1 - (x/Ls)^2 concentrates steps near TDC */
-    int adapt_steps;      /* scale steps with the achieved compression ratio,
-                           * max(1, sqrt(cr_eff / 6)), set after cycle one */
-    int paper_sign;       /* test only: the paper's Eq. 4-5 firing sign */
-    int gamma_constant;   /* realgas only: hold cp constant (equals otto) */
+    int steps_per_cycle; /* fixed RK4 steps per cycle (in transformed time) */
+    double rtol;         /* limit-cycle convergence tolerance */
+    int max_cycles;      /* not_converged beyond this */
+    double t_max;        /* [s]; <= 0 means 2000 / f_n */
+    int accelerate;      /* Steffensen on the turning-point return map */
+    int split;           /* locate turning points inside the step (keep 1) */
+    int time_transform;  /* dt/ds = 1 - (x/Ls)^2 concentrates steps near TDC */
+    int adapt_steps;     /* scale steps with the achieved compression ratio,
+                          * max(1, sqrt(cr_eff / 6)), set after cycle one */
+    int paper_sign;      /* test only: the paper's Eq. 4-5 firing sign */
+    int gamma_constant;  /* realgas only: hold cp constant (equals otto) */
 } fpeg_integrator;
 
 /* Every integrator setting, for code that records or reads them all (output
@@ -134,7 +135,8 @@ void fpeg_integrator_default(fpeg_integrator *in);
 /* 0, or -1 with a message naming the setting. */
 int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen);
 
-/* SIMD width of the lane engine (AVX-512: 8 doubles; also right for AVX2/SSE). */
+/* SIMD width of the lane engine (AVX-512: 8 doubles; also right for AVX2/SSE).
+ */
 #define FPEG_LANES 8
 
 /* The lane engine: FPEG_LANES cases side by side.  The caller owns the loop:
@@ -146,8 +148,8 @@ typedef struct fpeg_lanes fpeg_lanes;
 
 fpeg_lanes *fpeg_lanes_create(fpeg_model model, const fpeg_integrator *in);
 void fpeg_lanes_destroy(fpeg_lanes *L);
-/* Puts a resolved case into a free lane; returns the lane or -1 if none is free.
- * `tag` is the caller's case id, returned by harvest.  A case that fails
+/* Puts a resolved case into a free lane; returns the lane or -1 if none is
+ * free. `tag` is the caller's case id, returned by harvest.  A case that fails
  * validation finishes at once with status invalid. */
 int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *p, int64_t tag);
 /* Advances every busy lane by one step (or to a turning point).  Returns the

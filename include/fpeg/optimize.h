@@ -68,7 +68,8 @@ extern "C" {
 /* Return codes of fpeg_optimize and fpeg_opt_check. */
 enum {
     FPEG_OPT_OK = 0,
-    FPEG_OPT_EINVAL = -1, /* the spec asks for something the optimizer can't do */
+    FPEG_OPT_EINVAL =
+        -1, /* the spec asks for something the optimizer can't do */
     FPEG_OPT_ENOMEM = -2
 };
 
@@ -109,18 +110,18 @@ const char *fpeg_opt_origin_str(fpeg_opt_origin o);
 const char *fpeg_opt_nlopt_str(int code);
 
 typedef struct {
-    int threads;                /* <= 0: the OpenMP default */
+    int threads; /* <= 0: the OpenMP default */
     /* NULL, or a flag (set by a SIGINT handler) polled at every evaluation:
      * nonzero stops the search cleanly, keeping the best so far. */
     const volatile sig_atomic_t *interrupt;
-    int refine_factor;          /* the best design is re-run at this many
-                                 * times steps_per_cycle (default 4) */
-    double refine_rtol;         /* a larger relative disagreement is flagged
-                                 * (default 1e-6) */
-    double global_fraction;     /* auto: share of max_evals for the global
-                                 * sample (default 0.25) */
-    double active_rtol;         /* a constraint within this relative distance
-                                 * of its bound is active (default 0.01) */
+    int refine_factor;      /* the best design is re-run at this many
+                             * times steps_per_cycle (default 4) */
+    double refine_rtol;     /* a larger relative disagreement is flagged
+                             * (default 1e-6) */
+    double global_fraction; /* auto: share of max_evals for the global
+                             * sample (default 0.25) */
+    double active_rtol;     /* a constraint within this relative distance
+                             * of its bound is active (default 0.01) */
 } fpeg_opt_options;
 
 void fpeg_opt_options_default(fpeg_opt_options *o);
@@ -130,14 +131,14 @@ void fpeg_opt_options_default(fpeg_opt_options *o);
 typedef struct {
     size_t n;
     int nvars, ncons;
-    int32_t *start;       /* -1: the global sample; else the start id */
-    int32_t *index;       /* 0, 1, ... within its start */
-    double *x;            /* n x nvars, SI */
-    double *objective;    /* the objective output (NaN where undefined) */
-    double *cons;         /* n x ncons: each constrained output */
+    int32_t *start;    /* -1: the global sample; else the start id */
+    int32_t *index;    /* 0, 1, ... within its start */
+    double *x;         /* n x nvars, SI */
+    double *objective; /* the objective output (NaN where undefined) */
+    double *cons;      /* n x ncons: each constrained output */
     signed char *feasible;
-    signed char *status;  /* fpeg_status */
-    size_t cap;           /* allocated rows (private) */
+    signed char *status; /* fpeg_status */
+    size_t cap;          /* allocated rows (private) */
 } fpeg_opt_evals;
 
 typedef struct {
@@ -155,27 +156,27 @@ typedef struct {
 
 typedef struct {
     fpeg_model model;
-    fpeg_spec_opt opt;    /* the problem, copied from the spec */
-    char plan[160];       /* what ran, e.g. "auto: 1000 Sobol + 8 x LN_COBYLA" */
+    fpeg_spec_opt opt; /* the problem, copied from the spec */
+    char plan[160];    /* what ran, e.g. "auto: 1000 Sobol + 8 x LN_COBYLA" */
     fpeg_opt_evals evals;
     int nstarts;
     fpeg_opt_start_info *starts;
 
-    int found;            /* a feasible design was evaluated */
-    size_t best_eval;     /* its row in evals */
+    int found;                       /* a feasible design was evaluated */
+    size_t best_eval;                /* its row in evals */
     double best_x[FPEG_PARAM_COUNT]; /* per variable, SI */
     fpeg_params best_params;         /* base + variables, unresolved */
     fpeg_result best;                /* at best_steps (the spec's) */
     fpeg_result refined;             /* at refine_steps */
     int best_steps, refine_steps;
-    double refine_rel;    /* largest relative change of the objective and the
-                           * constrained outputs under refinement */
-    int refine_output;    /* the output (fpeg_output_id) that moved most */
-    int refine_warn;      /* refine_rel > refine_rtol or the status changed */
+    double refine_rel; /* largest relative change of the objective and the
+                        * constrained outputs under refinement */
+    int refine_output; /* the output (fpeg_output_id) that moved most */
+    int refine_warn;   /* refine_rel > refine_rtol or the status changed */
 
     fpeg_opt_stop stop;
     double wall_s;
-    int threads;          /* OpenMP threads used */
+    int threads; /* OpenMP threads used */
     /* When nothing feasible was found: the most common reason, e.g.
      * "gap < 50 mm (1000 of 1000 evaluations; largest gap 33.8 mm)". */
     char failure[384];

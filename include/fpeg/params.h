@@ -1,5 +1,6 @@
-/* fpeg: parameters, units and derived quantities (MODEL.md "Geometry and charge",
- * "Names").  All values are SI inside the library; units are parsed at the edge. */
+/* fpeg: parameters, units and derived quantities (MODEL.md "Geometry and
+ * charge", "Names").  All values are SI inside the library; units are parsed at
+ * the edge. */
 #ifndef FPEG_PARAMS_H
 #define FPEG_PARAMS_H
 
@@ -87,7 +88,8 @@ int fpeg_param_find(const char *name);
 double *fpeg_param_ref(fpeg_params *p, fpeg_param_id id);
 double fpeg_param_value(const fpeg_params *p, fpeg_param_id id);
 
-/* The nearest name among `names` (edit distance), or NULL when nothing is close. */
+/* The nearest name among `names` (edit distance), or NULL when nothing is
+ * close. */
 const char *fpeg_suggest(const char *word, const char *const *names, int n);
 /* The nearest parameter name, or NULL. */
 const char *fpeg_param_suggest(const char *word);
@@ -108,22 +110,22 @@ int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,
 
 /* Closed-form quantities of MODEL.md, for a resolved case. */
 typedef struct {
-    double area;       /* A = pi D^2 / 4 [m^2] */
-    double v0;         /* V0 = A Ls [m^3] */
-    double vc;         /* Vc = A Lc [m^3] */
-    double m_air;      /* p0 V0 / (R T0) [kg] */
-    double q;          /* heat per firing [J] */
-    double dp;         /* constant-volume pressure rise [Pa] */
-    double k;          /* linearised stiffness [N/m] */
-    double c;          /* c_mag + c_vis [N s/m] */
-    double f_n;        /* natural frequency [Hz] */
-    double f_air;      /* motoring frequency [Hz] */
-    double zeta;       /* damping ratio */
-    double f_d;        /* damped frequency, NAN when zeta >= 1 [Hz] */
-    double f0;         /* first-harmonic force amplitude [N] */
-    double f_drive;    /* forcing frequency of the linear model [Hz] */
-    double x_lin;      /* linear steady amplitude at f_drive [m] */
-    double phase_lin;  /* its phase lag behind the forcing [rad] */
+    double area;      /* A = pi D^2 / 4 [m^2] */
+    double v0;        /* V0 = A Ls [m^3] */
+    double vc;        /* Vc = A Lc [m^3] */
+    double m_air;     /* p0 V0 / (R T0) [kg] */
+    double q;         /* heat per firing [J] */
+    double dp;        /* constant-volume pressure rise [Pa] */
+    double k;         /* linearised stiffness [N/m] */
+    double c;         /* c_mag + c_vis [N s/m] */
+    double f_n;       /* natural frequency [Hz] */
+    double f_air;     /* motoring frequency [Hz] */
+    double zeta;      /* damping ratio */
+    double f_d;       /* damped frequency, NAN when zeta >= 1 [Hz] */
+    double f0;        /* first-harmonic force amplitude [N] */
+    double f_drive;   /* forcing frequency of the linear model [Hz] */
+    double x_lin;     /* linear steady amplitude at f_drive [m] */
+    double phase_lin; /* its phase lag behind the forcing [rad] */
 } fpeg_derived;
 
 #define FPEG_R_AIR 287.05 /* J/(kg K), MODEL.md */

@@ -27,24 +27,24 @@ extern "C" {
 #endif
 
 typedef enum {
-    FPEG_SPEC_GRID,     /* axes: the full grid */
-    FPEG_SPEC_DESIGN,   /* design: lhs | sobol | random */
-    FPEG_SPEC_CASES,    /* cases: a CSV file */
-    FPEG_SPEC_OPTIMIZE  /* optimize: */
+    FPEG_SPEC_GRID,    /* axes: the full grid */
+    FPEG_SPEC_DESIGN,  /* design: lhs | sobol | random */
+    FPEG_SPEC_CASES,   /* cases: a CSV file */
+    FPEG_SPEC_OPTIMIZE /* optimize: */
 } fpeg_spec_kind;
 
 /* What the caller accepts (bit flags). */
 enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
 
 /* Upper bounds, checked at load time. */
-#define FPEG_SPEC_MAX_CASES 100000000u   /* grid cases (and points per axis) */
-#define FPEG_SPEC_MAX_ROWS 10000000u     /* design samples, CSV rows */
-#define FPEG_SPEC_SOBOL_MAX_DIM 40       /* GSL's Sobol generator */
+#define FPEG_SPEC_MAX_CASES     100000000u /* grid cases (and points per axis) */
+#define FPEG_SPEC_MAX_ROWS      10000000u  /* design samples, CSV rows */
+#define FPEG_SPEC_SOBOL_MAX_DIM 40         /* GSL's Sobol generator */
 
 /* One grid axis: SI values in the order they were written (from .. to
  * ascending; a `values:` list as listed, without duplicates). */
 typedef struct {
-    int param;       /* fpeg_param_id */
+    int param; /* fpeg_param_id */
     size_t n;
     double *values;
     int log_spacing; /* 1 for spacing: log */
@@ -52,8 +52,8 @@ typedef struct {
 
 /* The optimize: section.  Bounds and limits are SI. */
 typedef struct fpeg_spec_opt {
-    int objective;  /* fpeg_output_id */
-    int sense;      /* +1 maximize, -1 minimize */
+    int objective; /* fpeg_output_id */
+    int sense;     /* +1 maximize, -1 minimize */
     int nvars;
     int var_param[FPEG_PARAM_COUNT];
     double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT];
@@ -71,14 +71,14 @@ typedef struct fpeg_spec_opt {
 } fpeg_spec_opt;
 
 typedef struct {
-    char *path;               /* as given for messages */
-    char *text;               /* the spec text, NUL-terminated */
+    char *path; /* as given for messages */
+    char *text; /* the spec text, NUL-terminated */
     size_t text_len;
-    char sha256[65];          /* hex digest of text */
-    char *cases_path;         /* CASES: the CSV as opened, else NULL */
-    char cases_sha256[65];    /* CASES: hex digest of the CSV, else "" */
-    char *title;              /* NULL when not given */
-    char *output;             /* NULL when not given */
+    char sha256[65];       /* hex digest of text */
+    char *cases_path;      /* CASES: the CSV as opened, else NULL */
+    char cases_sha256[65]; /* CASES: hex digest of the CSV, else "" */
+    char *title;           /* NULL when not given */
+    char *output;          /* NULL when not given */
     fpeg_model model;
     fpeg_params base;                      /* defaults + `parameters:` */
     unsigned char fixed[FPEG_PARAM_COUNT]; /* 1 where `parameters:` set it */
@@ -90,15 +90,16 @@ typedef struct {
     fpeg_spec_axis axes[FPEG_PARAM_COUNT];
 
     /* DESIGN */
-    char design_kind[16];     /* "lhs", "sobol" or "random" */
-    uint64_t seed;            /* default 1 */
-    double range_lo[FPEG_PARAM_COUNT], range_hi[FPEG_PARAM_COUNT]; /* per vary */
+    char design_kind[16]; /* "lhs", "sobol" or "random" */
+    uint64_t seed;        /* default 1 */
+    double range_lo[FPEG_PARAM_COUNT],
+        range_hi[FPEG_PARAM_COUNT]; /* per vary */
 
     /* DESIGN and CASES: the varied parameters and the case table */
     int nvary;
     int vary_param[FPEG_PARAM_COUNT];
     size_t ncases;
-    double *vary_values;      /* ncases x nvary, row-major, SI */
+    double *vary_values; /* ncases x nvary, row-major, SI */
 
     /* OPTIMIZE */
     fpeg_spec_opt opt;
@@ -113,8 +114,8 @@ fpeg_spec *fpeg_spec_load(const char *path, int expect, char *err,
 /* The same from text; path_for_messages names it in messages and gives the
  * directory a `cases:` file is relative to (NULL: "<spec>", current dir). */
 fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
-                           const char *path_for_messages, int expect,
-                           char *err, size_t errlen);
+                           const char *path_for_messages, int expect, char *err,
+                           size_t errlen);
 void fpeg_spec_destroy(fpeg_spec *s); /* NULL is a no-op */
 
 /* Number of cases: the product of the axis sizes for a grid, the rows for a

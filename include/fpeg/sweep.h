@@ -68,8 +68,7 @@ const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w);
 /* Starts a fresh journal at fpeg_sweep_journal_path, replacing any there.
  * note (may be NULL; at most 4095 bytes are kept) is stored in the journal,
  * e.g. the history line of the command. */
-int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err,
-                     size_t errlen);
+int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen);
 /* Opens the journal of an interrupted run, checks it belongs to this sweep
  * (same spec sha256, CSV sha256, case count, model and integrator: otherwise
  * FPEG_SWEEP_EINVAL, e.g. "spec changed since the interrupted run (sha256 A
@@ -80,8 +79,8 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen);
  * fpeg_run_batch on `threads` threads (<= 0: the OpenMP default), then
  * appends their results to the journal and fsyncs it.  *ran gets the number
  * run (0 once all are done). */
-int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads,
-                    size_t *ran, char *err, size_t errlen);
+int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
+                    char *err, size_t errlen);
 
 /* When all cases are done: writes the HDF5 file (fpeg_h5_write_sweep,
  * atomically) and removes the journal.  Fields of meta left NULL (or meta

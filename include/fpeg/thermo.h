@@ -70,7 +70,8 @@ extern "C" {
 #define FPEG_AIR_LO_A4 FPEG_AIR_MIX(2.43530612e-09, -9.68129508e-09, 0.0)
 #define FPEG_AIR_LO_A5 FPEG_AIR_MIX(-1.40881235e-12, 3.24372836e-12, 0.0)
 #define FPEG_AIR_LO_A6 FPEG_AIR_MIX(-1.04697628e+03, -1.06394356e+03, -745.375)
-#define FPEG_AIR_LO_A7 FPEG_AIR_MIX(2.96747468e+00, 3.65767573e+00, 4.37967491e+00)
+#define FPEG_AIR_LO_A7                                                         \
+    FPEG_AIR_MIX(2.96747468e+00, 3.65767573e+00, 4.37967491e+00)
 
 /* Mixture a1..a7, 1000-6000 K (a6, a7 as published; see below). */
 #define FPEG_AIR_HI_A1 FPEG_AIR_MIX(2.95257626e+00, 3.66096083e+00, 2.5)
@@ -94,31 +95,33 @@ extern "C" {
  * polynomial parts of h/R and s0/R at 1000 K without the constants. */
 #define FPEG_AIR_LN_T_MID 6.907755278982137 /* ln 1000 */
 #define FPEG_AIR_H_POLY_MID(p)                                                 \
-    (1000.0 * (p##_A1 +                                                        \
-               1000.0 * (p##_A2 / 2.0 +                                        \
-                         1000.0 * (p##_A3 / 3.0 +                              \
-                                   1000.0 * (p##_A4 / 4.0 +                    \
-                                             1000.0 * p##_A5 / 5.0)))))
+    (1000.0 *                                                                  \
+     (p##_A1 +                                                                 \
+      1000.0 * (p##_A2 / 2.0 +                                                 \
+                1000.0 * (p##_A3 / 3.0 +                                       \
+                          1000.0 * (p##_A4 / 4.0 + 1000.0 * p##_A5 / 5.0)))))
 #define FPEG_AIR_S_POLY_MID(p)                                                 \
     (p##_A1 * FPEG_AIR_LN_T_MID +                                              \
      1000.0 * (p##_A2 +                                                        \
                1000.0 * (p##_A3 / 2.0 +                                        \
                          1000.0 * (p##_A4 / 3.0 + 1000.0 * p##_A5 / 4.0))))
 #define FPEG_AIR_HI_A6                                                         \
-    (FPEG_AIR_HI_A6_NASA + ((FPEG_AIR_H_POLY_MID(FPEG_AIR_LO) + FPEG_AIR_LO_A6) - \
-                            (FPEG_AIR_H_POLY_MID(FPEG_AIR_HI) + FPEG_AIR_HI_A6_NASA)))
+    (FPEG_AIR_HI_A6_NASA +                                                     \
+     ((FPEG_AIR_H_POLY_MID(FPEG_AIR_LO) + FPEG_AIR_LO_A6) -                    \
+      (FPEG_AIR_H_POLY_MID(FPEG_AIR_HI) + FPEG_AIR_HI_A6_NASA)))
 #define FPEG_AIR_HI_A7                                                         \
-    (FPEG_AIR_HI_A7_NASA + ((FPEG_AIR_S_POLY_MID(FPEG_AIR_LO) + FPEG_AIR_LO_A7) - \
-                            (FPEG_AIR_S_POLY_MID(FPEG_AIR_HI) + FPEG_AIR_HI_A7_NASA)))
+    (FPEG_AIR_HI_A7_NASA +                                                     \
+     ((FPEG_AIR_S_POLY_MID(FPEG_AIR_LO) + FPEG_AIR_LO_A7) -                    \
+      (FPEG_AIR_S_POLY_MID(FPEG_AIR_HI) + FPEG_AIR_HI_A7_NASA)))
 
 /* Coefficient k of the range that T falls in, from the range weight
  * w = (T < 1000) as 0.0 or 1.0: w lo + (1 - w) hi is exactly lo or hi
  * (the other term is a signed zero), with no branch.  _MUL and _DIV scale
  * both constants first (at compile time). */
 #define FPEG_AIR_COEF(w, k)                                                    \
-    ((w) * FPEG_AIR_LO_A##k + (1.0 - (w)) * FPEG_AIR_HI_A##k)
+    ((w)*FPEG_AIR_LO_A##k + (1.0 - (w)) * FPEG_AIR_HI_A##k)
 #define FPEG_AIR_COEF_MUL(w, k, m)                                             \
-    ((w) * ((m) * FPEG_AIR_LO_A##k) + (1.0 - (w)) * ((m) * FPEG_AIR_HI_A##k))
+    ((w) * ((m)*FPEG_AIR_LO_A##k) + (1.0 - (w)) * ((m)*FPEG_AIR_HI_A##k))
 #define FPEG_AIR_COEF_DIV(w, k, d)                                             \
     ((w) * (FPEG_AIR_LO_A##k / (d)) + (1.0 - (w)) * (FPEG_AIR_HI_A##k / (d)))
 
@@ -132,11 +135,11 @@ double fpeg_air_h(double T);      /* J/kg, R T (a1 + a2 T/2 + ... + a6/T) */
 double fpeg_air_u(double T);      /* h - R T, J/kg */
 double fpeg_air_s0(double T);     /* J/(kg K), R (a1 ln T + a2 T + ... + a7) */
 
-/* Constant-volume heat addition: *T_plus with u(*T_plus) = u(T_minus) + q_per_kg
- * (q may be negative).  Safeguarded Newton (Newton with bisection fallback
- * inside a bracket in 200-6000 K), converged to |dT| < 1e-12 T.  Returns 0,
- * or -1 (*T_plus untouched) if T_minus or the answer is outside 200-6000 K
- * or an input is not finite. */
+/* Constant-volume heat addition: *T_plus with u(*T_plus) = u(T_minus) +
+ * q_per_kg (q may be negative).  Safeguarded Newton (Newton with bisection
+ * fallback inside a bracket in 200-6000 K), converged to |dT| < 1e-12 T.
+ * Returns 0, or -1 (*T_plus untouched) if T_minus or the answer is outside
+ * 200-6000 K or an input is not finite. */
 int fpeg_air_solve_u(double T_minus, double q_per_kg, double *T_plus);
 
 /* Reversible adiabat of an ideal gas with variable cp and fixed mass,
@@ -192,20 +195,20 @@ static inline double fpeg_air_dcv_dT_inline(double T)
 {
     const double w = FPEG_AIR_WEIGHT(T);
     return FPEG_R_AIR *
-           (FPEG_AIR_COEF(w, 2) +
-            T * (FPEG_AIR_COEF_MUL(w, 3, 2.0) +
-                 T * (FPEG_AIR_COEF_MUL(w, 4, 3.0) + T * FPEG_AIR_COEF_MUL(w, 5, 4.0))));
+           (FPEG_AIR_COEF(w, 2) + T * (FPEG_AIR_COEF_MUL(w, 3, 2.0) +
+                                       T * (FPEG_AIR_COEF_MUL(w, 4, 3.0) +
+                                            T * FPEG_AIR_COEF_MUL(w, 5, 4.0))));
 }
 
 /* h/R = T (a1 + T (a2/2 + T (a3/3 + T (a4/4 + T a5/5)))) + a6. */
 static inline double fpeg_air_h_inline(double T)
 {
     const double w = FPEG_AIR_WEIGHT(T);
-    const double p =
-        FPEG_AIR_COEF(w, 1) +
-        T * (FPEG_AIR_COEF_DIV(w, 2, 2.0) +
-             T * (FPEG_AIR_COEF_DIV(w, 3, 3.0) +
-                  T * (FPEG_AIR_COEF_DIV(w, 4, 4.0) + T * FPEG_AIR_COEF_DIV(w, 5, 5.0))));
+    const double p = FPEG_AIR_COEF(w, 1) +
+                     T * (FPEG_AIR_COEF_DIV(w, 2, 2.0) +
+                          T * (FPEG_AIR_COEF_DIV(w, 3, 3.0) +
+                               T * (FPEG_AIR_COEF_DIV(w, 4, 4.0) +
+                                    T * FPEG_AIR_COEF_DIV(w, 5, 5.0))));
     return FPEG_R_AIR * (T * p + FPEG_AIR_COEF(w, 6));
 }
 
@@ -219,10 +222,11 @@ static inline double fpeg_air_s0_inline(double T)
 {
     const double w = FPEG_AIR_WEIGHT(T);
     const double p =
-        FPEG_AIR_COEF(w, 2) +
-        T * (FPEG_AIR_COEF_DIV(w, 3, 2.0) +
-             T * (FPEG_AIR_COEF_DIV(w, 4, 3.0) + T * FPEG_AIR_COEF_DIV(w, 5, 4.0)));
-    return FPEG_R_AIR * (FPEG_AIR_COEF(w, 1) * log(T) + T * p + FPEG_AIR_COEF(w, 7));
+        FPEG_AIR_COEF(w, 2) + T * (FPEG_AIR_COEF_DIV(w, 3, 2.0) +
+                                   T * (FPEG_AIR_COEF_DIV(w, 4, 3.0) +
+                                        T * FPEG_AIR_COEF_DIV(w, 5, 4.0)));
+    return FPEG_R_AIR *
+           (FPEG_AIR_COEF(w, 1) * log(T) + T * p + FPEG_AIR_COEF(w, 7));
 }
 
 #ifdef __cplusplus

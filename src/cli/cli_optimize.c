@@ -22,37 +22,52 @@
  * at every evaluation. */
 static volatile sig_atomic_t fpeg_optimize_signal = 0;
 
-static void fpeg_optimize_on_signal(int sig) { fpeg_optimize_signal = sig; }
+static void fpeg_optimize_on_signal(int sig)
+{
+    fpeg_optimize_signal = sig;
+}
 
 static void optimize_usage(FILE *f)
 {
-    fprintf(f,
-            "Usage: fpeg optimize SPEC [-o OUT.h5] [--threads N] [--json] [--force]\n"
-            "Search the box of an optimize spec (sweeps/optimize_*.yaml) for the design\n"
-            "that maximises (or minimises) one output under bounds on others.\n"
-            "\n"
-            "  -o, --output OUT.h5  evaluations file (default: the spec's 'output:', else\n"
-            "                       the spec's name with _opt.h5, in the current directory)\n"
-            "      --threads N      OpenMP threads (default: all, or OMP_NUM_THREADS);\n"
-            "                       the answer does not depend on it\n"
-            "      --json           print one JSON object (SI units, NaN as null)\n"
-            "  -f, --force          overwrite an existing OUT.h5\n"
-            "  -v, --verbose        also list every start and what NLopt returned\n"
-            "  -h, --help           display this help and exit\n"
-            "\n"
-            "The best design is simulated again at 4x steps_per_cycle; a relative\n"
-            "change above 1e-6 (or a status change) is reported as a warning.\n"
-            "max_time (in the spec) and SIGINT/SIGTERM stop the search cleanly: the\n"
-            "best design so far is reported and the file written.\n"
-            "\n"
-            "Algorithms (optimize: algorithm:): auto (default: a Sobol sample of the\n"
-            "box, then LN_COBYLA from its best points), or an NLopt derivative-free\n"
-            "name: LN_COBYLA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, AUGLAG+LN_SBPLX,\n"
-            "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS+LN_COBYLA, ...\n"
-            "\n"
-            "Exit status: 0 when a feasible design was found, 1 when none was (the\n"
-            "evaluations are still written) or on a failure, 2 for invalid input,\n"
-            "130 or 143 when interrupted by SIGINT or SIGTERM (results still written).\n");
+    fprintf(
+        f,
+        "Usage: fpeg optimize SPEC [-o OUT.h5] [--threads N] [--json] "
+        "[--force]\n"
+        "Search the box of an optimize spec (sweeps/optimize_*.yaml) for the "
+        "design\n"
+        "that maximises (or minimises) one output under bounds on others.\n"
+        "\n"
+        "  -o, --output OUT.h5  evaluations file (default: the spec's "
+        "'output:', else\n"
+        "                       the spec's name with _opt.h5, in the current "
+        "directory)\n"
+        "      --threads N      OpenMP threads (default: all, or "
+        "OMP_NUM_THREADS);\n"
+        "                       the answer does not depend on it\n"
+        "      --json           print one JSON object (SI units, NaN as null)\n"
+        "  -f, --force          overwrite an existing OUT.h5\n"
+        "  -v, --verbose        also list every start and what NLopt returned\n"
+        "  -h, --help           display this help and exit\n"
+        "\n"
+        "The best design is simulated again at 4x steps_per_cycle; a relative\n"
+        "change above 1e-6 (or a status change) is reported as a warning.\n"
+        "max_time (in the spec) and SIGINT/SIGTERM stop the search cleanly: "
+        "the\n"
+        "best design so far is reported and the file written.\n"
+        "\n"
+        "Algorithms (optimize: algorithm:): auto (default: a Sobol sample of "
+        "the\n"
+        "box, then LN_COBYLA from its best points), or an NLopt "
+        "derivative-free\n"
+        "name: LN_COBYLA, LN_BOBYQA, LN_SBPLX, LN_NELDERMEAD, "
+        "AUGLAG+LN_SBPLX,\n"
+        "GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, G_MLSL_LDS+LN_COBYLA, ...\n"
+        "\n"
+        "Exit status: 0 when a feasible design was found, 1 when none was "
+        "(the\n"
+        "evaluations are still written) or on a failure, 2 for invalid input,\n"
+        "130 or 143 when interrupted by SIGINT or SIGTERM (results still "
+        "written).\n");
 }
 
 static int parse_threads(const char *s, int *out)
@@ -178,8 +193,9 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
         fpeg_cli_json_result(f, r->model, &r->best, "  ");
         fprintf(f, ",\n  \"refined\": ");
         fpeg_cli_json_result(f, r->model, &r->refined, "  ");
-        fprintf(f, ",\n  \"steps_per_cycle\": %d,\n  \"refined_steps_per_cycle\": "
-                   "%d,\n  \"refine_rel\": ",
+        fprintf(f,
+                ",\n  \"steps_per_cycle\": %d,\n  \"refined_steps_per_cycle\": "
+                "%d,\n  \"refine_rel\": ",
                 r->best_steps, r->refine_steps);
         fpeg_cli_json_number(f, r->refine_rel);
         fprintf(f, ",\n  \"active_constraints\": [");
@@ -197,8 +213,9 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
                    "null,\n  \"active_constraints\": [],\n  \"failure\": ");
         json_string(f, r->failure);
     }
-    fprintf(f, ",\n  \"evaluations\": %zu,\n  \"starts\": %d,\n  "
-               "\"stop_reason\": \"%s\",\n  \"wall_s\": ",
+    fprintf(f,
+            ",\n  \"evaluations\": %zu,\n  \"starts\": %d,\n  "
+            "\"stop_reason\": \"%s\",\n  \"wall_s\": ",
             r->evals.n, r->nstarts, fpeg_opt_stop_str(r->stop));
     fpeg_cli_json_number(f, r->wall_s);
     fprintf(f, ",\n  \"output\": ");
@@ -276,18 +293,19 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     for (k = 0; k < r->evals.n; k++)
         if (r->evals.start[k] < 0)
             sample++;
-    fprintf(f, "spec         %s (model %s)\n", s->path, fpeg_model_str(s->model));
+    fprintf(f, "spec         %s (model %s)\n", s->path,
+            fpeg_model_str(s->model));
     fprintf(f, "plan         %s\n", r->plan);
     if (verbose)
         print_starts(f, r);
     if (r->found) {
-        fprintf(f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
-                o->sense > 0 ? "maximum" : "minimum", oi->name,
-                fpeg_opt_format(a, sizeof a, oi->dim, r->best.v[o->objective]),
-                r->best_steps,
-                fpeg_opt_format(b, sizeof b, oi->dim,
-                                r->refined.v[o->objective]),
-                r->refine_steps);
+        fprintf(
+            f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
+            o->sense > 0 ? "maximum" : "minimum", oi->name,
+            fpeg_opt_format(a, sizeof a, oi->dim, r->best.v[o->objective]),
+            r->best_steps,
+            fpeg_opt_format(b, sizeof b, oi->dim, r->refined.v[o->objective]),
+            r->refine_steps);
         fprintf(f, "best design:\n");
         for (j = 0; j < o->nvars; j++) {
             const fpeg_param_info *pi =
@@ -303,7 +321,8 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
         print_constraints(f, r, active_rtol);
         fprintf(f, "outputs of the best design:\n");
         for (j = 0; j < FPEG_OUT_COUNT; j++) {
-            const fpeg_output_info *info = fpeg_output_info_get((fpeg_output_id)j);
+            const fpeg_output_info *info =
+                fpeg_output_info_get((fpeg_output_id)j);
             if (!fpeg_output_defined(r->model, (fpeg_output_id)j))
                 continue;
             fprintf(f, "  %-12s %-16s %s\n", info->name,
@@ -320,7 +339,8 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
         fprintf(f, " (%d start%s)", r->nstarts, r->nstarts == 1 ? "" : "s");
     fprintf(f, " in %.2f s\n", r->wall_s);
     fprintf(f, "stop         %s", fpeg_opt_stop_str(r->stop));
-    if (r->stop == FPEG_OPT_STOP_INTERRUPTED || r->stop == FPEG_OPT_STOP_MAX_TIME)
+    if (r->stop == FPEG_OPT_STOP_INTERRUPTED ||
+        r->stop == FPEG_OPT_STOP_MAX_TIME)
         fprintf(f, " (search cut short%s)",
                 r->found ? ": the best design so far" : "");
     fputc('\n', f);
@@ -381,7 +401,8 @@ int fpeg_cli_optimize(int argc, char **argv)
             optimize_usage(stdout);
             return FPEG_EXIT_OK;
         case ':':
-            fprintf(stderr, "fpeg: optimize: option '%s' requires an argument\n",
+            fprintf(stderr,
+                    "fpeg: optimize: option '%s' requires an argument\n",
                     argv[optind - 1]);
             fprintf(stderr,
                     "Try 'fpeg optimize --help' for more information.\n");
@@ -423,8 +444,9 @@ int fpeg_cli_optimize(int argc, char **argv)
         return FPEG_EXIT_FAIL;
     }
     if (!force && file_exists(out)) {
-        fprintf(stderr, "fpeg: optimize: '%s' exists; use --force to "
-                        "overwrite it\n",
+        fprintf(stderr,
+                "fpeg: optimize: '%s' exists; use --force to "
+                "overwrite it\n",
                 out);
         free(out);
         fpeg_spec_destroy(s);

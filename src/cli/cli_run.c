@@ -12,26 +12,33 @@
 
 static void run_usage(FILE *f)
 {
-    fprintf(f,
-            "Usage: fpeg run [--model linear|ideal|otto|realgas] [--set NAME=VALUE]...\n"
-            "                [--steps-per-cycle N] [--json] [--trace FILE.csv]\n"
-            "Simulate one free-piston engine generator case to its limit cycle.\n"
-            "\n"
-            "  -m, --model NAME         model (default otto)\n"
-            "  -s, --set NAME=VALUE     set a parameter; VALUE may carry a unit\n"
-            "                           (35mm, 1.2bar, 120kPa, 25degC, 5kg, '395 N s/m')\n"
-            "  -n, --steps-per-cycle N  RK4 steps per cycle (default 256)\n"
-            "      --rtol TOL           limit-cycle tolerance (default 1e-10)\n"
-            "      --max-cycles N       give up after N cycles (default 1000)\n"
-            "      --t-max TIME         give up after TIME simulated (default 2000/f_n)\n"
-            "      --no-accelerate      wait for the transient instead of Steffensen\n"
-            "      --no-time-transform  integrate in physical time\n"
-            "      --gamma-model nasa|constant  realgas: cp(T) of air, or constant gamma\n"
-            "  -j, --json               print one JSON object (SI units, NaN as null)\n"
-            "  -t, --trace FILE.csv     write t,x,v,p_l,p_r of the whole run\n"
-            "  -h, --help               display this help and exit\n"
-            "\n"
-            "Parameters (SI defaults; MODEL.md):\n");
+    fprintf(
+        f,
+        "Usage: fpeg run [--model linear|ideal|otto|realgas] [--set "
+        "NAME=VALUE]...\n"
+        "                [--steps-per-cycle N] [--json] [--trace FILE.csv]\n"
+        "Simulate one free-piston engine generator case to its limit cycle.\n"
+        "\n"
+        "  -m, --model NAME         model (default otto)\n"
+        "  -s, --set NAME=VALUE     set a parameter; VALUE may carry a unit\n"
+        "                           (35mm, 1.2bar, 120kPa, 25degC, 5kg, '395 N "
+        "s/m')\n"
+        "  -n, --steps-per-cycle N  RK4 steps per cycle (default 256)\n"
+        "      --rtol TOL           limit-cycle tolerance (default 1e-10)\n"
+        "      --max-cycles N       give up after N cycles (default 1000)\n"
+        "      --t-max TIME         give up after TIME simulated (default "
+        "2000/f_n)\n"
+        "      --no-accelerate      wait for the transient instead of "
+        "Steffensen\n"
+        "      --no-time-transform  integrate in physical time\n"
+        "      --gamma-model nasa|constant  realgas: cp(T) of air, or constant "
+        "gamma\n"
+        "  -j, --json               print one JSON object (SI units, NaN as "
+        "null)\n"
+        "  -t, --trace FILE.csv     write t,x,v,p_l,p_r of the whole run\n"
+        "  -h, --help               display this help and exit\n"
+        "\n"
+        "Parameters (SI defaults; MODEL.md):\n");
     for (int i = 0; i < FPEG_PARAM_COUNT; i++) {
         const fpeg_param_info *p = fpeg_param_info_get((fpeg_param_id)i);
         char def[32];
@@ -43,7 +50,8 @@ static void run_usage(FILE *f)
         fprintf(f, "  %-18s %-10s %-6s %s\n", p->name, def,
                 strcmp(u, "1") ? u : "", p->long_name);
     }
-    fprintf(f, "\nExit status: 0 when the case ran (whatever its status), 2 for invalid input.\n");
+    fprintf(f, "\nExit status: 0 when the case ran (whatever its status), 2 "
+               "for invalid input.\n");
 }
 
 typedef struct {
@@ -120,7 +128,8 @@ int fpeg_cli_run(int argc, char **argv)
             break;
         case 'n':
             if (parse_int(optarg, &in.steps_per_cycle)) {
-                fprintf(stderr, "fpeg: run: --steps-per-cycle: not an integer: '%s'\n",
+                fprintf(stderr,
+                        "fpeg: run: --steps-per-cycle: not an integer: '%s'\n",
                         optarg);
                 return FPEG_EXIT_USAGE;
             }
@@ -151,7 +160,8 @@ int fpeg_cli_run(int argc, char **argv)
         }
         case 2:
             if (parse_int(optarg, &in.max_cycles)) {
-                fprintf(stderr, "fpeg: run: --max-cycles: not an integer: '%s'\n",
+                fprintf(stderr,
+                        "fpeg: run: --max-cycles: not an integer: '%s'\n",
                         optarg);
                 return FPEG_EXIT_USAGE;
             }
@@ -168,9 +178,10 @@ int fpeg_cli_run(int argc, char **argv)
             else if (!strcmp(optarg, "nasa"))
                 in.gamma_constant = 0;
             else {
-                fprintf(stderr,
-                        "fpeg: run: --gamma-model: '%s' is not nasa or constant\n",
-                        optarg);
+                fprintf(
+                    stderr,
+                    "fpeg: run: --gamma-model: '%s' is not nasa or constant\n",
+                    optarg);
                 return FPEG_EXIT_USAGE;
             }
             break;
@@ -219,7 +230,8 @@ int fpeg_cli_run(int argc, char **argv)
         fprintf(t.f, "# fpeg %s (%s)\n# model: %s\n# params:", fpeg_version(),
                 fpeg_git_describe(), fpeg_model_str(model));
         for (int i = 0; i < FPEG_PARAM_COUNT; i++)
-            fprintf(t.f, " %s=%.10g", fpeg_param_info_get((fpeg_param_id)i)->name,
+            fprintf(t.f, " %s=%.10g",
+                    fpeg_param_info_get((fpeg_param_id)i)->name,
                     fpeg_param_value(&resolved, (fpeg_param_id)i));
         fprintf(t.f, "\n# steps_per_cycle: %d\nt,x,v,p_l,p_r\n",
                 in.steps_per_cycle);

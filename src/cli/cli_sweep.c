@@ -29,36 +29,49 @@
  * which signal asked us to stop, 0 for none. */
 static volatile sig_atomic_t fpeg_sweep_signal = 0;
 
-static void fpeg_sweep_on_signal(int sig) { fpeg_sweep_signal = sig; }
+static void fpeg_sweep_on_signal(int sig)
+{
+    fpeg_sweep_signal = sig;
+}
 
 static void sweep_usage(FILE *f)
 {
-    fprintf(f,
-            "Usage: fpeg sweep SPEC [-o OUT.h5] [--threads N] [--resume] [--force] [--quiet]\n"
-            "       fpeg sweep check SPEC [-o OUT.h5] [--threads N]\n"
-            "Run every case of a sweep spec (sweeps/*.yaml: axes, design or cases)\n"
-            "through the lane engine and write them to one HDF5 (netCDF-4) file.\n"
-            "\n"
-            "  -o, --output OUT.h5  output file (default: the spec's 'output:', else\n"
-            "                       the spec's name with .h5, in the current directory)\n"
-            "  -j, --threads N      OpenMP threads (default: all, or OMP_NUM_THREADS)\n"
-            "      --resume         continue an interrupted run from OUT.h5.partial\n"
-            "      --force          overwrite an existing OUT.h5 (or start over)\n"
-            "  -q, --quiet          no progress display\n"
-            "  -h, --help           display this help and exit\n"
-            "\n"
-            "'check' validates the spec, prints the plan (dimensions, case count,\n"
-            "cases that fail parameter validation, output, a time estimate from\n"
-            "timing %d sampled cases) and runs nothing.\n"
-            "\n"
-            "Results are journaled to OUT.h5.partial after every slab of cases; the\n"
-            "HDF5 file is written only when all cases are done.  SIGINT or SIGTERM\n"
-            "stops after the slab in flight; --resume then runs the rest.\n"
-            "\n"
-            "Exit status: 0 when the sweep was written (cases with statuses other\n"
-            "than ok are results), 1 on a failure, 2 for invalid input, 130 or 143\n"
-            "when interrupted by SIGINT or SIGTERM.\n",
-            FPEG_CHECK_SAMPLE);
+    fprintf(
+        f,
+        "Usage: fpeg sweep SPEC [-o OUT.h5] [--threads N] [--resume] [--force] "
+        "[--quiet]\n"
+        "       fpeg sweep check SPEC [-o OUT.h5] [--threads N]\n"
+        "Run every case of a sweep spec (sweeps/*.yaml: axes, design or "
+        "cases)\n"
+        "through the lane engine and write them to one HDF5 (netCDF-4) file.\n"
+        "\n"
+        "  -o, --output OUT.h5  output file (default: the spec's 'output:', "
+        "else\n"
+        "                       the spec's name with .h5, in the current "
+        "directory)\n"
+        "  -j, --threads N      OpenMP threads (default: all, or "
+        "OMP_NUM_THREADS)\n"
+        "      --resume         continue an interrupted run from "
+        "OUT.h5.partial\n"
+        "      --force          overwrite an existing OUT.h5 (or start over)\n"
+        "  -q, --quiet          no progress display\n"
+        "  -h, --help           display this help and exit\n"
+        "\n"
+        "'check' validates the spec, prints the plan (dimensions, case count,\n"
+        "cases that fail parameter validation, output, a time estimate from\n"
+        "timing %d sampled cases) and runs nothing.\n"
+        "\n"
+        "Results are journaled to OUT.h5.partial after every slab of cases; "
+        "the\n"
+        "HDF5 file is written only when all cases are done.  SIGINT or "
+        "SIGTERM\n"
+        "stops after the slab in flight; --resume then runs the rest.\n"
+        "\n"
+        "Exit status: 0 when the sweep was written (cases with statuses other\n"
+        "than ok are results), 1 on a failure, 2 for invalid input, 130 or "
+        "143\n"
+        "when interrupted by SIGINT or SIGTERM.\n",
+        FPEG_CHECK_SAMPLE);
 }
 
 static int parse_threads(const char *s, int *out)
@@ -171,17 +184,30 @@ static display_unit display_for(fpeg_dim dim, const char *name)
 {
     display_unit d = {NULL, 1.0, 0.0};
     switch (dim) {
-    case FPEG_DIM_LENGTH: d.unit = "mm"; d.scale = 1e3; break;
-    case FPEG_DIM_PRESSURE: d.unit = "bar"; d.scale = 1e-5; break;
-    case FPEG_DIM_TEMPERATURE: d.unit = "degC"; d.offset = -273.15; break;
-    case FPEG_DIM_SPECIFIC_ENERGY: d.unit = "MJ/kg"; d.scale = 1e-6; break;
+    case FPEG_DIM_LENGTH:
+        d.unit = "mm";
+        d.scale = 1e3;
+        break;
+    case FPEG_DIM_PRESSURE:
+        d.unit = "bar";
+        d.scale = 1e-5;
+        break;
+    case FPEG_DIM_TEMPERATURE:
+        d.unit = "degC";
+        d.offset = -273.15;
+        break;
+    case FPEG_DIM_SPECIFIC_ENERGY:
+        d.unit = "MJ/kg";
+        d.scale = 1e-6;
+        break;
     case FPEG_DIM_NONE:
         if (!strcmp(name, "eta_comb")) {
             d.unit = "%";
             d.scale = 100.0;
         }
         break;
-    default: break;
+    default:
+        break;
     }
     return d;
 }
@@ -237,7 +263,8 @@ static void print_integrator(FILE *f, const fpeg_spec *s)
             in->steps_per_cycle, in->rtol, in->max_cycles, tmax,
             in->accelerate ? "yes" : "no", in->time_transform ? "yes" : "no");
     if (s->model == FPEG_MODEL_REALGAS)
-        fprintf(f, ", gamma_model %s", in->gamma_constant ? "constant" : "nasa");
+        fprintf(f, ", gamma_model %s",
+                in->gamma_constant ? "constant" : "nasa");
     fputc('\n', f);
 }
 
@@ -250,8 +277,9 @@ static int sweep_check(const fpeg_spec *s, const char *out, int threads)
         printf("title       %s\n", s->title);
     printf("model       %s\n", fpeg_model_str(s->model));
     if (s->kind == FPEG_SPEC_GRID) {
-        printf("kind        grid, %d dimension%s (C order, the last fastest):\n",
-               s->naxes, s->naxes == 1 ? "" : "s");
+        printf(
+            "kind        grid, %d dimension%s (C order, the last fastest):\n",
+            s->naxes, s->naxes == 1 ? "" : "s");
         for (int k = 0; k < s->naxes; k++) {
             const fpeg_spec_axis *a = &s->axes[k];
             print_dimension(stdout, a->param, a->n, a->values, 1,
@@ -400,8 +428,9 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     int threads = fpeg_sweep_threads(o->threads);
 
     if (!fpeg_sweep_any_valid(s, msg, sizeof msg)) {
-        fprintf(stderr, "fpeg: sweep: all %zu cases of '%s' are invalid; case "
-                        "0: %s\n",
+        fprintf(stderr,
+                "fpeg: sweep: all %zu cases of '%s' are invalid; case "
+                "0: %s\n",
                 n, s->path, msg);
         return FPEG_EXIT_USAGE;
     }
@@ -440,8 +469,9 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         fpeg_sweep_destroy(w);
         return FPEG_EXIT_USAGE;
     } else if (o->resume && !o->quiet) {
-        fprintf(stderr, "fpeg: sweep: no journal '%s'; starting from the "
-                        "first case\n",
+        fprintf(stderr,
+                "fpeg: sweep: no journal '%s'; starting from the "
+                "first case\n",
                 jpath);
     }
 
@@ -459,8 +489,9 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
             fprintf(stderr, "fpeg: sweep: resuming '%s': %zu of %zu cases done",
                     out, fpeg_sweep_done(w), n);
             if (fpeg_sweep_dropped_bytes(w))
-                fprintf(stderr, " (ignored %llu bytes of a torn or damaged "
-                                "journal tail)",
+                fprintf(stderr,
+                        " (ignored %llu bytes of a torn or damaged "
+                        "journal tail)",
                         fpeg_sweep_dropped_bytes(w));
             fputc('\n', stderr);
         }
@@ -496,8 +527,8 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         size_t ran;
         double t = now_s();
         if (fpeg_sweep_step(w, slab, threads, &ran, err, sizeof err) != 0) {
-            fprintf(stderr, "%sfpeg: sweep: %s\n", pr.tty && !pr.quiet ? "\n" : "",
-                    err);
+            fprintf(stderr, "%sfpeg: sweep: %s\n",
+                    pr.tty && !pr.quiet ? "\n" : "", err);
             status = FPEG_EXIT_FAIL;
             break;
         }
@@ -627,13 +658,14 @@ int fpeg_cli_sweep(int argc, char **argv)
         return FPEG_EXIT_USAGE;
     }
     if (o.resume && o.force) {
-        fprintf(stderr, "fpeg: sweep: --resume and --force exclude each other\n");
+        fprintf(stderr,
+                "fpeg: sweep: --resume and --force exclude each other\n");
         return FPEG_EXIT_USAGE;
     }
     o.spec_path = argv[optind];
 
-    fpeg_spec *s = fpeg_spec_load(o.spec_path, FPEG_SPEC_EXPECT_SWEEP, err,
-                                  sizeof err);
+    fpeg_spec *s =
+        fpeg_spec_load(o.spec_path, FPEG_SPEC_EXPECT_SWEEP, err, sizeof err);
     if (!s) {
         fprintf(stderr, "%s\n", err);
         return FPEG_EXIT_USAGE;

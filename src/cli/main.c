@@ -7,21 +7,22 @@
 
 static void usage(FILE *f)
 {
-    fprintf(f,
-            "Usage: fpeg COMMAND [OPTION]...\n"
-            "Design-space exploration of free-piston engine generators.\n"
-            "\n"
-            "Commands:\n"
-            "  run        simulate one case (models linear, ideal, otto, realgas)\n"
-            "  sweep      run a sweep spec (sweeps/*.yaml) into an HDF5 map\n"
-            "  sweep check  validate a sweep spec and print its plan\n"
-            "  optimize   search for the operating point of maximum power\n"
-            "\n"
-            "Options:\n"
-            "  -h, --help     display this help and exit\n"
-            "  -V, --version  output version information and exit\n"
-            "\n"
-            "Run 'fpeg COMMAND --help' for the options of a command.\n");
+    fprintf(
+        f,
+        "Usage: fpeg COMMAND [OPTION]...\n"
+        "Design-space exploration of free-piston engine generators.\n"
+        "\n"
+        "Commands:\n"
+        "  run        simulate one case (models linear, ideal, otto, realgas)\n"
+        "  sweep      run a sweep spec (sweeps/*.yaml) into an HDF5 map\n"
+        "  sweep check  validate a sweep spec and print its plan\n"
+        "  optimize   search for the operating point of maximum power\n"
+        "\n"
+        "Options:\n"
+        "  -h, --help     display this help and exit\n"
+        "  -V, --version  output version information and exit\n"
+        "\n"
+        "Run 'fpeg COMMAND --help' for the options of a command.\n");
 }
 
 int main(int argc, char **argv)
