@@ -1,9 +1,9 @@
 # optimize_prototype.yaml: the operating point of maximum electrical power.
 #
-# What it answers: which load, stroke and moving mass give the most electric
-# power without the piston coming closer than 1 mm to its head, with the peak
-# cylinder pressure under 80 bar and the frequency between 20 and 40 Hz?
-# (Add bore: {from: 40 mm, to: 70 mm} under variables to size the bore too.)
+# What it answers: which bore, stroke, moving mass and load give the most
+# electric power without the piston coming closer than 1 mm to its head, with
+# the peak cylinder pressure under 80 bar and the frequency between 20 and
+# 40 Hz?  (Comment out `bore` below to keep the prototype's 52.5 mm bore.)
 #
 # Every evaluation is one simulated case: the prototype of MODEL.md with the
 # `parameters:` below, plus the variables' values.  A case whose status is
@@ -31,7 +31,7 @@ optimize:
     load:   {from: 100, to: 1500}                 # N s/m
     stroke: {from: 25 mm, to: 45 mm, start: 35 mm}
     mass:   {from: 2 kg, to: 10 kg}
-    # bore: {from: 40 mm, to: 70 mm}
+    bore:   {from: 40 mm, to: 70 mm}
   constraints:              # bounds on outputs: min, max or both
     gap:   {min: 1 mm}      # closest approach of a piston to its head
     p_max: {max: 80 bar}    # peak cylinder pressure

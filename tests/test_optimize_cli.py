@@ -66,7 +66,8 @@ def prototype():
     check(o["gap"] >= 1e-3, "prototype: gap %.17g < 1 mm" % o["gap"])
     check(o["p_max"] <= 80e5, "prototype: p_max %.17g > 80 bar" % o["p_max"])
     check(20.0 <= o["f"] <= 40.0, "prototype: f %.17g outside 20..40 Hz" % o["f"])
-    check(100 <= b["load"] <= 1500 and 0.025 <= b["stroke"] <= 0.045 and 2 <= b["mass"] <= 10,
+    check(100 <= b["load"] <= 1500 and 0.025 <= b["stroke"] <= 0.045 and 2 <= b["mass"] <= 10
+          and 0.040 <= b["bore"] <= 0.070,
           "prototype: best %r outside the box" % b)
     active = set()
     if abs(o["gap"] - 1e-3) <= 0.01 * 1e-3:
@@ -99,7 +100,7 @@ def prototype():
     check(ds["status"].attrs.get("flag_meanings", "").startswith("ok not_converged"),
           "h5: status flags")
     for k, want in (("kind", "optimize"), ("objective", "power"), ("sense", "maximize"),
-                    ("variables", "load stroke mass"), ("algorithm", "auto"),
+                    ("variables", "load stroke mass bore"), ("algorithm", "auto"),
                     ("stop_reason", d["stop_reason"]), ("Conventions", "CF-1.8"),
                     ("model", "otto")):
         check(ds.attrs.get(k) == want, "h5: attr %s = %r, expected %r" % (k, ds.attrs.get(k), want))
