@@ -49,10 +49,19 @@ enum {
  * oscillation the step can resolve (chattering toward rest): stalled. */
 #define FPEG_MIN_HALF_STEPS 3
 /* Step-count scaling with the achieved compression ratio cr:
- * steps = steps_per_cycle * clamp(sqrt(cr / FPEG_ADAPT_CR), 1, FPEG_ADAPT_MAX).
- */
-#define FPEG_ADAPT_CR  6.0
-#define FPEG_ADAPT_MAX 4.0
+ * steps = steps_per_cycle * clamp(sqrt(cr / FPEG_ADAPT_CR), 1, FPEG_ADAPT_MAX),
+ * at least 1 + FPEG_ADAPT_ZETA_SLOPE (zeta - FPEG_ADAPT_ZETA) when heavily
+ * damped; both fitted to the accuracy study (bench/RESULTS.md). */
+#define FPEG_ADAPT_CR         6.0
+#define FPEG_ADAPT_ZETA       0.9
+#define FPEG_ADAPT_ZETA_SLOPE 7.0
+#define FPEG_ADAPT_MAX        6.0
+/* Steps without a turning point, in units of steps_per_cycle, after which a
+ * case is ended (stalled, or collision when it passed the limit). */
+#define FPEG_MAX_HALF_STEPS 64
+/* RK4's real stability limit is h lambda = 2.78; the step is kept below
+ * this fraction of m / c so that heavy damping cannot blow up. */
+#define FPEG_DAMPING_STEP 1.0
 /* Amplitude below this fraction of the stroke: stalled. */
 #define FPEG_MIN_AMPLITUDE 1e-6
 
@@ -327,8 +336,7 @@ static void result_nan(fpeg_result *r)
 static void lane_finish(fpeg_lanes *L, int l, fpeg_status st)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
-    if (L->model == FPEG_MODEL_LINEAR && st != FPEG_STATUS_INVALID &&
-        st != FPEG_STATUS_NONFINITE) {
+    if (L->model == FPEG_MODEL_LINEAR && st != FPEG_STATUS_INVALID) {
         /* The linear model's answer is its closed form (loaded with the
          * case); the integrated transient only gives cycles and t_conv,
          * which stay NaN when it did not settle within the limits. */
@@ -345,7 +353,11 @@ static void lane_finish(fpeg_lanes *L, int l, fpeg_status st)
     c->res.status = st;
     if (st != FPEG_STATUS_OK && st != FPEG_STATUS_INVALID) {
         c->res.v[FPEG_OUT_cycles] = c->cycles;
-        c->res.v[FPEG_OUT_t_conv] = L->y[Y_T][l];
+        /* the last state that was still finite (the step start) */
+        double t = L->y[Y_T][l];
+        c->res.v[FPEG_OUT_t_conv] = isfinite(t) && t >= L->y_old[Y_T][l]
+                                        ? t
+                                        : L->y_old[Y_T][l];
     }
     L->h[l] = 0.0; /* frozen until harvested */
     L->flag[l] = 0.0;
@@ -733,10 +745,19 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
                  * compression (bench/RESULTS.md, accuracy study): more
                  * steps for a sharper pressure peak. */
                 double cr = ls / (ls - fmax(xr, -xl));
-                mult =
-                    fmin(FPEG_ADAPT_MAX, fmax(1.0, sqrt(cr / FPEG_ADAPT_CR)));
+                mult = fmax(1.0, sqrt(cr / FPEG_ADAPT_CR));
+                /* and with heavy damping, where most of a cycle is a slow
+                 * creep into the turning point (error x50 past zeta 1) */
+                if (c->d.zeta > FPEG_ADAPT_ZETA)
+                    mult = fmax(mult, 1.0 + FPEG_ADAPT_ZETA_SLOPE *
+                                                (c->d.zeta - FPEG_ADAPT_ZETA));
+                mult = fmin(FPEG_ADAPT_MAX, mult);
             }
             c->h_fixed = s_cycle / (L->in.steps_per_cycle * mult);
+            double c_tot = c->p.load + c->p.c_visc;
+            if (c_tot > 0.0)
+                c->h_fixed =
+                    fmin(c->h_fixed, FPEG_DAMPING_STEP * c->p.mass / c_tot);
             L->h[l] = c->h_fixed;
             c->nz = 0;
         }
@@ -821,7 +842,9 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
             double mid = 0.5 * (lo + hi);
             rk4_sub(L, l, y0, k0, mid * L->h[l], y);
             int fin = isfinite(y[Y_X]) && isfinite(y[Y_V]);
-            if (fin && fabs(y[Y_X]) >= L->xlim[l]) {
+            /* a finite state past the limit but still inside the cylinder
+             * is a collision; past the head it is a blown-up step */
+            if (fin && fabs(y[Y_X]) >= L->xlim[l] && fabs(y[Y_X]) < L->ls[l]) {
                 hit = 1;
                 break;
             }
@@ -1009,13 +1032,22 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
         (L->in.time_transform && !linear) ? 1.0 / (p->stroke * p->stroke) : 0.0;
     L->xlim[l] = linear ? INFINITY : p->stroke - p->min_clearance;
     double fref = linear ? d->f_drive : d->f_n;
-    double tst = 2.0 / d->f_n;
+    /* No turning point for this long after the last one: stalled.  Heavily
+     * damped engines can still have slow limit cycles (half periods near
+     * 1.6 / f_n were seen at zeta 1.4), so the window is generous. */
+    double tst = 4.0 / d->f_n;
     if (d->zeta < 1.0 && isfinite(d->f_d))
-        tst = fmax(tst, 2.0 / d->f_d);
+        tst = fmax(tst, 4.0 / d->f_d);
     L->tstall[l] = linear ? INFINITY : tst;
     L->tmaxv[l] = L->in.t_max > 0.0 ? L->in.t_max : 2000.0 / fref;
     L->s[l] = 0.0;
     L->h[l] = 1.0 / (fref * L->in.steps_per_cycle);
+    {
+        /* stiff damping: keep h c / m within RK4's stability region */
+        double c_tot = p->load + p->c_visc;
+        if (c_tot > 0.0)
+            L->h[l] = fmin(L->h[l], FPEG_DAMPING_STEP * p->mass / c_tot);
+    }
     c->h_fixed = 0.0;
     if (!(isfinite(L->h[l]) && L->h[l] > 0.0)) {
         lane_finish(L, l, FPEG_STATUS_NONFINITE);
@@ -1081,6 +1113,26 @@ int fpeg_lanes_step(fpeg_lanes *L)
             continue;
         }
         c->steps_half++;
+        if (c->colliding) {
+            /* A rod that reaches the head still moving approaches it only
+             * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there. */
+            double x = L->y[Y_X][l], ls = L->ls[l];
+            if (L->ils2[l] > 0.0 && 1.0 - L->ils2[l] * x * x < 1e-9) {
+                c->res.v[FPEG_OUT_gap] = ls - fabs(x);
+                lane_finish(L, l, FPEG_STATUS_COLLISION);
+                nfin++;
+                continue;
+            }
+        }
+        if (c->steps_half > FPEG_MAX_HALF_STEPS * L->in.steps_per_cycle) {
+            /* No turning point for far longer than any cycle takes: the
+             * motion has stopped resolving (time frozen near a head, or a
+             * creep toward rest).  A guard, so no case can spin forever. */
+            lane_finish(L, l, c->colliding ? FPEG_STATUS_COLLISION
+                                           : FPEG_STATUS_STALLED);
+            nfin++;
+            continue;
+        }
         if (L->flag[l] != 0.0)
             handle_flags(L, l, (int)L->flag[l]);
         nfin += c->finished;

@@ -49,7 +49,23 @@ typedef struct {
     fpeg_spec *s;
     yaml_node_t *claim_key[FPEG_PARAM_COUNT];
     const char *claim_role[FPEG_PARAM_COUNT];
+    double grid_count; /* cases of the axes parsed so far */
 } fpeg_spec_ctx;
+
+typedef struct {
+    double v;
+    size_t i;
+} fpeg_spec_vi;
+
+static int fpeg_spec_vi_cmp(const void *a, const void *b)
+{
+    const fpeg_spec_vi *x = a, *y = b;
+    if (x->v != y->v)
+        return x->v < y->v ? -1 : 1;
+    return (x->i > y->i) - (x->i < y->i);
+}
+
+
 
 /* ---------------------------------------------------------------- messages */
 
@@ -554,6 +570,19 @@ static int fpeg_spec_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
 
 /* ------------------------------------------------------------------- grids */
 
+/* Refuses a grid whose case count would pass the limit, before the axis
+ * of n points is allocated. */
+static int fpeg_spec_grid_room(fpeg_spec_ctx *c, yaml_node_t *at,
+                               const char *name, double n)
+{
+    if (c->grid_count * n > (double)FPEG_SPEC_MAX_CASES)
+        return fpeg_spec_fail(c, at,
+                              "axis '%s': the grid would have %.0f cases, "
+                              "more than the limit of %u",
+                              name, c->grid_count * n, FPEG_SPEC_MAX_CASES);
+    return 0;
+}
+
 static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
                                yaml_node_t *v, int id, fpeg_spec_axis *ax)
 {
@@ -596,6 +625,8 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
         if (n == 0)
             return fpeg_spec_fail(
                 c, vvals, "axis '%s': values: the list is empty", info->name);
+        if (fpeg_spec_grid_room(c, vvals, info->name, (double)n))
+            return -1;
         ax->values = malloc(n * sizeof *ax->values);
         if (!ax->values)
             return fpeg_spec_fail(c, vvals, "out of memory");
@@ -606,18 +637,40 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
             double x;
             if (fpeg_quantity(c, e, info->dim, info->name, &x))
                 return -1;
-            for (size_t j = 0; j < ax->n; j++)
-                if (ax->values[j] == x) {
-                    yaml_node_t *e0 =
-                        fpeg_node(c, vvals->data.sequence.items.start[j]);
-                    return fpeg_spec_fail(
-                        c, e,
-                        "axis '%s': duplicate value '%s' (the same as '%s' at "
-                        "line %zu, column %zu)",
-                        info->name, fpeg_text(e), fpeg_text(e0), fpeg_line(e0),
-                        (size_t)e0->start_mark.column + 1);
-                }
             ax->values[ax->n++] = x;
+        }
+        /* duplicates: sort (value, position) pairs, O(n log n) */
+        fpeg_spec_vi *vi = malloc(n * sizeof *vi);
+        if (!vi)
+            return fpeg_spec_fail(c, vvals, "out of memory");
+        for (size_t j = 0; j < n; j++) {
+            vi[j].v = ax->values[j];
+            vi[j].i = j;
+        }
+        qsort(vi, n, sizeof *vi, fpeg_spec_vi_cmp);
+        size_t first = 0, dup = 0;
+        int found = 0;
+        for (size_t j = 1; j < n; j++)
+            if (vi[j].v == vi[j - 1].v && (!found || vi[j].i < dup)) {
+                /* the earliest-written repeat, named against its first */
+                size_t k = j - 1;
+                while (k > 0 && vi[k - 1].v == vi[j].v)
+                    k--;
+                first = vi[k].i;
+                dup = vi[j].i;
+                found = 1;
+            }
+        free(vi);
+        if (found) {
+            yaml_node_t *e = fpeg_node(c, vvals->data.sequence.items.start[dup]);
+            yaml_node_t *e0 =
+                fpeg_node(c, vvals->data.sequence.items.start[first]);
+            return fpeg_spec_fail(
+                c, e,
+                "axis '%s': duplicate value '%s' (the same as '%s' at "
+                "line %zu, column %zu)",
+                info->name, fpeg_text(e), fpeg_text(e0), fpeg_line(e0),
+                (size_t)e0->start_mark.column + 1);
         }
         return 0;
     }
@@ -667,6 +720,8 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
                               "axis '%s': log spacing needs from and to above "
                               "zero, found from '%s'",
                               info->name, fpeg_text(vfrom));
+    if (fpeg_spec_grid_room(c, vnum, info->name, (double)num))
+        return -1;
     ax->n = (size_t)num;
     ax->values = malloc(ax->n * sizeof *ax->values);
     if (!ax->values)
@@ -694,6 +749,7 @@ static int fpeg_spec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
                               "axes: at least one axis is needed, e.g. "
                               "stroke: {from: 30 mm, to: 36 mm, num: 7}");
     s->kind = FPEG_SPEC_GRID;
+    c->grid_count = 1.0;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
         yaml_node_t *k = fpeg_node(c, p->key), *val = fpeg_node(c, p->value);
         int id = fpeg_spec_param(c, k);
@@ -705,6 +761,7 @@ static int fpeg_spec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
         if (fpeg_spec_grid_axis(c, k, val, id, &s->axes[s->naxes - 1]))
             return -1;
         count *= (double)s->axes[s->naxes - 1].n;
+        c->grid_count = count;
     }
     if (count > (double)FPEG_SPEC_MAX_CASES)
         return fpeg_spec_fail(c, key,
@@ -1054,7 +1111,7 @@ static int fpeg_spec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
         o->starts = (int)l;
     }
     if ((x = fpeg_find(c, v, "max_evals", NULL))) {
-        if (fpeg_integer(c, x, "max_evals", 1, LONG_MAX, &l))
+        if (fpeg_integer(c, x, "max_evals", 1, FPEG_OPT_MAX_EVALS, &l))
             return -1;
         o->max_evals = l;
     }

@@ -264,6 +264,42 @@ static void test_default_accuracy(void)
     }
 }
 
+/* Heavy damping (zeta > 1): most of a cycle is a slow creep into the
+ * turning point; the default still meets 1e-6 (and the engine has a real
+ * limit cycle there when started low enough, found by an independent
+ * implementation of MODEL.md). */
+static void test_heavy_damping_accuracy(void)
+{
+    static const struct {
+        double load, x0;
+    } cases[] = {{1200.0, NAN}, {1500.0, 0.0237}};
+    for (size_t i = 0; i < 2; i++) {
+        fpeg_params p;
+        proto(&p);
+        p.load = cases[i].load;
+        p.x0 = cases[i].x0;
+        fpeg_integrator in;
+        fpeg_integrator_default(&in);
+        fpeg_result r, ref;
+        fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &r);
+        in.steps_per_cycle = 8192;
+        in.rtol = 1e-12;
+        fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &ref);
+        CHECK(r.status == FPEG_STATUS_OK && ref.status == FPEG_STATUS_OK &&
+                  r.v[FPEG_OUT_zeta] > 1.0,
+              "load %g: status %s, zeta %g", cases[i].load,
+              fpeg_status_str(r.status), r.v[FPEG_OUT_zeta]);
+        static const int outs[] = {FPEG_OUT_f, FPEG_OUT_amplitude,
+                                   FPEG_OUT_power, FPEG_OUT_efficiency,
+                                   FPEG_OUT_v_max};
+        for (int k = 0; k < 5; k++)
+            CHECK(fpeg_test_rel(r.v[outs[k]], ref.v[outs[k]]) < 1e-6,
+                  "zeta %.3f: %s off by %.3g at default settings",
+                  r.v[FPEG_OUT_zeta], fpeg_output_info_get(outs[k])->name,
+                  fpeg_test_rel(r.v[outs[k]], ref.v[outs[k]]));
+    }
+}
+
 /* ------------------------------------------------------------ firing rule */
 
 static void test_firing_rule(void)
@@ -430,6 +466,34 @@ static void test_statuses_never_crash(void)
                         CHECK(r.v[FPEG_OUT_gap] >= p.min_clearance,
                               "ok case with gap %g", r.v[FPEG_OUT_gap]);
                 }
+    /* extreme fuelling and damping: the rod slams into the head (time
+     * would freeze in s), the step blows up, or the motion creeps: each
+     * ends with a status (the run is bounded by the step guards) */
+    static const struct {
+        fpeg_model m;
+        double q, cvis, mass;
+        fpeg_status want;
+    } hard[] = {{FPEG_MODEL_IDEAL, 1e30, 0, 5, FPEG_STATUS_COLLISION},
+                {FPEG_MODEL_OTTO, 1e12, 0, 5, FPEG_STATUS_COLLISION},
+                {FPEG_MODEL_REALGAS, 1e9, 0, 5, FPEG_STATUS_OUT_OF_RANGE},
+                {FPEG_MODEL_OTTO, NAN, 3e5, 5, FPEG_STATUS_STALLED},
+                {FPEG_MODEL_OTTO, NAN, 1e12, 5, FPEG_STATUS_STALLED},
+                {FPEG_MODEL_REALGAS, NAN, 1e7, 5, FPEG_STATUS_STALLED},
+                {FPEG_MODEL_OTTO, NAN, 0, 1e-9, FPEG_STATUS_STALLED}};
+    for (size_t i = 0; i < sizeof hard / sizeof *hard; i++) {
+        fpeg_params p;
+        proto(&p);
+        p.q_comb = hard[i].q;
+        p.c_visc = hard[i].cvis;
+        p.mass = hard[i].mass;
+        fpeg_result r = run(hard[i].m, &p, 0);
+        CHECK(r.status == hard[i].want,
+              "hard case %zu (%s): status %s, expected %s", i,
+              fpeg_model_str(hard[i].m), fpeg_status_str(r.status),
+              fpeg_status_str(hard[i].want));
+        CHECK(!(r.v[FPEG_OUT_t_conv] < 0.0), "hard case %zu: t_conv %g", i,
+              r.v[FPEG_OUT_t_conv]);
+    }
     fpeg_params bad;
     proto(&bad);
     bad.clearance = 0.04;
@@ -480,6 +544,7 @@ int main(void)
     test_order(FPEG_MODEL_OTTO, 0.5, 1);
     test_order(FPEG_MODEL_OTTO, 0.62, 0);
     test_default_accuracy();
+    test_heavy_damping_accuracy();
     test_firing_rule();
     test_prototype_otto();
     test_vmax();

@@ -475,7 +475,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = fpeg_optimize_on_signal;
     sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART;
+    sa.sa_flags = SA_RESTART | SA_RESETHAND; /* a second signal kills */
     fpeg_optimize_signal = 0;
     sigaction(SIGINT, &sa, &old_int);
     sigaction(SIGTERM, &sa, &old_term);
