@@ -4,6 +4,7 @@
  * refills a lane the moment its case finishes, so uneven cases leave no lane
  * idle until the very end.  Per-case results do not depend on the thread or
  * the lane: every lane runs the same instructions on its own data. */
+#include <math.h>
 #include <omp.h>
 #include <stdint.h>
 
@@ -18,6 +19,15 @@ void fpeg_run_batch(fpeg_model model, const fpeg_integrator *in,
                     int threads)
 {
     size_t next = 0;
+    /* Cases no lane reached (only if lane sets could not be allocated)
+     * read as invalid, never as stale memory. */
+    for (size_t i = 0; i < n; i++) {
+        for (int k = 0; k < FPEG_OUT_COUNT; k++)
+            results[i].v[k] = NAN;
+        results[i].status = FPEG_STATUS_INVALID;
+        results[i].w_gas = results[i].e_load = results[i].e_visc = NAN;
+        results[i].q_added = results[i].u_scav = NAN;
+    }
     if (threads <= 0)
         threads = omp_get_max_threads();
     if ((size_t)threads > (n + FPEG_BATCH_BLOCK - 1) / FPEG_BATCH_BLOCK)

@@ -355,9 +355,8 @@ static void lane_finish(fpeg_lanes *L, int l, fpeg_status st)
         c->res.v[FPEG_OUT_cycles] = c->cycles;
         /* the last state that was still finite (the step start) */
         double t = L->y[Y_T][l];
-        c->res.v[FPEG_OUT_t_conv] = isfinite(t) && t >= L->y_old[Y_T][l]
-                                        ? t
-                                        : L->y_old[Y_T][l];
+        c->res.v[FPEG_OUT_t_conv] =
+            isfinite(t) && t >= L->y_old[Y_T][l] ? t : L->y_old[Y_T][l];
     }
     L->h[l] = 0.0; /* frozen until harvested */
     L->flag[l] = 0.0;
@@ -1128,8 +1127,9 @@ int fpeg_lanes_step(fpeg_lanes *L)
             /* No turning point for far longer than any cycle takes: the
              * motion has stopped resolving (time frozen near a head, or a
              * creep toward rest).  A guard, so no case can spin forever. */
-            lane_finish(L, l, c->colliding ? FPEG_STATUS_COLLISION
-                                           : FPEG_STATUS_STALLED);
+            lane_finish(L, l,
+                        c->colliding ? FPEG_STATUS_COLLISION
+                                     : FPEG_STATUS_STALLED);
             nfin++;
             continue;
         }

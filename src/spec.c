@@ -65,8 +65,6 @@ static int fpeg_spec_vi_cmp(const void *a, const void *b)
     return (x->i > y->i) - (x->i < y->i);
 }
 
-
-
 /* ---------------------------------------------------------------- messages */
 
 FPEG_PRINTF(4, 0)
@@ -662,7 +660,8 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
             }
         free(vi);
         if (found) {
-            yaml_node_t *e = fpeg_node(c, vvals->data.sequence.items.start[dup]);
+            yaml_node_t *e =
+                fpeg_node(c, vvals->data.sequence.items.start[dup]);
             yaml_node_t *e0 =
                 fpeg_node(c, vvals->data.sequence.items.start[first]);
             return fpeg_spec_fail(

@@ -250,14 +250,12 @@ static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
                                (unsigned long long)w->info.ncases,
                                fpeg_model_str(s->model));
     const fpeg_integrator *a = &j->integ, *b = &w->info.integ;
-    if (a->steps_per_cycle != b->steps_per_cycle ||
-        a->max_cycles != b->max_cycles ||
-        memcmp(&a->rtol, &b->rtol, sizeof a->rtol) != 0 ||
-        memcmp(&a->t_max, &b->t_max, sizeof a->t_max) != 0 ||
-        a->accelerate != b->accelerate || a->split != b->split ||
-        a->time_transform != b->time_transform ||
-        a->paper_sign != b->paper_sign ||
-        a->gamma_constant != b->gamma_constant)
+    int same = 1;
+#define FPEG_X(type, field)                                                    \
+    same &= memcmp(&a->field, &b->field, sizeof a->field) == 0;
+    FPEG_INTEGRATOR_LIST(FPEG_X)
+#undef FPEG_X
+    if (!same)
         return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
                                "journal '%s' was run with other integrator "
                                "settings (steps_per_cycle %d, rtol %g, "

@@ -64,5 +64,10 @@ else
 fi
 [ ! -e "$TMP/tr.csv.tmp" ] && ok || bad "trace tmp left behind"
 
+# sweep and optimize refuse an output that is a directory before any work
+mkdir -p "$TMP/a_directory"
+expect_fail 2 "not a regular file" sweep "$FPEG_SOURCE_DIR/sweeps/fig3.yaml" -o "$TMP/a_directory" --force
+expect_fail 2 "not a regular file" optimize "$FPEG_SOURCE_DIR/sweeps/optimize_prototype.yaml" -o "$TMP/a_directory" --force
+
 echo "test_cli_run: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

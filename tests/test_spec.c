@@ -645,11 +645,10 @@ static void test_bad_inline(void)
           "  mass: {from: 1, to: 2, num: 100000}\n";
     s = fpeg_spec_parse(txt, strlen(txt), NULL, FPEG_SPEC_EXPECT_SWEEP, err,
                         sizeof err);
-    CHECK(s == NULL &&
-              strncmp(err,
-                      "<spec>:4:31: axis 'mass': the grid would have "
-                      "10000000000 cases",
-                      63) == 0,
+    CHECK(s == NULL && strncmp(err,
+                               "<spec>:4:31: axis 'mass': the grid would have "
+                               "10000000000 cases",
+                               63) == 0,
           "grid limit: %s", err);
 
     s = fpeg_spec_load("/nonexistent/x.yaml", FPEG_SPEC_EXPECT_SWEEP, err,

@@ -37,10 +37,10 @@ typedef enum {
 enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
 
 /* Upper bounds, checked at load time. */
-#define FPEG_SPEC_MAX_CASES     20000000u  /* grid cases (results: ~4 GiB) */
-#define FPEG_SPEC_MAX_ROWS      10000000u  /* design samples, CSV rows */
-#define FPEG_OPT_MAX_EVALS      10000000L  /* optimize: max_evals */
-#define FPEG_SPEC_SOBOL_MAX_DIM 40         /* GSL's Sobol generator */
+#define FPEG_SPEC_MAX_CASES     20000000u /* grid cases (results: ~4 GiB) */
+#define FPEG_SPEC_MAX_ROWS      10000000u /* design samples, CSV rows */
+#define FPEG_OPT_MAX_EVALS      10000000L /* optimize: max_evals */
+#define FPEG_SPEC_SOBOL_MAX_DIM 40        /* GSL's Sobol generator */
 
 /* One grid axis: SI values in the order they were written (from .. to
  * ascending; a `values:` list as listed, without duplicates). */

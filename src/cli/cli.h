@@ -22,6 +22,18 @@ void fpeg_cli_json_number(FILE *f, double v);
 /* Prints one result as a JSON object (keys: model, status, outputs). */
 void fpeg_cli_json_result(FILE *f, fpeg_model m, const fpeg_result *r,
                           const char *indent);
+/* A thread count 1..4096; 0 or -1 (not a number). */
+int fpeg_cli_parse_threads(const char *s, int *out);
+int fpeg_cli_file_exists(const char *path);
+/* -1 with a message when path exists but is not a regular file (a
+ * directory, say): checked before any work is done. */
+int fpeg_cli_check_output(const char *path, char *err, size_t errlen);
+/* Appends word to buf, quoted for a POSIX shell when it needs it. */
+void fpeg_cli_append_shell_word(char *buf, size_t len, const char *word);
+/* -o, else the spec's output:, else the spec's stem + suffix in the current
+ * directory.  Returns malloc'ed text (NULL when out of memory). */
+char *fpeg_cli_output_path(const char *opt, const char *spec_output,
+                           const char *spec_path, const char *suffix);
 /* Human table: name, value, unit. */
 void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r);
 

@@ -1,9 +1,12 @@
 /* Helpers shared by the subcommands: --set, JSON and table printing. */
 #define _DEFAULT_SOURCE
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "cli.h"
 
@@ -85,4 +88,83 @@ void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r)
             fprintf(f, "%-12s %-16.10g %-6s %s\n", o->name, r->v[i],
                     strcmp(unit, "1") ? unit : "", o->long_name);
     }
+}
+
+int fpeg_cli_parse_threads(const char *s, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < 1 || v > 4096)
+        return -1;
+    *out = (int)v;
+    return 0;
+}
+
+int fpeg_cli_file_exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+int fpeg_cli_check_output(const char *path, char *err, size_t errlen)
+{
+    struct stat st;
+    if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "output '%s' exists and is not a regular file",
+                 path);
+        return -1;
+    }
+    return 0;
+}
+
+/* Appends word to buf, single-quoted for the shell when it needs it. */
+void fpeg_cli_append_shell_word(char *buf, size_t len, const char *word)
+{
+    size_t at = strlen(buf);
+    int plain = word[0] != '\0';
+    for (const char *p = word; *p; p++)
+        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                    "0123456789_-./=+,:@%",
+                    *p))
+            plain = 0;
+    if (at && at + 1 < len)
+        buf[at++] = ' ';
+    if (plain) {
+        snprintf(buf + at, len - at, "%s", word);
+        return;
+    }
+    if (at + 1 < len)
+        buf[at++] = '\'';
+    for (const char *p = word; *p && at + 5 < len; p++) {
+        if (*p == '\'') {
+            memcpy(buf + at, "'\\''", 4);
+            at += 4;
+        } else
+            buf[at++] = *p;
+    }
+    if (at + 1 < len)
+        buf[at++] = '\'';
+    buf[at < len ? at : len - 1] = '\0';
+}
+
+char *fpeg_cli_output_path(const char *opt, const char *spec_output,
+                           const char *spec_path, const char *suffix)
+{
+    if (opt)
+        return strdup(opt);
+    if (spec_output && spec_output[0])
+        return strdup(spec_output);
+    const char *base = strrchr(spec_path, '/');
+    base = base ? base + 1 : spec_path;
+    size_t n = strlen(base), ns = strlen(suffix);
+    const char *dot = strrchr(base, '.');
+    if (dot && dot != base)
+        n = (size_t)(dot - base);
+    char *out = malloc(n + ns + 1);
+    if (out) {
+        memcpy(out, base, n);
+        memcpy(out + n, suffix, ns + 1);
+    }
+    return out;
 }

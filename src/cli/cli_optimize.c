@@ -16,6 +16,7 @@
 #include "fpeg/h5out.h"
 #include "fpeg/optimize.h"
 #include "fpeg/spec.h"
+#include "fpeg/sweep.h"
 
 /* The one piece of process state a signal handler may touch (C11 7.14.1.1):
  * which signal asked the search to stop, 0 for none.  The library polls it
@@ -68,75 +69,6 @@ static void optimize_usage(FILE *f)
         "evaluations are still written) or on a failure, 2 for invalid input,\n"
         "130 or 143 when interrupted by SIGINT or SIGTERM (results still "
         "written).\n");
-}
-
-static int parse_threads(const char *s, int *out)
-{
-    char *end;
-    long v;
-    errno = 0;
-    v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < 1 || v > 4096)
-        return -1;
-    *out = (int)v;
-    return 0;
-}
-
-static int file_exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
-
-static char *output_path(const char *opt, const fpeg_spec *s,
-                         const char *spec_path)
-{
-    static const char suffix[] = "_opt.h5";
-    const char *base, *dot;
-    size_t n;
-    char *out;
-    if (opt)
-        return strdup(opt);
-    if (s->output && s->output[0])
-        return strdup(s->output);
-    base = strrchr(spec_path, '/');
-    base = base ? base + 1 : spec_path;
-    n = strlen(base);
-    dot = strrchr(base, '.');
-    if (dot && dot != base)
-        n = (size_t)(dot - base);
-    out = malloc(n + sizeof suffix);
-    if (out) {
-        memcpy(out, base, n);
-        memcpy(out + n, suffix, sizeof suffix);
-    }
-    return out;
-}
-
-static void utc_now(char *buf, size_t len)
-{
-    time_t t = time(NULL);
-    struct tm tm;
-    if (gmtime_r(&t, &tm))
-        strftime(buf, len, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    else
-        snprintf(buf, len, "unknown");
-}
-
-static void append_word(char *buf, size_t len, const char *word)
-{
-    size_t at = strlen(buf);
-    int plain = word[0] != '\0';
-    const char *p;
-    for (p = word; *p; p++)
-        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                    "0123456789_-./=+,:@%",
-                    *p))
-            plain = 0;
-    if (plain)
-        snprintf(buf + at, len - at, "%s%s", at ? " " : "", word);
-    else
-        snprintf(buf + at, len - at, "%s'%s'", at ? " " : "", word);
 }
 
 static void json_string(FILE *f, const char *s)
@@ -380,7 +312,7 @@ int fpeg_cli_optimize(int argc, char **argv)
             out_opt = optarg;
             break;
         case 1:
-            if (parse_threads(optarg, &threads)) {
+            if (fpeg_cli_parse_threads(optarg, &threads)) {
                 fprintf(stderr,
                         "fpeg: optimize: --threads: '%s' is not a whole "
                         "number from 1 to 4096\n",
@@ -437,13 +369,20 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return FPEG_EXIT_USAGE;
     }
-    out = output_path(out_opt, s, spec_path);
+    out = fpeg_cli_output_path(out_opt, s->output, spec_path, "_opt.h5");
     if (!out) {
         fprintf(stderr, "fpeg: optimize: out of memory\n");
         fpeg_spec_destroy(s);
         return FPEG_EXIT_FAIL;
     }
-    if (!force && file_exists(out)) {
+    char oerr[4200];
+    if (fpeg_cli_check_output(out, oerr, sizeof oerr)) {
+        fprintf(stderr, "fpeg: optimize: %s\n", oerr);
+        free(out);
+        fpeg_spec_destroy(s);
+        return FPEG_EXIT_USAGE;
+    }
+    if (!force && fpeg_cli_file_exists(out)) {
         fprintf(stderr,
                 "fpeg: optimize: '%s' exists; use --force to "
                 "overwrite it\n",
@@ -466,8 +405,8 @@ int fpeg_cli_optimize(int argc, char **argv)
     remove(err);
 
     for (i = 0; i < argc; i++)
-        append_word(cmdline, sizeof cmdline, argv[i]);
-    utc_now(start, sizeof start);
+        fpeg_cli_append_shell_word(cmdline, sizeof cmdline, argv[i]);
+    fpeg_sweep_utc_now(start, sizeof start);
 
     fpeg_opt_options_default(&op);
     op.threads = threads;
@@ -488,7 +427,7 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return rc == FPEG_OPT_EINVAL ? FPEG_EXIT_USAGE : FPEG_EXIT_FAIL;
     }
-    utc_now(end, sizeof end);
+    fpeg_sweep_utc_now(end, sizeof end);
 
     snprintf(history, sizeof history, "%s %s", start, cmdline);
     memset(&meta, 0, sizeof meta);

@@ -74,23 +74,6 @@ static void sweep_usage(FILE *f)
         FPEG_CHECK_SAMPLE);
 }
 
-static int parse_threads(const char *s, int *out)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(s, &end, 10);
-    if (errno || end == s || *end || v < 1 || v > 4096)
-        return -1;
-    *out = (int)v;
-    return 0;
-}
-
-static int file_exists(const char *path)
-{
-    struct stat st;
-    return stat(path, &st) == 0;
-}
-
 static double now_s(void)
 {
     struct timespec ts;
@@ -118,59 +101,6 @@ static void fmt_duration(double s, char *buf, size_t len)
         snprintf(buf, len, "%ld:%02ld", t / 60, t % 60);
     else
         snprintf(buf, len, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
-}
-
-/* Appends word to buf, single-quoted for the shell when it needs it. */
-static void append_shell_word(char *buf, size_t len, const char *word)
-{
-    size_t at = strlen(buf);
-    int plain = word[0] != '\0';
-    for (const char *p = word; *p; p++)
-        if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                    "0123456789_-./=+,:@%",
-                    *p))
-            plain = 0;
-    if (at && at + 1 < len)
-        buf[at++] = ' ';
-    if (plain) {
-        snprintf(buf + at, len - at, "%s", word);
-        return;
-    }
-    if (at + 1 < len)
-        buf[at++] = '\'';
-    for (const char *p = word; *p && at + 5 < len; p++) {
-        if (*p == '\'') {
-            memcpy(buf + at, "'\\''", 4);
-            at += 4;
-        } else
-            buf[at++] = *p;
-    }
-    if (at + 1 < len)
-        buf[at++] = '\'';
-    buf[at < len ? at : len - 1] = '\0';
-}
-
-/* The output path: -o, else the spec's output:, else the spec's stem.h5 in
- * the current directory.  Returns malloc'ed text. */
-static char *output_path(const char *opt, const fpeg_spec *s,
-                         const char *spec_path)
-{
-    if (opt)
-        return strdup(opt);
-    if (s->output && s->output[0])
-        return strdup(s->output);
-    const char *base = strrchr(spec_path, '/');
-    base = base ? base + 1 : spec_path;
-    size_t n = strlen(base);
-    const char *dot = strrchr(base, '.');
-    if (dot && dot != base)
-        n = (size_t)(dot - base);
-    char *out = malloc(n + 4);
-    if (out) {
-        memcpy(out, base, n);
-        memcpy(out + n, ".h5", 4);
-    }
-    return out;
 }
 
 /* How engineers read a quantity: mm, bar, degC, MJ/kg, %.  NULL unit: the
@@ -324,8 +254,9 @@ static int sweep_check(const fpeg_spec *s, const char *out, int threads)
         printf("invalid     0\n");
     print_integrator(stdout, s);
     printf("output      %s%s\n", out,
-           file_exists(out) ? " (exists: the sweep needs --force or --resume)"
-                            : "");
+           fpeg_cli_file_exists(out)
+               ? " (exists: the sweep needs --force or --resume)"
+               : "");
     size_t used = 0;
     double per = fpeg_sweep_estimate(s, FPEG_CHECK_SAMPLE, &used);
     char total[32];
@@ -440,7 +371,8 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         return FPEG_EXIT_FAIL;
     }
     const char *jpath = fpeg_sweep_journal_path(w);
-    int have_out = file_exists(out), have_journal = file_exists(jpath);
+    int have_out = fpeg_cli_file_exists(out),
+        have_journal = fpeg_cli_file_exists(jpath);
     int resume = 0, rc;
     char now[40], note[4096];
     fpeg_sweep_utc_now(now, sizeof now);
@@ -541,10 +473,10 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         if (pr.tty && !pr.quiet)
             fputs("\r\033[K", stderr);
         char again[8192] = "fpeg sweep";
-        append_shell_word(again, sizeof again, o->spec_path);
-        append_shell_word(again, sizeof again, "-o");
-        append_shell_word(again, sizeof again, out);
-        append_shell_word(again, sizeof again, "--resume");
+        fpeg_cli_append_shell_word(again, sizeof again, o->spec_path);
+        fpeg_cli_append_shell_word(again, sizeof again, "-o");
+        fpeg_cli_append_shell_word(again, sizeof again, out);
+        fpeg_cli_append_shell_word(again, sizeof again, "--resume");
         fprintf(stderr,
                 "fpeg: sweep: interrupted after %zu of %zu cases; resume "
                 "with: %s\n",
@@ -609,7 +541,7 @@ int fpeg_cli_sweep(int argc, char **argv)
             o.out_opt = optarg;
             break;
         case 'j':
-            if (parse_threads(optarg, &o.threads)) {
+            if (fpeg_cli_parse_threads(optarg, &o.threads)) {
                 fprintf(stderr,
                         "fpeg: sweep: --threads: '%s' is not a whole number "
                         "from 1 to 4096\n",
@@ -670,11 +602,18 @@ int fpeg_cli_sweep(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return FPEG_EXIT_USAGE;
     }
-    char *out = output_path(o.out_opt, s, o.spec_path);
+    char *out = fpeg_cli_output_path(o.out_opt, s->output, o.spec_path, ".h5");
     if (!out) {
         fprintf(stderr, "fpeg: sweep: out of memory\n");
         fpeg_spec_destroy(s);
         return FPEG_EXIT_FAIL;
+    }
+    char oerr[4200];
+    if (fpeg_cli_check_output(out, oerr, sizeof oerr)) {
+        fprintf(stderr, "fpeg: sweep: %s\n", oerr);
+        free(out);
+        fpeg_spec_destroy(s);
+        return FPEG_EXIT_USAGE;
     }
     int rc;
     if (check) {
@@ -682,7 +621,7 @@ int fpeg_cli_sweep(int argc, char **argv)
     } else {
         char cmdline[4096] = "fpeg";
         for (int i = 0; i < argc; i++)
-            append_shell_word(cmdline, sizeof cmdline, argv[i]);
+            fpeg_cli_append_shell_word(cmdline, sizeof cmdline, argv[i]);
         rc = sweep_run(s, out, &o, cmdline);
     }
     free(out);
