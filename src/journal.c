@@ -6,6 +6,7 @@
 
 #include "journal.h"
 
+#include "fail.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <stdarg.h>
@@ -15,6 +16,8 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
+
+#define fpeg_journal_fail fpeg_failf
 
 #define FPEG_JOURNAL_MAGIC "FPEGJRNL"
 #define FPEG_JOURNAL_BOM   0x01020304u
@@ -37,24 +40,6 @@ struct fpeg_journal {
     int reading;        /* 1 until fpeg_journal_next reaches the end */
     unsigned char *buf; /* FPEG_JOURNAL_CHUNK records */
 };
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 4, 5)))
-#endif
-static int
-fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt, ...);
-
-static int fpeg_journal_fail(char *err, size_t errlen, int rc, const char *fmt,
-                             ...)
-{
-    va_list ap;
-    if (err && errlen) {
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return rc;
-}
 
 static uint64_t fpeg_fnv1a(const unsigned char *p, size_t n)
 {

@@ -39,7 +39,11 @@
 #include <nlopt.h>
 #include <omp.h>
 
+#include "fail.h"
 #include "spec_impl.h"
+
+#define fpeg_opt_fail(err, errlen, ...)                                        \
+    fpeg_failf(err, errlen, FPEG_OPT_EINVAL, __VA_ARGS__)
 
 /* Exact-penalty weight in normalised units (objective ~ 1, constraints
  * relative to their bounds). */
@@ -176,22 +180,6 @@ static void fpeg_opt_algo_norm(const char *in, size_t n, char *out,
     for (i = 0; i < n && k + 1 < outlen; i++)
         out[k++] = (char)toupper((unsigned char)in[i]);
     out[k] = '\0';
-}
-
-static int fpeg_opt_fail(char *err, size_t errlen, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static int fpeg_opt_fail(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    if (err && errlen) {
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return FPEG_OPT_EINVAL;
 }
 
 #define FPEG_OPT_ALGO_HINT                                                     \

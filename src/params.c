@@ -6,10 +6,13 @@
  * transposition, CACM 7 (1964) 171. */
 #include "fpeg/params.h"
 
+#include "fail.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+
+#define fpeg_fail(err, errlen, ...) fpeg_failf(err, errlen, -1, __VA_ARGS__)
 
 /* MODEL.md's clearance when neither it nor compression_ratio is given. */
 #define FPEG_DEFAULT_CLEARANCE 0.0027
@@ -170,27 +173,6 @@ const char *fpeg_param_suggest(const char *word)
 }
 
 /* ---- validation and derivation ------------------------------------------ */
-
-#if defined(__GNUC__)
-#define FPEG_PRINTF(f, a) __attribute__((format(printf, f, a)))
-#else
-#define FPEG_PRINTF(f, a)
-#endif
-
-static int fpeg_fail(char *err, size_t errlen, const char *fmt, ...)
-    FPEG_PRINTF(3, 4);
-
-/* Writes the message (truncated to errlen) and returns -1. */
-static int fpeg_fail(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    if (err && errlen > 0) {
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
-}
 
 /* " m", " Pa", ... or "" for a dimensionless parameter. */
 static const char *fpeg_unit_suffix(fpeg_param_id id, char *buf, size_t len)

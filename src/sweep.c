@@ -28,7 +28,10 @@
 #include <string.h>
 #include <time.h>
 
+#include "fail.h"
 #include "journal.h"
+
+#define fpeg_sweep_fail fpeg_failf
 
 struct fpeg_sweep {
     const fpeg_spec *spec;
@@ -49,24 +52,6 @@ struct fpeg_sweep {
     fpeg_params *params;
     fpeg_result *slab;
 };
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 4, 5)))
-#endif
-static int
-fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt, ...);
-
-static int fpeg_sweep_fail(char *err, size_t errlen, int rc, const char *fmt,
-                           ...)
-{
-    va_list ap;
-    if (err && errlen) {
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return rc;
-}
 
 static double fpeg_sweep_clock(void)
 {

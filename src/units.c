@@ -3,11 +3,15 @@
  * (MODEL.md).  Conversion factors: NIST SP 811 (2008), appendix B. */
 #include "fpeg/params.h"
 
+#include "fail.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define fpeg_unit_fail(err, errlen, ...)                                       \
+    fpeg_failf(err, errlen, -1, __VA_ARGS__)
 
 typedef struct {
     fpeg_dim dim;
@@ -201,23 +205,6 @@ static const char *fpeg_unit_alias(const char *unit, fpeg_dim dim)
     if (dim == FPEG_DIM_TEMPERATURE && strcmp(unit, "F") == 0)
         return "degF";
     return NULL;
-}
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
-#endif
-static int
-fpeg_unit_fail(char *err, size_t errlen, const char *fmt, ...);
-
-static int fpeg_unit_fail(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-    if (err && errlen > 0) {
-        va_start(ap, fmt);
-        vsnprintf(err, errlen, fmt, ap);
-        va_end(ap);
-    }
-    return -1;
 }
 
 int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,

@@ -1,0 +1,20 @@
+/* Error messages into the caller's buffer (see fail.h). */
+#include "fail.h"
+
+#include <stdio.h>
+
+int fpeg_vfailf(char *err, size_t errlen, int rc, const char *fmt, va_list ap)
+{
+    if (err && errlen > 0)
+        vsnprintf(err, errlen, fmt, ap);
+    return rc;
+}
+
+int fpeg_failf(char *err, size_t errlen, int rc, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    rc = fpeg_vfailf(err, errlen, rc, fmt, ap);
+    va_end(ap);
+    return rc;
+}

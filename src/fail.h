@@ -1,0 +1,21 @@
+/* Private: the one way library code reports an error into a caller's
+ * buffer.  Writes the message (truncated to errlen; err may be NULL) and
+ * returns rc, so a failure reads `return fpeg_failf(err, n, -1, "...", x);`. */
+#ifndef FPEG_FAIL_H
+#define FPEG_FAIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+
+#if defined(__GNUC__)
+#define FPEG_FAIL_PRINTF(f, a) __attribute__((format(printf, f, a)))
+#else
+#define FPEG_FAIL_PRINTF(f, a)
+#endif
+
+int fpeg_failf(char *err, size_t errlen, int rc, const char *fmt, ...)
+    FPEG_FAIL_PRINTF(4, 5);
+int fpeg_vfailf(char *err, size_t errlen, int rc, const char *fmt, va_list ap)
+    FPEG_FAIL_PRINTF(4, 0);
+
+#endif
