@@ -213,15 +213,14 @@ done:
     return rc;
 }
 
-static int fpeg_h5u_attr_scalar(fpeg_h5u *u, hid_t obj, const char *name,
-                                hid_t filetype, hid_t memtype, const void *v)
+/* Creates attribute name over space and writes v; closes space. */
+static int fpeg_h5u_attr_write(fpeg_h5u *u, hid_t obj, const char *name,
+                               hid_t space, hid_t filetype, hid_t memtype,
+                               const void *v)
 {
-    hid_t space, attr;
     int rc = 0;
-    space = H5Screate(H5S_SCALAR);
-    if (space < 0)
-        return fpeg_h5u_fail(u, "H5Screate", name);
-    attr = H5Acreate2(obj, name, filetype, space, H5P_DEFAULT, H5P_DEFAULT);
+    hid_t attr =
+        H5Acreate2(obj, name, filetype, space, H5P_DEFAULT, H5P_DEFAULT);
     if (attr < 0)
         rc = fpeg_h5u_fail(u, "H5Acreate2", name);
     else if (H5Awrite(attr, memtype, v) < 0)
@@ -230,6 +229,15 @@ static int fpeg_h5u_attr_scalar(fpeg_h5u *u, hid_t obj, const char *name,
         rc = fpeg_h5u_fail(u, "H5Aclose", name);
     H5Sclose(space);
     return rc;
+}
+
+static int fpeg_h5u_attr_scalar(fpeg_h5u *u, hid_t obj, const char *name,
+                                hid_t filetype, hid_t memtype, const void *v)
+{
+    hid_t space = H5Screate(H5S_SCALAR);
+    if (space < 0)
+        return fpeg_h5u_fail(u, "H5Screate", name);
+    return fpeg_h5u_attr_write(u, obj, name, space, filetype, memtype, v);
 }
 
 int fpeg_h5u_attr_double(fpeg_h5u *u, hid_t obj, const char *name, double v)
@@ -296,22 +304,13 @@ int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
                         hid_t filetype, hid_t memtype, size_t n, const void *v)
 {
     hsize_t dim = n;
-    hid_t space, attr;
-    int rc = 0;
+    hid_t space;
     if (n == 0)
         return fpeg_h5u_failf(u, "attribute '%s' has no values", name);
     space = H5Screate_simple(1, &dim, NULL);
     if (space < 0)
         return fpeg_h5u_fail(u, "H5Screate_simple", name);
-    attr = H5Acreate2(obj, name, filetype, space, H5P_DEFAULT, H5P_DEFAULT);
-    if (attr < 0)
-        rc = fpeg_h5u_fail(u, "H5Acreate2", name);
-    else if (H5Awrite(attr, memtype, v) < 0)
-        rc = fpeg_h5u_fail(u, "H5Awrite", name);
-    if (attr >= 0 && H5Aclose(attr) < 0 && rc == 0)
-        rc = fpeg_h5u_fail(u, "H5Aclose", name);
-    H5Sclose(space);
-    return rc;
+    return fpeg_h5u_attr_write(u, obj, name, space, filetype, memtype, v);
 }
 
 /* Whole last axes while they fit the byte budget, then as much of the next
