@@ -1284,6 +1284,40 @@ static void fpeg_spec_defaults(fpeg_spec *s)
     s->opt.seed = FPEG_DEFAULT_SEED;
 }
 
+/* libyaml's loader is slow (quadratic) on deeply nested input; no spec
+ * nests deeper than a few levels, so an event pass refuses anything past
+ * FPEG_SPEC_MAX_DEPTH before the document is built.  Syntax errors are
+ * left to the loader, which reports them with its own marks. */
+#define FPEG_SPEC_MAX_DEPTH 64
+
+static int fpeg_spec_depth_check(fpeg_spec_ctx *c, const char *text, size_t len)
+{
+    yaml_parser_t p;
+    yaml_event_t e;
+    int depth = 0, rc = 0, done = 0;
+    if (!yaml_parser_initialize(&p))
+        return 0;
+    yaml_parser_set_input_string(&p, (const unsigned char *)text, len);
+    while (!done && rc == 0) {
+        if (!yaml_parser_parse(&p, &e))
+            break;
+        if (e.type == YAML_SEQUENCE_START_EVENT ||
+            e.type == YAML_MAPPING_START_EVENT) {
+            if (++depth > FPEG_SPEC_MAX_DEPTH)
+                rc = fpeg_spec_fail_at(
+                    c, e.start_mark.line + 1, e.start_mark.column + 1,
+                    "nested deeper than %d levels", FPEG_SPEC_MAX_DEPTH);
+        } else if (e.type == YAML_SEQUENCE_END_EVENT ||
+                   e.type == YAML_MAPPING_END_EVENT) {
+            depth--;
+        }
+        done = e.type == YAML_STREAM_END_EVENT;
+        yaml_event_delete(&e);
+    }
+    yaml_parser_delete(&p);
+    return rc ? -1 : 0;
+}
+
 fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
                            const char *path_for_messages, int expect, char *err,
                            size_t errlen)
@@ -1327,6 +1361,10 @@ fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
     s->text_len = len;
     fpeg_sha256_hex(s->text, len, s->sha256);
 
+    if (fpeg_spec_depth_check(&c, s->text, len)) {
+        fpeg_spec_destroy(s);
+        return NULL;
+    }
     if (!yaml_parser_initialize(&yp)) {
         fpeg_spec_fail_at(&c, 1, 1, "out of memory");
         fpeg_spec_destroy(s);

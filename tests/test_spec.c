@@ -554,6 +554,7 @@ static void test_bad_fixture(const char *name)
 static void test_bad(void)
 {
     static const char *const fixtures[] = {
+        "bad_deep.yaml",
         "bad_syntax.yaml",
         "bad_syntax_flow.yaml",
         "bad_top_key.yaml",
