@@ -119,34 +119,7 @@ void fpeg_opt_options_default(fpeg_opt_options *o)
 
 const char *fpeg_opt_format(char *buf, size_t len, fpeg_dim dim, double si)
 {
-    double v = si;
-    const char *unit = fpeg_dim_si_unit(dim);
-    switch (dim) {
-    case FPEG_DIM_LENGTH:
-        v = si * 1e3;
-        unit = "mm";
-        break;
-    case FPEG_DIM_PRESSURE:
-        v = si * 1e-5;
-        unit = "bar";
-        break;
-    case FPEG_DIM_SPECIFIC_ENERGY:
-        v = si * 1e-6;
-        unit = "MJ/kg";
-        break;
-    case FPEG_DIM_NONE:
-        unit = "";
-        break;
-    default:
-        break;
-    }
-    if (!buf || len == 0)
-        return buf;
-    if (isnan(v))
-        snprintf(buf, len, "nan%s%s", unit[0] ? " " : "", unit);
-    else
-        snprintf(buf, len, "%.6g%s%s", v, unit[0] ? " " : "", unit);
-    return buf;
+    return fpeg_display_format(buf, len, dim, NULL, si);
 }
 
 /* ------------------------------------------------------------- algorithms */

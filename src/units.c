@@ -310,3 +310,58 @@ int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,
                               fpeg_dim_phrase(dim), hint);
     }
 }
+
+const char *fpeg_display_unit(fpeg_dim dim, const char *name, double *scale,
+                              double *offset)
+{
+    double sc = 1.0, off = 0.0;
+    const char *unit = NULL;
+    switch (dim) {
+    case FPEG_DIM_LENGTH:
+        unit = "mm";
+        sc = 1e3;
+        break;
+    case FPEG_DIM_PRESSURE:
+        unit = "bar";
+        sc = 1e-5;
+        break;
+    case FPEG_DIM_TEMPERATURE:
+        unit = "degC";
+        off = -273.15;
+        break;
+    case FPEG_DIM_SPECIFIC_ENERGY:
+        unit = "MJ/kg";
+        sc = 1e-6;
+        break;
+    case FPEG_DIM_NONE:
+        if (name && strcmp(name, "eta_comb") == 0) {
+            unit = "%";
+            sc = 100.0;
+        }
+        break;
+    default:
+        break;
+    }
+    if (scale)
+        *scale = sc;
+    if (offset)
+        *offset = off;
+    return unit;
+}
+
+const char *fpeg_display_format(char *buf, size_t len, fpeg_dim dim,
+                                const char *name, double si)
+{
+    double sc, off;
+    const char *unit = fpeg_display_unit(dim, name, &sc, &off);
+    if (!unit)
+        unit = dim == FPEG_DIM_NONE ? "" : fpeg_dim_si_unit(dim);
+    if (!buf || len == 0)
+        return buf;
+    double v = si * sc + off;
+    if (isnan(v))
+        snprintf(buf, len, "nan%s%s", unit[0] ? " " : "", unit);
+    else
+        snprintf(buf, len, "%.6g%s%s", v, unit[0] ? " " : "", unit);
+    return buf;
+}

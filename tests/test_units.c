@@ -189,8 +189,38 @@ static void test_errors(void)
     }
 }
 
+static void test_display(void)
+{
+    char buf[64];
+    double sc, off;
+    CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_LENGTH, NULL,
+                                     0.0352),
+                 "35.2 mm") == 0,
+          "%s", buf);
+    CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_PRESSURE, NULL,
+                                     1.2385e5),
+                 "1.2385 bar") == 0,
+          "%s", buf);
+    CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_NONE,
+                                     "eta_comb", 0.5),
+                 "50 %") == 0,
+          "%s", buf);
+    CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_POWER, NULL,
+                                     2964.5),
+                 "2964.5 W") == 0,
+          "%s", buf);
+    CHECK(strcmp(fpeg_display_unit(FPEG_DIM_TEMPERATURE, NULL, &sc, &off),
+                 "degC") == 0 &&
+              sc == 1.0 && off == -273.15,
+          "temperature display");
+    CHECK(fpeg_display_unit(FPEG_DIM_MASS, "mass", &sc, &off) == NULL &&
+              sc == 1.0 && off == 0.0,
+          "kg is already the display unit");
+}
+
 int main(void)
 {
+    test_display();
     test_units_each();
     test_numbers_and_spaces();
     test_errors();

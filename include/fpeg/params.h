@@ -108,6 +108,15 @@ int fpeg_params_resolve(fpeg_params *p, char *err, size_t errlen);
 int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,
                     size_t errlen);
 
+/* The unit an engineer reads a quantity in (mm, bar, degC, MJ/kg, % for
+ * eta_comb): display = SI * scale + offset.  Returns NULL (scale 1, offset
+ * 0) when the SI unit is already the display unit.  name may be NULL. */
+const char *fpeg_display_unit(fpeg_dim dim, const char *name, double *scale,
+                              double *offset);
+/* "35 mm", "1.2 bar", "298.15 K"... (6 significant digits) into buf. */
+const char *fpeg_display_format(char *buf, size_t len, fpeg_dim dim,
+                                const char *name, double si);
+
 /* Closed-form quantities of MODEL.md, for a resolved case. */
 typedef struct {
     double area;      /* A = pi D^2 / 4 [m^2] */

@@ -112,33 +112,8 @@ typedef struct {
 
 static display_unit display_for(fpeg_dim dim, const char *name)
 {
-    display_unit d = {NULL, 1.0, 0.0};
-    switch (dim) {
-    case FPEG_DIM_LENGTH:
-        d.unit = "mm";
-        d.scale = 1e3;
-        break;
-    case FPEG_DIM_PRESSURE:
-        d.unit = "bar";
-        d.scale = 1e-5;
-        break;
-    case FPEG_DIM_TEMPERATURE:
-        d.unit = "degC";
-        d.offset = -273.15;
-        break;
-    case FPEG_DIM_SPECIFIC_ENERGY:
-        d.unit = "MJ/kg";
-        d.scale = 1e-6;
-        break;
-    case FPEG_DIM_NONE:
-        if (!strcmp(name, "eta_comb")) {
-            d.unit = "%";
-            d.scale = 100.0;
-        }
-        break;
-    default:
-        break;
-    }
+    display_unit d;
+    d.unit = fpeg_display_unit(dim, name, &d.scale, &d.offset);
     return d;
 }
 
