@@ -306,6 +306,13 @@ FPEG_CLONES static void step_realgas(fpeg_lanes *L)
 
 /* ----------------------------------------------------------- lane set-up */
 
+/* Stiff damping: keep h c / m within RK4's real stability region. */
+static double damping_cap(const fpeg_params *p, double h)
+{
+    double c_tot = p->load + p->c_visc;
+    return c_tot > 0.0 ? fmin(h, FPEG_DAMPING_STEP * p->mass / c_tot) : h;
+}
+
 static void lane_get(const fpeg_lanes *L, int l, double *y, double *k)
 {
     for (int j = 0; j < NY; j++) {
@@ -336,22 +343,15 @@ static void result_nan(fpeg_result *r)
 static void lane_finish(fpeg_lanes *L, int l, fpeg_status st)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
-    if (L->model == FPEG_MODEL_LINEAR && st != FPEG_STATUS_INVALID) {
-        /* The linear model's answer is its closed form (loaded with the
-         * case); the integrated transient only gives cycles and t_conv,
-         * which stay NaN when it did not settle within the limits. */
+    int linear = L->model == FPEG_MODEL_LINEAR;
+    /* The linear model's answer is its closed form, status included
+     * (loaded with the case); an integrated transient changes nothing. */
+    if (linear && st != FPEG_STATUS_INVALID)
         st = c->lin_status;
-        c->finished = 1;
-        c->status = st;
-        c->res.status = st;
-        L->h[l] = 0.0;
-        L->flag[l] = 0.0;
-        return;
-    }
     c->finished = 1;
     c->status = st;
     c->res.status = st;
-    if (st != FPEG_STATUS_OK && st != FPEG_STATUS_INVALID) {
+    if (!linear && st != FPEG_STATUS_OK && st != FPEG_STATUS_INVALID) {
         c->res.v[FPEG_OUT_cycles] = c->cycles;
         /* the last state that was still finite (the step start) */
         double t = L->y[Y_T][l];
@@ -752,14 +752,15 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
                                                 (c->d.zeta - FPEG_ADAPT_ZETA));
                 mult = fmin(FPEG_ADAPT_MAX, mult);
             }
-            c->h_fixed = s_cycle / (L->in.steps_per_cycle * mult);
-            double c_tot = c->p.load + c->p.c_visc;
-            if (c_tot > 0.0)
-                c->h_fixed =
-                    fmin(c->h_fixed, FPEG_DAMPING_STEP * c->p.mass / c_tot);
+            c->h_fixed =
+                damping_cap(&c->p, s_cycle / (L->in.steps_per_cycle * mult));
             L->h[l] = c->h_fixed;
             c->nz = 0;
         }
+        /* the next cycle's peaks and energy bookkeeping start afresh */
+        c->pmax = 0.0;
+        c->tmax = 0.0;
+        c->q_added = c->u_scav = 0.0;
         /* Steffensen on the return map x_r -> x_r'. */
         int restarted = 0;
         if (L->in.accelerate && L->in.split && L->model != FPEG_MODEL_LINEAR &&
@@ -786,9 +787,6 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
                         zs > -ls && zs > xl) {
                         fpeg_status st;
                         lane_put(L, l, y);
-                        c->pmax = 0.0;
-                        c->tmax = 0.0;
-                        c->q_added = c->u_scav = 0.0;
                         st = restart_right(L, l, zs);
                         if (st != FPEG_STATUS_OK) {
                             lane_finish(L, l, st);
@@ -802,10 +800,6 @@ static void turning_point(fpeg_lanes *L, int l, double *y, double xtp,
             }
         }
         if (!restarted) {
-            c->pmax = 0.0;
-            c->tmax = 0.0;
-            c->q_added = c->u_scav = 0.0;
-            memcpy(c->y_start, y, sizeof c->y_start);
             c->s_start = L->s[l];
             c->t_start = ttp;
             fpeg_status st = fire(L, l, y, +1);
@@ -1041,12 +1035,7 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     L->tmaxv[l] = L->in.t_max > 0.0 ? L->in.t_max : 2000.0 / fref;
     L->s[l] = 0.0;
     L->h[l] = 1.0 / (fref * L->in.steps_per_cycle);
-    {
-        /* stiff damping: keep h c / m within RK4's stability region */
-        double c_tot = p->load + p->c_visc;
-        if (c_tot > 0.0)
-            L->h[l] = fmin(L->h[l], FPEG_DAMPING_STEP * p->mass / c_tot);
-    }
+    L->h[l] = damping_cap(p, L->h[l]);
     c->h_fixed = 0.0;
     if (!(isfinite(L->h[l]) && L->h[l] > 0.0)) {
         lane_finish(L, l, FPEG_STATUS_NONFINITE);
