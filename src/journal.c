@@ -112,6 +112,12 @@ static double fpeg_get_f64(fpeg_jbuf *b)
     return v;
 }
 
+/* The integrator settings' types (FPEG_INTEGRATOR_LIST) on disk. */
+#define FPEG_JPUT_INT    fpeg_put_i32
+#define FPEG_JPUT_DOUBLE fpeg_put_f64
+#define FPEG_JGET_INT    fpeg_get_i32
+#define FPEG_JGET_DOUBLE fpeg_get_f64
+
 size_t fpeg_journal_record_size(void)
 {
     return FPEG_JOURNAL_REC;
@@ -150,16 +156,10 @@ static size_t fpeg_journal_header(const fpeg_journal_info *in,
     fpeg_put_u64(&b, in->ncases);
     fpeg_put_text(&b, in->spec_sha256, 64);
     fpeg_put_text(&b, in->cases_sha256, 64);
-    fpeg_put_i32(&b, in->integ.steps_per_cycle);
-    fpeg_put_i32(&b, in->integ.max_cycles);
-    fpeg_put_f64(&b, in->integ.rtol);
-    fpeg_put_f64(&b, in->integ.t_max);
-    fpeg_put_i32(&b, in->integ.accelerate);
-    fpeg_put_i32(&b, in->integ.split);
-    fpeg_put_i32(&b, in->integ.time_transform);
-    fpeg_put_i32(&b, in->integ.paper_sign);
-    fpeg_put_i32(&b, in->integ.gamma_constant);
-    fpeg_put_i32(&b, in->integ.adapt_steps);
+    /* every integrator setting, in FPEG_INTEGRATOR_LIST order */
+#define FPEG_X(type, field) FPEG_JPUT_##type(&b, in->integ.field);
+    FPEG_INTEGRATOR_LIST(FPEG_X)
+#undef FPEG_X
     fpeg_put_text(&b, in->start_time, FPEG_JOURNAL_TIME_LEN);
     fpeg_put_u32(&b, (uint32_t)note_len);
     /* b.at == FPEG_JOURNAL_FIXED here */
@@ -390,16 +390,9 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
     info->ncases = fpeg_get_u64(&b);
     fpeg_get_text(&b, info->spec_sha256, 64, sizeof info->spec_sha256);
     fpeg_get_text(&b, info->cases_sha256, 64, sizeof info->cases_sha256);
-    info->integ.steps_per_cycle = fpeg_get_i32(&b);
-    info->integ.max_cycles = fpeg_get_i32(&b);
-    info->integ.rtol = fpeg_get_f64(&b);
-    info->integ.t_max = fpeg_get_f64(&b);
-    info->integ.accelerate = fpeg_get_i32(&b);
-    info->integ.split = fpeg_get_i32(&b);
-    info->integ.time_transform = fpeg_get_i32(&b);
-    info->integ.paper_sign = fpeg_get_i32(&b);
-    info->integ.gamma_constant = fpeg_get_i32(&b);
-    info->integ.adapt_steps = fpeg_get_i32(&b);
+#define FPEG_X(type, field) info->integ.field = FPEG_JGET_##type(&b);
+    FPEG_INTEGRATOR_LIST(FPEG_X)
+#undef FPEG_X
     fpeg_get_text(&b, info->start_time, FPEG_JOURNAL_TIME_LEN,
                   sizeof info->start_time);
     uint32_t note_len = fpeg_get_u32(&b);
