@@ -13,8 +13,18 @@ option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF
 option(FPEG_WERROR "Treat warnings as errors" OFF)
 
 find_package(OpenMP REQUIRED COMPONENTS C)
-find_package(HDF5 REQUIRED COMPONENTS C HL)
 find_package(PkgConfig REQUIRED)
+# HDF5: Debian ships a serial and an MPI flavour side by side, and installing
+# libhdf5-openmpi-dev points the generic hdf5.pc (and h5cc) at the MPI one.
+# The serial build names its flavour explicitly: hdf5-serial.pc, and the
+# high-level library from the same directory.
+pkg_check_modules(HDF5S REQUIRED IMPORTED_TARGET hdf5-serial)
+find_library(FPEG_HDF5_HL NAMES hdf5_hl HINTS ${HDF5S_LIBRARY_DIRS}
+             NO_DEFAULT_PATH REQUIRED)
+set(HDF5_INCLUDE_DIRS ${HDF5S_INCLUDE_DIRS})
+set(HDF5_C_LIBRARIES PkgConfig::HDF5S)
+set(HDF5_HL_LIBRARIES ${FPEG_HDF5_HL})
+set(HDF5_DEFINITIONS "")
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
