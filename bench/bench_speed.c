@@ -789,6 +789,7 @@ int main(int argc, char **argv)
     }
     if (reps < 1)
         reps = 1;
+    /* for its own gsl_odeiv2 comparison; the library needs no set-up */
     gsl_set_error_handler_off();
     printf("## bench_speed (fpeg %s, %s)\n", fpeg_version(),
            fpeg_git_describe());

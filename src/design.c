@@ -1,4 +1,5 @@
-/* fpeg: space-filling designs for `design:` sweeps.
+/* fpeg: space-filling designs (src/design.h) for `design:` sweeps and the
+ * optimizer's global stage.
  *
  * Random numbers: xoshiro256** (Blackman & Vigna, "Scrambled linear
  * pseudorandom number generators", ACM TOMS 47 (2021) 36), its state filled
@@ -15,15 +16,16 @@
  * Sobol: Sobol', USSR Comput. Math. Math. Phys. 7 (1967) 86, through GSL's
  * gsl_qrng_sobol (Bratley & Fox, ACM TOMS 14 (1988) 88, Algorithm 659), which
  * skips the origin: its first point is (1/2, ..., 1/2). */
+#include "design.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_qrng.h>
 
-#include "spec_impl.h"
-
-#define FPEG_DESIGN_SOBOL_MAX_DIM 40 /* gsl_qrng_sobol's table */
+#include "fpeg/error.h"
 
 uint64_t fpeg_design_splitmix64(uint64_t *x)
 {
@@ -97,7 +99,7 @@ static int fpeg_design_lhs(size_t n, int d, const double *lo, const double *hi,
 {
     size_t *perm = malloc(n * sizeof *perm);
     if (!perm)
-        return -1;
+        return FPEG_ENOMEM;
     for (int j = 0; j < d; j++) {
         double w = hi[j] - lo[j];
         for (size_t i = 0; i < n; i++)
@@ -130,19 +132,28 @@ static int fpeg_design_sobol(size_t n, int d, const double *lo,
                              const double *hi, double *out)
 {
     double u[FPEG_DESIGN_SOBOL_MAX_DIM];
+    gsl_error_handler_t *old;
     gsl_qrng *q;
+    int rc = FPEG_OK;
+    /* gsl_qrng_alloc calls GSL's handler for a bad dimension (checked here)
+     * and for no memory (cannot be checked before): the handler is off while
+     * GSL runs, the caller's restored after, so GSL can never abort. */
     if (d < 1 || d > FPEG_DESIGN_SOBOL_MAX_DIM)
-        return -1;
+        return FPEG_EINVAL;
+    old = gsl_set_error_handler_off();
     q = gsl_qrng_alloc(gsl_qrng_sobol, (unsigned)d);
     if (!q)
-        return -1;
-    for (size_t i = 0; i < n; i++) {
+        rc = FPEG_ENOMEM;
+    /* n <= FPEG_SPEC_MAX_ROWS < 2^30, the sequence's length: get cannot
+     * fail. */
+    for (size_t i = 0; q && i < n; i++) {
         gsl_qrng_get(q, u);
         for (int j = 0; j < d; j++)
             out[i * (size_t)d + (size_t)j] = lo[j] + (hi[j] - lo[j]) * u[j];
     }
     gsl_qrng_free(q);
-    return 0;
+    gsl_set_error_handler(old);
+    return rc;
 }
 
 int fpeg_design_fill(const char *kind, size_t n, int d, const double *lo,
@@ -150,7 +161,7 @@ int fpeg_design_fill(const char *kind, size_t n, int d, const double *lo,
 {
     fpeg_design_rng r;
     if (n == 0 || d < 1)
-        return -1;
+        return FPEG_EINVAL;
     fpeg_design_rng_seed(&r, seed);
     if (strcmp(kind, "random") == 0) {
         fpeg_design_random(n, d, lo, hi, &r, out);
@@ -160,5 +171,30 @@ int fpeg_design_fill(const char *kind, size_t n, int d, const double *lo,
         return fpeg_design_lhs(n, d, lo, hi, &r, out);
     if (strcmp(kind, "sobol") == 0)
         return fpeg_design_sobol(n, d, lo, hi, out);
-    return -1;
+    return FPEG_EINVAL;
+}
+
+int fpeg_design_sobol_shifted(size_t n, int d, uint64_t seed, double *u)
+{
+    double lo[FPEG_DESIGN_SOBOL_MAX_DIM], hi[FPEG_DESIGN_SOBOL_MAX_DIM];
+    double shift[FPEG_DESIGN_SOBOL_MAX_DIM];
+    fpeg_design_rng rng;
+    int rc;
+    if (d < 1 || d > FPEG_DESIGN_SOBOL_MAX_DIM)
+        return FPEG_EINVAL;
+    for (int j = 0; j < d; j++) {
+        lo[j] = 0.0;
+        hi[j] = 1.0;
+    }
+    if ((rc = fpeg_design_fill("sobol", n, d, lo, hi, seed, u)) != FPEG_OK)
+        return rc;
+    fpeg_design_rng_seed(&rng, seed);
+    for (int j = 0; j < d; j++)
+        shift[j] = fpeg_design_rng_uniform(&rng);
+    for (size_t i = 0; i < n; i++)
+        for (int j = 0; j < d; j++) {
+            double v = u[i * (size_t)d + (size_t)j] + shift[j];
+            u[i * (size_t)d + (size_t)j] = v >= 1.0 ? v - 1.0 : v;
+        }
+    return FPEG_OK;
 }

@@ -40,7 +40,7 @@
 #include <omp.h>
 
 #include "fail.h"
-#include "spec_impl.h"
+#include "design.h"
 
 #define fpeg_opt_fail(err, errlen, ...)                                        \
     fpeg_failf(err, errlen, FPEG_OPT_EINVAL, __VA_ARGS__)
@@ -930,32 +930,6 @@ static void fpeg_opt_run_search(fpeg_opt_run *R)
 
 /* ----------------------------------------------------------- global stage */
 
-/* n points of the seed-shifted Sobol sequence in [0, 1)^d. */
-static int fpeg_opt_sobol(size_t n, int d, uint64_t seed, double *u)
-{
-    double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT], shift[FPEG_PARAM_COUNT];
-    fpeg_design_rng rng;
-    size_t i;
-    int j;
-    if (d < 1 || d > FPEG_PARAM_COUNT)
-        return -1;
-    for (j = 0; j < FPEG_PARAM_COUNT; j++) {
-        lo[j] = 0.0;
-        hi[j] = 1.0;
-    }
-    if (fpeg_design_fill("sobol", n, d, lo, hi, seed, u))
-        return -1;
-    fpeg_design_rng_seed(&rng, seed);
-    for (j = 0; j < d; j++)
-        shift[j] = fpeg_design_rng_uniform(&rng);
-    for (i = 0; i < n; i++)
-        for (j = 0; j < d; j++) {
-            double v = u[i * (size_t)d + (size_t)j] + shift[j];
-            u[i * (size_t)d + (size_t)j] = v >= 1.0 ? v - 1.0 : v;
-        }
-    return 0;
-}
-
 /* Runs the points u (n x d) in batches into the log as start -1.  Stops
  * early (between batches) on an interrupt or the deadline. */
 static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
@@ -1384,7 +1358,7 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
         if (ng > o->max_evals)
             ng = o->max_evals;
         u = malloc((size_t)ng * (size_t)P.n * sizeof *u);
-        if (!u || fpeg_opt_sobol((size_t)ng, P.n, P.seed, u) ||
+        if (!u || fpeg_design_sobol_shifted((size_t)ng, P.n, P.seed, u) ||
             fpeg_opt_sample(&P, u, (size_t)ng, threads, &sample, &stop_int,
                             &stop_time))
             goto nomem;
@@ -1473,7 +1447,7 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
         nruns = k + has_spec;
         u = malloc(((size_t)k + 1) * (size_t)P.n * sizeof *u);
         runs = calloc((size_t)nruns, sizeof *runs);
-        if (!u || !runs || (k > 0 && fpeg_opt_sobol((size_t)k, P.n, P.seed, u)))
+        if (!u || !runs || (k > 0 && fpeg_design_sobol_shifted((size_t)k, P.n, P.seed, u)))
             goto nomem;
         for (i = 0; i < nruns; i++) {
             fpeg_opt_run *Rn = &runs[i];

@@ -22,6 +22,7 @@
 #include <yaml.h>
 
 #include "sha256.h"
+#include "design.h"
 #include "spec_impl.h"
 
 #if defined(__GNUC__)

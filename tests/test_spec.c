@@ -15,6 +15,7 @@
 
 #include "fpeg/spec.h"
 #include "sha256.h"
+#include "design.h"
 #include "spec_impl.h"
 #include "testutil.h"
 

@@ -1,5 +1,4 @@
 /* fpeg: the command-line program.  Subcommands live in cli_*.c. */
-#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -27,9 +26,6 @@ static void usage(FILE *f)
 
 int main(int argc, char **argv)
 {
-    /* GSL (Sobol designs) must never abort the process: errors are
-     * returned and reported by the caller. */
-    gsl_set_error_handler_off();
     if (argc < 2) {
         usage(stderr);
         return FPEG_EXIT_USAGE;
