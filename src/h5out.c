@@ -74,25 +74,25 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
     int i, j, nc;
     size_t total = 1;
     if (!lay)
-        return fpeg_h5u_failf(u, "no layout given");
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "no layout given");
     if ((int)lay->model < 0 || lay->model >= FPEG_MODEL_COUNT)
-        return fpeg_h5u_failf(u, "unknown model %d", (int)lay->model);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown model %d", (int)lay->model);
     if (lay->kind == FPEG_H5_GRID) {
         if (lay->ndims < 1 || lay->ndims > H5S_MAX_RANK || !lay->dims)
-            return fpeg_h5u_failf(u, "a grid needs 1 to %d axes, got %d",
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "a grid needs 1 to %d axes, got %d",
                                   H5S_MAX_RANK, lay->ndims);
         c = lay->dims;
         nc = lay->ndims;
         *rank = lay->ndims;
         for (i = 0; i < nc; i++) {
             if (c[i].n > 0 && total > SIZE_MAX / c[i].n)
-                return fpeg_h5u_failf(u, "grid too large");
+                return fpeg_h5u_failf(u, FPEG_EINVAL, "grid too large");
             total *= c[i].n;
             shape[i] = c[i].n;
         }
     } else if (lay->kind == FPEG_H5_CASES) {
         if (lay->nvars < 0 || (lay->nvars > 0 && !lay->vars))
-            return fpeg_h5u_failf(u, "bad varied-parameter list (%d)",
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "bad varied-parameter list (%d)",
                                   lay->nvars);
         c = lay->vars;
         nc = lay->nvars;
@@ -102,30 +102,30 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
         for (i = 0; i < nc; i++)
             if (c[i].n != lay->ncases)
                 return fpeg_h5u_failf(
-                    u, "parameter '%s' has %zu values for %zu cases",
+                    u, FPEG_EINVAL, "parameter '%s' has %zu values for %zu cases",
                     c[i].name ? c[i].name : "(null)", c[i].n, lay->ncases);
     } else {
-        return fpeg_h5u_failf(u, "unknown layout kind %d", (int)lay->kind);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown layout kind %d", (int)lay->kind);
     }
     for (i = 0; i < nc; i++) {
         if (!fpeg_h5_name_ok(c[i].name))
-            return fpeg_h5u_failf(u, "axis/parameter %d has a bad name '%s'", i,
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "axis/parameter %d has a bad name '%s'", i,
                                   c[i].name ? c[i].name : "(null)");
         if ((int)c[i].dim < 0 || c[i].dim >= FPEG_DIM_COUNT)
-            return fpeg_h5u_failf(u, "'%s' has an unknown dimension %d",
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' has an unknown dimension %d",
                                   c[i].name, (int)c[i].dim);
         if (c[i].n > 0 && !c[i].values)
-            return fpeg_h5u_failf(u, "'%s' has no values", c[i].name);
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' has no values", c[i].name);
         if (strcmp(c[i].name, "status") == 0 ||
             (lay->kind == FPEG_H5_CASES && strcmp(c[i].name, "case") == 0))
-            return fpeg_h5u_failf(u, "'%s' is a reserved variable name",
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' is a reserved variable name",
                                   c[i].name);
         for (j = 0; j < i; j++)
             if (strcmp(c[i].name, c[j].name) == 0)
-                return fpeg_h5u_failf(u, "'%s' appears twice", c[i].name);
+                return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' appears twice", c[i].name);
     }
     if (total > 0 && !results)
-        return fpeg_h5u_failf(u, "no results given for %zu cases", total);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "no results given for %zu cases", total);
     return 0;
 }
 
@@ -260,38 +260,36 @@ int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
 {
     fpeg_h5u u;
     hsize_t shape[H5S_MAX_RANK];
-    int rank = 0, rc = -1;
-    char *tmp = NULL;
+    int rank = 0;
+    fpeg_fileio_tmp tmp;
     void *buf = NULL;
     hid_t f = -1;
 
     fpeg_h5u_begin(&u, path, err, errlen);
     if (!path || !path[0]) {
-        fpeg_h5u_failf(&u, "no output path given");
+        fpeg_h5u_failf(&u, FPEG_EINVAL, "no output path given");
         goto done;
     }
     if (fpeg_h5_check(&u, lay, results, &rank, shape) < 0)
         goto done;
     buf = malloc(FPEG_H5U_SLAB_BYTES);
-    tmp = fpeg_h5u_tmp_path(&u, path);
-    if (!buf || !tmp) {
-        fpeg_h5u_failf(&u, "out of memory");
+    if (!buf) {
+        fpeg_h5u_failf(&u, FPEG_ENOMEM, "out of memory");
         goto done;
     }
-    f = fpeg_h5u_create(&u, tmp);
+    f = fpeg_h5u_create(&u, &tmp, path);
     if (f < 0)
         goto done;
     if (fpeg_h5u_provenance(&u, f, meta,
                             lay->kind == FPEG_H5_GRID ? "grid" : "cases",
                             lay->model, "fpeg sweep") < 0 ||
         fpeg_h5_body(&u, f, lay, results, rank, shape, buf) < 0) {
-        fpeg_h5u_discard(f, tmp);
+        fpeg_h5u_discard(f, &tmp);
         goto done;
     }
-    rc = fpeg_h5u_commit(&u, f, tmp, path);
+    fpeg_h5u_commit(&u, f, &tmp);
 done:
     fpeg_h5u_end(&u);
     free(buf);
-    free(tmp);
-    return rc;
+    return u.code;
 }

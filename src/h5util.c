@@ -23,6 +23,7 @@ void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen)
     u->err = err;
     u->errlen = err ? errlen : 0;
     u->failed = 0;
+    u->code = FPEG_OK;
     u->saved_fn = NULL;
     u->saved_data = NULL;
     if (u->errlen > 0)
@@ -59,31 +60,33 @@ int fpeg_h5u_fail(fpeg_h5u *u, const char *call, const char *object)
 {
     fpeg_h5u_detail d;
     if (u->failed)
-        return -1;
+        return FPEG_EIO;
     u->failed = 1;
+    u->code = FPEG_EIO;
     d.text[0] = '\0';
     d.found = 0;
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, fpeg_h5u_walk, &d);
     if (u->errlen == 0)
-        return -1;
+        return FPEG_EIO;
     if (object)
         snprintf(u->err, u->errlen, "%s: %s '%s' failed%s%s", u->file, call,
                  object, d.found ? ": " : "", d.text);
     else
         snprintf(u->err, u->errlen, "%s: %s failed%s%s", u->file, call,
                  d.found ? ": " : "", d.text);
-    return -1;
+    return FPEG_EIO;
 }
 
-int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
+int fpeg_h5u_failf(fpeg_h5u *u, int code, const char *fmt, ...)
 {
     va_list ap;
     size_t n;
     if (u->failed)
-        return -1;
+        return code;
     u->failed = 1;
+    u->code = code;
     if (u->errlen == 0)
-        return -1;
+        return code;
     snprintf(u->err, u->errlen, "%s: ", u->file);
     n = strlen(u->err);
     if (n < u->errlen) {
@@ -91,30 +94,46 @@ int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
         vsnprintf(u->err + n, u->errlen - n, fmt, ap);
         va_end(ap);
     }
-    return -1;
+    return code;
 }
 
-char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path)
+/* A failure of the file-I/O module: its message is already in err. */
+static int fpeg_h5u_fileio_failed(fpeg_h5u *u, int code)
 {
-    size_t n = strlen(path);
-    char *tmp = malloc(n + 5);
-    if (!tmp) {
-        fpeg_h5u_failf(u, "out of memory");
-        return NULL;
+    if (!u->failed) {
+        u->failed = 1;
+        u->code = code;
     }
-    memcpy(tmp, path, n);
-    memcpy(tmp + n, ".tmp", 5);
-    return tmp;
+    return code;
 }
 
-hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
+/* HDF5's sec2 driver holds the file descriptor it opened. */
+static int fpeg_h5u_is_ours(hid_t file, const fpeg_fileio_tmp *t)
+{
+    void *handle = NULL;
+    hid_t fapl = H5Fget_access_plist(file);
+    int ours = 0;
+    if (fapl < 0)
+        return 0;
+    if (H5Pget_driver(fapl) == H5FD_SEC2 &&
+        H5Fget_vfd_handle(file, fapl, &handle) >= 0 && handle)
+        ours = fpeg_fileio_tmp_same(t, *(int *)handle);
+    H5Pclose(fapl);
+    return ours;
+}
+
+hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
 {
     hid_t fcpl, fapl, file;
     const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
+    int rc = fpeg_fileio_tmp_open(t, path, u->err, u->errlen);
+    if (rc != FPEG_OK)
+        return fpeg_h5u_fileio_failed(u, rc);
     fcpl = H5Pcreate(H5P_FILE_CREATE);
     fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fcpl < 0 || fapl < 0 || H5Pset_link_creation_order(fcpl, order) < 0 ||
         H5Pset_attr_creation_order(fcpl, order) < 0 ||
+        H5Pset_fapl_sec2(fapl) < 0 ||
         /* 1.8 file format: creation order and dense (large) attributes,
          * readable by netCDF-C built on HDF5 1.8 or later. */
         H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) {
@@ -123,49 +142,44 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
             H5Pclose(fcpl);
         if (fapl >= 0)
             H5Pclose(fapl);
+        fpeg_fileio_tmp_discard(t);
         return -1;
     }
-    file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    /* The name is one we just created: truncating it truncates our file. */
+    file = H5Fcreate(t->tmp, H5F_ACC_TRUNC, fcpl, fapl);
     if (file < 0)
-        fpeg_h5u_fail(u, "H5Fcreate", tmp);
+        fpeg_h5u_fail(u, "H5Fcreate", t->tmp);
     H5Pclose(fcpl);
     H5Pclose(fapl);
+    if (file >= 0 && !fpeg_h5u_is_ours(file, t)) {
+        fpeg_h5u_failf(u, FPEG_EIO,
+                       "'%s' was replaced while it was being created", t->tmp);
+        H5Fclose(file);
+        file = -1;
+    }
+    if (file < 0)
+        fpeg_fileio_tmp_discard(t);
     return file;
 }
 
-int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
+int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
 {
-    int fd;
+    int rc;
     if (H5Fclose(file) < 0) {
-        fpeg_h5u_fail(u, "H5Fclose", tmp);
-        remove(tmp);
-        return -1;
+        fpeg_h5u_fail(u, "H5Fclose", t->tmp);
+        fpeg_fileio_tmp_discard(t);
+        return FPEG_EIO;
     }
     /* The data must be on disk before the name points at them. */
-    fd = open(tmp, O_RDONLY);
-    if (fd < 0 || fsync(fd) != 0) {
-        fpeg_h5u_failf(u, "cannot sync '%s': %s", tmp, strerror(errno));
-        if (fd >= 0)
-            close(fd);
-        remove(tmp);
-        return -1;
-    }
-    close(fd);
-    if (rename(tmp, path) != 0) {
-        fpeg_h5u_failf(u, "cannot rename '%s' to '%s': %s", tmp, path,
-                       strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    return 0;
+    rc = fpeg_fileio_tmp_commit(t, u->err, u->errlen);
+    return rc ? fpeg_h5u_fileio_failed(u, rc) : FPEG_OK;
 }
 
-void fpeg_h5u_discard(hid_t file, const char *tmp)
+void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t)
 {
     if (file >= 0)
         H5Fclose(file);
-    if (tmp)
-        remove(tmp);
+    fpeg_fileio_tmp_discard(t);
 }
 
 int fpeg_h5u_attr_str(fpeg_h5u *u, hid_t obj, const char *name,
@@ -283,7 +297,7 @@ int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
     if (m && m->end_time)
         rc |= fpeg_h5u_attr_str(u, f, "end_time", m->end_time);
     rc |= fpeg_h5u_attr_str(u, f, "fpeg_version", fpeg_version());
-    return rc ? -1 : 0;
+    return rc ? FPEG_EIO : 0;
 }
 
 int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in)
@@ -306,7 +320,7 @@ int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
     hsize_t dim = n;
     hid_t space;
     if (n == 0)
-        return fpeg_h5u_failf(u, "attribute '%s' has no values", name);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "attribute '%s' has no values", name);
     space = H5Screate_simple(1, &dim, NULL);
     if (space < 0)
         return fpeg_h5u_fail(u, "H5Screate_simple", name);
@@ -351,7 +365,7 @@ hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
     int k, empty = 0;
     size_t elsize;
     if (rank < 1 || rank > H5S_MAX_RANK) {
-        fpeg_h5u_failf(u, "dataset '%s': rank %d out of range 1..%d", name,
+        fpeg_h5u_failf(u, FPEG_EINVAL, "dataset '%s': rank %d out of range 1..%d", name,
                        rank, H5S_MAX_RANK);
         return -1;
     }
@@ -433,7 +447,7 @@ int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
         goto done;
     }
     if (elsize == 0 || bufbytes < elsize) {
-        fpeg_h5u_failf(u, "dataset '%s': slab buffer too small", name);
+        fpeg_h5u_failf(u, FPEG_EINVAL, "dataset '%s': slab buffer too small", name);
         goto done;
     }
     maxel = bufbytes / elsize;

@@ -6,7 +6,9 @@
  *
  * Errors: every helper takes a fpeg_h5u context and, on failure, records the
  * first message ("<file>: <call> '<object>' failed: <HDF5's innermost
- * description>") and returns -1 (or a negative hid_t).  fpeg_h5u_begin turns
+ * description>") and returns its fpeg_err (FPEG_EIO for a failing HDF5 or
+ * system call; or a negative hid_t); u->code keeps the first one, which the
+ * public writers return.  fpeg_h5u_begin turns
  * HDF5's automatic error printing off and fpeg_h5u_end restores it; the error
  * stack is read into the message instead.
  *
@@ -19,7 +21,9 @@
 
 #include <hdf5.h>
 
+#include "fileio.h"
 #include "fpeg/engine.h"
+#include "fpeg/error.h"
 #include "fpeg/h5out.h"
 
 /* Chunk size target and slab buffer size (bytes). */
@@ -33,6 +37,7 @@ typedef struct {
     char *err;
     size_t errlen;
     int failed; /* set by the first failure; later ones keep its text */
+    int code;   /* the first failure's fpeg_err, FPEG_OK before */
     H5E_auto2_t saved_fn;
     void *saved_data;
 } fpeg_h5u;
@@ -40,24 +45,26 @@ typedef struct {
 void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen);
 void fpeg_h5u_end(fpeg_h5u *u);
 /* Records "<file>: <call> '<object>' failed: <HDF5 detail>" (object may be
- * NULL) and returns -1. */
+ * NULL) and returns FPEG_EIO. */
 int fpeg_h5u_fail(fpeg_h5u *u, const char *call, const char *object);
-/* Records "<file>: <formatted text>" and returns -1. */
-int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
+/* Records "<file>: <formatted text>" and returns code. */
+int fpeg_h5u_failf(fpeg_h5u *u, int code, const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
+    __attribute__((format(printf, 3, 4)))
 #endif
     ;
 
-/* Atomic files.  fpeg_h5u_tmp_path gives malloc'd "<path>.tmp" (NULL on
- * failure).  fpeg_h5u_create creates (truncates) tmp with creation-order
- * tracking on links and attributes.  fpeg_h5u_commit closes file, syncs tmp
- * and renames it over path; on failure it removes tmp.  fpeg_h5u_discard
- * closes file (if valid) and removes tmp, for error paths. */
-char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path);
-hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp);
-int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path);
-void fpeg_h5u_discard(hid_t file, const char *tmp);
+/* Atomic files, through the file-I/O module (fileio.h).  fpeg_h5u_create
+ * creates a fresh temporary file for path (never through a symbolic link),
+ * has HDF5 create its file on that name with creation-order tracking on
+ * links and attributes, and checks that HDF5 opened the very file created
+ * (a name swapped in between is refused); negative on failure, t released.
+ * fpeg_h5u_commit closes file, syncs it and renames it over path; on failure
+ * it removes the temporary file.  fpeg_h5u_discard closes file (if valid)
+ * and removes the temporary file, for error paths. */
+hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path);
+int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t);
+void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t);
 
 /* Attributes on a file, group or dataset.  Strings: fixed length
  * (strlen + 1, at least 2 so no reader takes them for a single char),

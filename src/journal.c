@@ -7,6 +7,7 @@
 #include "journal.h"
 
 #include "fail.h"
+#include "fileio.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <stdarg.h>
@@ -168,70 +169,6 @@ static size_t fpeg_journal_header(const fpeg_journal_info *in,
     return b.at;
 }
 
-/* Writes all of buf at offset, riding out short writes and EINTR. */
-static int fpeg_pwrite_all(int fd, const unsigned char *buf, size_t n,
-                           uint64_t off)
-{
-    while (n > 0) {
-        ssize_t w = pwrite(fd, buf, n, (off_t)off);
-        if (w < 0) {
-            if (errno == EINTR)
-                continue;
-            return -1;
-        }
-        buf += w;
-        n -= (size_t)w;
-        off += (uint64_t)w;
-    }
-    return 0;
-}
-
-/* Reads up to n bytes at offset; returns the count (short only at EOF). */
-static ssize_t fpeg_pread_all(int fd, unsigned char *buf, size_t n,
-                              uint64_t off)
-{
-    size_t got = 0;
-    while (got < n) {
-        ssize_t r = pread(fd, buf + got, n - got, (off_t)(off + got));
-        if (r < 0) {
-            if (errno == EINTR)
-                continue;
-            return -1;
-        }
-        if (r == 0)
-            break;
-        got += (size_t)r;
-    }
-    return (ssize_t)got;
-}
-
-static int fpeg_fsync_dir(const char *path)
-{
-    char *dir = strdup(path);
-    if (!dir)
-        return -1;
-    char *slash = strrchr(dir, '/');
-    const char *d = dir;
-    if (!slash)
-        d = ".";
-    else if (slash == dir)
-        slash[1] = '\0';
-    else
-        *slash = '\0';
-    int fd = open(d, O_RDONLY | O_CLOEXEC);
-    int rc = -1;
-    if (fd >= 0) {
-        rc = fsync(fd);
-        /* Some file systems cannot sync a directory; that is not a failure
-         * of ours. */
-        if (rc != 0 && (errno == EINVAL || errno == EBADF))
-            rc = 0;
-        close(fd);
-    }
-    free(dir);
-    return rc;
-}
-
 static fpeg_journal *fpeg_journal_alloc(const char *path)
 {
     fpeg_journal *j = calloc(1, sizeof *j);
@@ -266,11 +203,11 @@ static int fpeg_journal_lock(fpeg_journal *j, char *err, size_t errlen)
         if (errno == EINTR)
             continue;
         if (errno == EWOULDBLOCK)
-            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EBUSY,
+            return fpeg_journal_fail(err, errlen, FPEG_EBUSY,
                                      "journal '%s' is in use by another fpeg "
                                      "sweep",
                                      j->path);
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+        return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                  "cannot lock journal '%s': %s", j->path,
                                  strerror(errno));
     }
@@ -283,28 +220,31 @@ fpeg_journal *fpeg_journal_create(const char *path,
 {
     unsigned char hdr[FPEG_JOURNAL_FIXED + FPEG_JOURNAL_NOTE_MAX + 8];
     fpeg_journal *j = fpeg_journal_alloc(path);
-    int r = FPEG_JOURNAL_EIO;
+    int r = FPEG_EIO;
     if (!j) {
+        r = FPEG_ENOMEM;
         fpeg_journal_fail(err, errlen, r, "out of memory");
         goto fail;
     }
-    /* No O_TRUNC: a journal another sweep holds must survive our attempt. */
-    j->fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (j->fd < 0) {
-        fpeg_journal_fail(err, errlen, r, "cannot create journal '%s': %s",
-                          path, strerror(errno));
+    /* No O_TRUNC: a journal another sweep holds must survive our attempt;
+     * no symbolic link or other non-regular file is opened or truncated. */
+    r = fpeg_fileio_open_regular(path, O_RDWR | O_CREAT, "journal", &j->fd,
+                                 err, errlen);
+    if (r != FPEG_OK)
         goto fail;
-    }
     if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
         goto fail;
-    r = FPEG_JOURNAL_EIO;
+    r = FPEG_EIO;
     size_t n = fpeg_journal_header(info, hdr);
-    if (ftruncate(j->fd, 0) != 0 || fpeg_pwrite_all(j->fd, hdr, n, 0) != 0 ||
-        fsync(j->fd) != 0 || fpeg_fsync_dir(path) != 0) {
+    if (ftruncate(j->fd, 0) != 0 ||
+        fpeg_fileio_pwrite_all(j->fd, hdr, n, 0) != 0) {
         fpeg_journal_fail(err, errlen, r, "cannot write journal '%s': %s", path,
                           strerror(errno));
         goto fail;
     }
+    if ((r = fpeg_fileio_sync(j->fd, path, err, errlen)) != FPEG_OK ||
+        (r = fpeg_fileio_sync_dir(path, err, errlen)) != FPEG_OK)
+        goto fail;
     j->end = j->read_pos = n;
     j->reading = 0;
     if (rc)
@@ -322,27 +262,25 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
 {
     unsigned char hdr[FPEG_JOURNAL_FIXED + FPEG_JOURNAL_NOTE_MAX + 8];
     fpeg_journal *j = fpeg_journal_alloc(path);
-    int r = FPEG_JOURNAL_EIO;
+    int r = FPEG_EIO;
     if (!j) {
+        r = FPEG_ENOMEM;
         fpeg_journal_fail(err, errlen, r, "out of memory");
         goto fail;
     }
-    j->fd = open(path, O_RDWR | O_CLOEXEC);
-    if (j->fd < 0) {
-        fpeg_journal_fail(err, errlen, r, "cannot open journal '%s': %s", path,
-                          strerror(errno));
+    r = fpeg_fileio_open_regular(path, O_RDWR, "journal", &j->fd, err, errlen);
+    if (r != FPEG_OK)
         goto fail;
-    }
     if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
         goto fail;
-    ssize_t got = fpeg_pread_all(j->fd, hdr, FPEG_JOURNAL_FIXED, 0);
+    ssize_t got = fpeg_fileio_pread_all(j->fd, hdr, FPEG_JOURNAL_FIXED, 0);
     if (got < 0) {
-        r = FPEG_JOURNAL_EIO;
+        r = FPEG_EIO;
         fpeg_journal_fail(err, errlen, r, "cannot read journal '%s': %s", path,
                           strerror(errno));
         goto fail;
     }
-    r = FPEG_JOURNAL_EBAD;
+    r = FPEG_EBADFILE;
     fpeg_jbuf b = {hdr, 0};
     if ((size_t)got < FPEG_JOURNAL_FIXED ||
         memcmp(hdr, FPEG_JOURNAL_MAGIC, 8) != 0) {
@@ -377,7 +315,7 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
         fpeg_journal_fail(err, errlen, r, "journal '%s': damaged header", path);
         goto fail;
     }
-    got = fpeg_pread_all(j->fd, hdr + FPEG_JOURNAL_FIXED,
+    got = fpeg_fileio_pread_all(j->fd, hdr + FPEG_JOURNAL_FIXED,
                          hsize - FPEG_JOURNAL_FIXED, FPEG_JOURNAL_FIXED);
     uint64_t sum;
     if (got != (ssize_t)(hsize - FPEG_JOURNAL_FIXED) ||
@@ -460,9 +398,9 @@ int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
     unsigned char rec[FPEG_JOURNAL_REC];
     if (!j->reading)
         return 0;
-    ssize_t got = fpeg_pread_all(j->fd, rec, sizeof rec, j->read_pos);
+    ssize_t got = fpeg_fileio_pread_all(j->fd, rec, sizeof rec, j->read_pos);
     if (got < 0)
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+        return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                  "cannot read journal '%s': %s", j->path,
                                  strerror(errno));
     if (got == (ssize_t)sizeof rec && fpeg_journal_decode(rec, index, r)) {
@@ -474,7 +412,7 @@ int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
     j->reading = 0;
     struct stat st;
     if (fstat(j->fd, &st) != 0)
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+        return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                  "cannot stat journal '%s': %s", j->path,
                                  strerror(errno));
     j->dropped =
@@ -492,14 +430,14 @@ int fpeg_journal_append(fpeg_journal *j, const size_t *index,
                         size_t errlen)
 {
     if (j->reading)
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+        return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                  "journal '%s': append before its records "
                                  "were read",
                                  j->path);
     if (j->dropped) {
         /* A torn tail: cut it off so the new records follow the good ones. */
         if (ftruncate(j->fd, (off_t)j->end) != 0)
-            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+            return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                      "cannot truncate journal '%s': %s",
                                      j->path, strerror(errno));
         j->dropped = 0;
@@ -511,32 +449,17 @@ int fpeg_journal_append(fpeg_journal *j, const size_t *index,
         for (size_t k = 0; k < m; k++)
             fpeg_journal_encode(j->buf + k * FPEG_JOURNAL_REC,
                                 (uint64_t)index[done + k], &results[done + k]);
-        if (fpeg_pwrite_all(j->fd, j->buf, m * FPEG_JOURNAL_REC, j->end) != 0)
-            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+        if (fpeg_fileio_pwrite_all(j->fd, j->buf, m * FPEG_JOURNAL_REC, j->end) != 0)
+            return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                      "cannot write journal '%s': %s", j->path,
                                      strerror(errno));
         j->end += m * FPEG_JOURNAL_REC;
         done += m;
     }
-    if (fsync(j->fd) != 0)
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
-                                 "cannot sync journal '%s': %s", j->path,
-                                 strerror(errno));
-    return 0;
+    return fpeg_fileio_sync(j->fd, j->path, err, errlen);
 }
 
 int fpeg_journal_remove(const char *path, char *err, size_t errlen)
 {
-    if (unlink(path) != 0) {
-        if (errno == ENOENT)
-            return 0;
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
-                                 "cannot remove journal '%s': %s", path,
-                                 strerror(errno));
-    }
-    if (fpeg_fsync_dir(path) != 0)
-        return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
-                                 "cannot sync the directory of '%s': %s", path,
-                                 strerror(errno));
-    return 0;
+    return fpeg_fileio_remove(path, "journal", err, errlen);
 }

@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "fpeg/engine.h"
+#include "fpeg/error.h"
 
 #define FPEG_JOURNAL_VERSION 2 /* 2: integrator in FPEG_INTEGRATOR_LIST order  \
                                 */
@@ -34,14 +35,15 @@ typedef struct {
 
 typedef struct fpeg_journal fpeg_journal;
 
-/* Return codes: 0 ok; FPEG_JOURNAL_EIO for a failing system call (message
- * names the file and the call); FPEG_JOURNAL_EBAD for a file that is not a
- * journal this build can read; FPEG_JOURNAL_EBUSY for a journal another
- * process holds. */
-enum { FPEG_JOURNAL_EIO = -1, FPEG_JOURNAL_EBAD = -2, FPEG_JOURNAL_EBUSY = -3 };
+/* Return codes (fpeg/error.h): FPEG_OK; FPEG_EIO for a failing system call
+ * (message names the file and the call); FPEG_ENOMEM; FPEG_EBADFILE for a
+ * file that is not a journal this build can read, or not a regular file (a
+ * symbolic link is never followed); FPEG_EBUSY for a journal another process
+ * holds. */
 
-/* Creates path (replacing what is there once the lock is held), writes and
- * syncs the header and the directory entry.  *rc gets the return code. */
+/* Creates path (replacing a journal that is there once the lock is held;
+ * anything but a regular file there is refused, never truncated), writes
+ * and syncs the header and the directory entry.  *rc gets the return code. */
 fpeg_journal *fpeg_journal_create(const char *path,
                                   const fpeg_journal_info *info, int *rc,
                                   char *err, size_t errlen);

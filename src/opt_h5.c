@@ -70,7 +70,7 @@ static int fpeg_opt_h5_root(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r,
     rc |= fpeg_h5u_attr_double(u, f, "max_time", o->max_time);
     if (!r->found)
         rc |= fpeg_h5u_attr_str(u, f, "failure", r->failure);
-    return rc ? -1 : 0;
+    return rc ? FPEG_EIO : 0;
 }
 
 /* Attaches `eval` to ds and closes it. */
@@ -121,7 +121,7 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
     int rc = -1, j;
 
     if (!idx || !col) {
-        fpeg_h5u_failf(u, "out of memory");
+        fpeg_h5u_failf(u, FPEG_ENOMEM, "out of memory");
         goto done;
     }
     for (i = 0; i < n; i++)
@@ -252,25 +252,21 @@ static int fpeg_opt_h5_design(fpeg_h5u *u, hid_t f, const char *gname,
     rc |= fpeg_h5u_attr_int(u, g, "eval", (int)r->best_eval);
     if (H5Gclose(g) < 0 && rc == 0)
         rc = fpeg_h5u_fail(u, "H5Gclose", gname);
-    return rc ? -1 : 0;
+    return rc ? FPEG_EIO : 0;
 }
 
 int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
                       const fpeg_h5_meta *meta, char *err, size_t errlen)
 {
     fpeg_h5u u;
-    char *tmp = NULL;
+    fpeg_fileio_tmp tmp;
     hid_t f = -1;
-    int rc = -1;
     fpeg_h5u_begin(&u, path, err, errlen);
     if (!path || !path[0] || !r) {
-        fpeg_h5u_failf(&u, "no output path or result given");
+        fpeg_h5u_failf(&u, FPEG_EINVAL, "no output path or result given");
         goto done;
     }
-    tmp = fpeg_h5u_tmp_path(&u, path);
-    if (!tmp)
-        goto done;
-    f = fpeg_h5u_create(&u, tmp);
+    f = fpeg_h5u_create(&u, &tmp, path);
     if (f < 0)
         goto done;
     if (fpeg_opt_h5_root(&u, f, r, meta) < 0 ||
@@ -279,12 +275,11 @@ int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
          (fpeg_opt_h5_design(&u, f, "best", r, &r->best, r->best_steps) < 0 ||
           fpeg_opt_h5_design(&u, f, "best_refined", r, &r->refined,
                              r->refine_steps) < 0))) {
-        fpeg_h5u_discard(f, tmp);
+        fpeg_h5u_discard(f, &tmp);
         goto done;
     }
-    rc = fpeg_h5u_commit(&u, f, tmp, path);
+    fpeg_h5u_commit(&u, f, &tmp);
 done:
     fpeg_h5u_end(&u);
-    free(tmp);
-    return rc;
+    return u.code;
 }

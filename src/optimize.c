@@ -43,7 +43,7 @@
 #include "design.h"
 
 #define fpeg_opt_fail(err, errlen, ...)                                        \
-    fpeg_failf(err, errlen, FPEG_OPT_EINVAL, __VA_ARGS__)
+    fpeg_failf(err, errlen, FPEG_EINVAL, __VA_ARGS__)
 
 /* Exact-penalty weight in normalised units (objective ~ 1, constraints
  * relative to their bounds). */
@@ -334,7 +334,7 @@ static int fpeg_opt_check_fail(const fpeg_spec *s, const char *key,
         else
             snprintf(err, errlen, "%s: optimize: %s", s->path, msg);
     }
-    return FPEG_OPT_EINVAL;
+    return FPEG_EINVAL;
 }
 
 /* Byte offset of `key:` in the text, 0 if not found. */
@@ -558,7 +558,7 @@ static void fpeg_opt_evals_free(fpeg_opt_evals *e)
     do {                                                                       \
         void *q_ = realloc((ptr), (count) * sizeof *(ptr) + 1);                \
         if (!q_)                                                               \
-            return -1;                                                         \
+            return FPEG_ENOMEM;                                                        \
         (ptr) = q_;                                                            \
     } while (0)
 
@@ -587,7 +587,7 @@ static int fpeg_opt_evals_push(fpeg_opt_evals *e, int start, int index,
 {
     size_t i = e->n, nv = (size_t)e->nvars, nc = (size_t)e->ncons;
     if (fpeg_opt_evals_reserve(e, i + 1))
-        return -1;
+        return FPEG_ENOMEM;
     e->start[i] = start;
     e->index[i] = index;
     if (nv)
@@ -607,7 +607,7 @@ static int fpeg_opt_evals_append(fpeg_opt_evals *d, const fpeg_opt_evals *s)
     if (s->n == 0)
         return 0;
     if (fpeg_opt_evals_reserve(d, d->n + s->n))
-        return -1;
+        return FPEG_ENOMEM;
     memcpy(d->start + i, s->start, s->n * sizeof *s->start);
     memcpy(d->index + i, s->index, s->n * sizeof *s->index);
     if (nv)
@@ -943,7 +943,7 @@ static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
     double cons[FPEG_OUT_COUNT], obj;
     int rc = 0;
     if (!cases || !res || !x) {
-        rc = -1;
+        rc = FPEG_ENOMEM;
         goto done;
     }
     for (i0 = 0; i0 < n; i0 += chunk) {
@@ -967,7 +967,7 @@ static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
             if (fpeg_opt_evals_push(log, -1, (int)(i0 + i),
                                     x + i * (size_t)P->n, obj, cons, feas,
                                     (int)res[i].status)) {
-                rc = -1;
+                rc = FPEG_ENOMEM;
                 goto done;
             }
         }
@@ -1279,7 +1279,7 @@ static int fpeg_opt_fail_nomem(char *err, size_t errlen)
 {
     if (err && errlen)
         snprintf(err, errlen, "optimize: out of memory");
-    return FPEG_OPT_ENOMEM;
+    return FPEG_ENOMEM;
 }
 
 static void fpeg_opt_runs_free(fpeg_opt_run *runs, int k)
@@ -1605,7 +1605,7 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
     fpeg_opt_runs_free(runs, nruns);
     free(u);
     *out = R;
-    return FPEG_OPT_OK;
+    return FPEG_OK;
 
 nomem:
     fpeg_opt_evals_free(&sample);

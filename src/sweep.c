@@ -91,18 +91,18 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
                               char *err, size_t errlen)
 {
     if (!spec || spec->kind == FPEG_SPEC_OPTIMIZE) {
-        fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        fpeg_sweep_fail(err, errlen, FPEG_EINVAL,
                         "not a sweep spec (an optimize spec runs with 'fpeg "
                         "optimize')");
         return NULL;
     }
     if (!out_path || !out_path[0]) {
-        fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL, "no output path given");
+        fpeg_sweep_fail(err, errlen, FPEG_EINVAL, "no output path given");
         return NULL;
     }
     size_t n = fpeg_spec_case_count(spec);
     if (n == 0) {
-        fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL, "'%s' has no cases",
+        fpeg_sweep_fail(err, errlen, FPEG_EINVAL, "'%s' has no cases",
                         spec->path ? spec->path : "<spec>");
         return NULL;
     }
@@ -132,7 +132,7 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
     return w;
 oom:
     fpeg_sweep_destroy(w);
-    fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+    fpeg_sweep_fail(err, errlen, FPEG_ENOMEM,
                     "out of memory for the results of %zu cases", n);
     return NULL;
 }
@@ -189,24 +189,17 @@ const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w)
     return w->results;
 }
 
-static int fpeg_sweep_journal_rc(int rc)
-{
-    if (rc == FPEG_JOURNAL_EBUSY)
-        return FPEG_SWEEP_EBUSY;
-    return rc == FPEG_JOURNAL_EBAD ? FPEG_SWEEP_EINVAL : FPEG_SWEEP_EFAIL;
-}
-
 int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen)
 {
     int rc;
     if (w->journal)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
                                "sweep into '%s' already begun", w->out);
     fpeg_sweep_utc_now(w->info.start_time, sizeof w->info.start_time);
     snprintf(w->info.note, sizeof w->info.note, "%s", note ? note : "");
     w->journal =
         fpeg_journal_create(w->journal_path, &w->info, &rc, err, errlen);
-    return w->journal ? 0 : fpeg_sweep_journal_rc(rc);
+    return w->journal ? 0 : rc;
 }
 
 /* Why a journal does not belong to this sweep, or 0. */
@@ -216,18 +209,18 @@ static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
     const fpeg_spec *s = w->spec;
     const char *jp = w->journal_path;
     if (strcmp(j->spec_sha256, w->info.spec_sha256) != 0)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "spec changed since the interrupted run "
                                "(sha256 %s vs %s)",
                                w->info.spec_sha256, j->spec_sha256);
     if (strcmp(j->cases_sha256, w->info.cases_sha256) != 0)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "cases file '%s' changed since the interrupted "
                                "run (sha256 %s vs %s)",
                                s->cases_path ? s->cases_path : "?",
                                w->info.cases_sha256, j->cases_sha256);
     if (j->ncases != w->info.ncases || j->model != w->info.model)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "journal '%s' is of a sweep of %llu %s cases; "
                                "this one has %llu %s cases",
                                jp, (unsigned long long)j->ncases,
@@ -241,7 +234,7 @@ static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
     FPEG_INTEGRATOR_LIST(FPEG_X)
 #undef FPEG_X
     if (!same)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "journal '%s' was run with other integrator "
                                "settings (steps_per_cycle %d, rtol %g, "
                                "max_cycles %d)",
@@ -254,15 +247,15 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
     fpeg_journal_info *ji;
     int rc;
     if (w->journal)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
                                "sweep into '%s' already begun", w->out);
     ji = malloc(sizeof *ji);
     if (!ji)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL, "out of memory");
+        return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
     fpeg_journal *j = fpeg_journal_open(w->journal_path, ji, &rc, err, errlen);
     if (!j) {
         free(ji);
-        return fpeg_sweep_journal_rc(rc);
+        return rc;
     }
     if ((rc = fpeg_sweep_match(w, ji, err, errlen)) != 0)
         goto fail;
@@ -271,7 +264,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
         fpeg_result r;
         int got = fpeg_journal_next(j, &i, &r, err, errlen);
         if (got < 0) {
-            rc = FPEG_SWEEP_EFAIL;
+            rc = got;
             goto fail;
         }
         if (got == 0)
@@ -279,7 +272,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
         if (i >= w->n) {
             /* A whole record of a case that does not exist: the file is not
              * what it claims; keep what came before. */
-            rc = fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+            rc = fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                  "journal '%s' names case %llu of a sweep of "
                                  "%zu cases",
                                  w->journal_path, (unsigned long long)i, w->n);
@@ -324,7 +317,7 @@ static int fpeg_sweep_reserve(fpeg_sweep *w, size_t m)
     if (r)
         w->slab = r;
     if (!idx || !p || !r)
-        return -1;
+        return FPEG_ENOMEM;
     w->cap = m;
     return 0;
 }
@@ -336,14 +329,14 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
     if (ran)
         *ran = 0;
     if (!w->journal)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
                                "sweep into '%s' not begun", w->out);
     if (max_cases == 0)
         return 0;
     if (max_cases > w->n - w->ndone)
         max_cases = w->n - w->ndone;
     if (fpeg_sweep_reserve(w, max_cases) != 0)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+        return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM,
                                "out of memory for a slab of %zu cases",
                                max_cases);
     while (m < max_cases && w->cursor < w->n) {
@@ -360,7 +353,7 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
                    threads);
     int rc = fpeg_journal_append(w->journal, w->idx, w->slab, m, err, errlen);
     if (rc != 0)
-        return fpeg_sweep_journal_rc(rc);
+        return rc;
     for (size_t k = 0; k < m; k++) {
         w->results[w->idx[k]] = w->slab[k];
         w->done[w->idx[k]] = 1;
@@ -401,7 +394,7 @@ static int fpeg_sweep_layout(const fpeg_spec *s, fpeg_h5_layout *lay,
     if (nv) {
         *cols = malloc(n * nv * sizeof **cols);
         if (!*cols)
-            return -1;
+            return FPEG_ENOMEM;
     }
     for (size_t k = 0; k < nv; k++) {
         const fpeg_param_info *pi =
@@ -431,10 +424,10 @@ int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
     int rc;
 
     if (!w->journal)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
                                "sweep into '%s' not begun", w->out);
     if (w->ndone != w->n)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+        return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
                                "sweep into '%s' has %zu of %zu cases done",
                                w->out, w->ndone, w->n);
     if (meta)
@@ -461,17 +454,17 @@ int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
         m.end_time = end;
     }
     if (fpeg_sweep_layout(s, &lay, coords, &cols) != 0)
-        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL, "out of memory");
+        return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
     rc = fpeg_h5_write_sweep(w->out, &lay, w->results, &m, err, errlen);
     free(cols);
     if (rc != 0)
-        return FPEG_SWEEP_EFAIL;
+        return rc;
     /* The file is in place: the journal has served.  Unlink while holding
      * its lock, then close. */
     rc = fpeg_journal_remove(w->journal_path, err, errlen);
     fpeg_journal_close(w->journal);
     w->journal = NULL;
-    return rc ? FPEG_SWEEP_EFAIL : 0;
+    return rc;
 }
 
 int fpeg_sweep_threads(int requested)

@@ -9,6 +9,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
+#include <glob.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -74,6 +75,19 @@ static int file_exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
+}
+
+/* A temporary file "<path>.tmp*" left beside path. */
+static int tmp_left(const char *path)
+{
+    char pat[1200];
+    glob_t g;
+    int n;
+    snprintf(pat, sizeof pat, "%s.tmp*", path);
+    n = glob(pat, 0, NULL, &g) == 0 ? (int)g.gl_pathc : 0;
+    if (n)
+        globfree(&g);
+    return n;
 }
 
 static void join(char *out, size_t len, const char *dir, const char *name)
@@ -406,7 +420,7 @@ static void test_grid(const char *path)
     fpeg_h5_meta meta;
     fpeg_integrator in;
     fpeg_result *res = make_results(24);
-    char err[512] = "x", tmp[1100];
+    char err[512] = "x";
     const char *axis_names[3] = {"p_intake", "load", "bore"};
     const hsize_t shape[3] = {2, 3, 4};
     hid_t f, scales[3], ds;
@@ -423,8 +437,7 @@ static void test_grid(const char *path)
     CHECK(rc == 0, "grid write: %s", err);
     CHECK(err[0] == '\0', "no message on success: '%s'", err);
     CHECK(fn0 == fn1 && d0 == d1, "HDF5 error printing restored");
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
-    CHECK(!file_exists(tmp), "%s removed", tmp);
+    CHECK(!tmp_left(path), "%s.tmp* removed", path);
     free(res);
     if (rc != 0)
         return;
@@ -795,7 +808,7 @@ static void test_errors(const char *dir)
     fpeg_h5_coord axes[3], dup[2];
     fpeg_h5_layout lay;
     fpeg_result *res = make_results(24);
-    char err[2048], path[1024], tmp[1100];
+    char err[2048], path[1024];
     const char *bad = "/nonexistent-fpeg-dir/sub/out.h5";
     H5E_auto2_t fn0 = NULL, fn1 = NULL;
     void *d0 = NULL, *d1 = NULL;
@@ -807,25 +820,26 @@ static void test_errors(const char *dir)
     /* Unwritable path: -1, the path named, nothing left behind. */
     H5Eget_auto2(H5E_DEFAULT, &fn0, &d0);
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(bad, &lay, res, NULL, err, sizeof err) == -1,
+    CHECK(fpeg_h5_write_sweep(bad, &lay, res, NULL, err, sizeof err) ==
+              FPEG_EIO,
           "unwritable path fails");
     H5Eget_auto2(H5E_DEFAULT, &fn1, &d1);
     CHECK(fn0 == fn1 && d0 == d1, "HDF5 error printing restored after error");
     CHECK(strstr(err, bad) != NULL, "message names the path: '%s'", err);
-    CHECK(strstr(err, "H5Fcreate") != NULL, "message names the call: '%s'",
-          err);
+    CHECK(strstr(err, "cannot create") != NULL,
+          "message names the failure: '%s'", err);
     printf("unwritable path -> %s\n", err);
 
     /* Path is a directory: the rename fails, the tmp file is removed. */
     join(path, sizeof path, dir, "a_directory.h5");
     mkdir(path, 0755);
-    snprintf(tmp, sizeof tmp, "%s.tmp", path);
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == -1,
+    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) ==
+              FPEG_EIO,
           "writing over a directory fails");
     CHECK(strstr(err, path) && strstr(err, "rename"),
           "message names the path and rename: '%s'", err);
-    CHECK(!file_exists(tmp), "tmp removed after a failed rename");
+    CHECK(!tmp_left(path), "tmp removed after a failed rename");
     printf("directory path -> %s\n", err);
     rmdir(path);
 
@@ -833,7 +847,7 @@ static void test_errors(const char *dir)
     join(path, sizeof path, dir, "never.h5");
     unlink(path);
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, NULL, NULL, err, sizeof err) == -1,
+    CHECK(fpeg_h5_write_sweep(path, &lay, NULL, NULL, err, sizeof err) == FPEG_EINVAL,
           "NULL results rejected");
     CHECK(strstr(err, "no results") != NULL, "'%s'", err);
     dup[0] = axes[0];
@@ -842,12 +856,12 @@ static void test_errors(const char *dir)
     lay.dims = dup;
     lay.ndims = 2;
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == -1,
+    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == FPEG_EINVAL,
           "duplicate axis rejected");
     CHECK(strstr(err, "'p_intake' appears twice") != NULL, "'%s'", err);
     dup[1].name = "a/b";
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == -1,
+    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == FPEG_EINVAL,
           "bad name rejected");
     CHECK(strstr(err, "a/b") != NULL, "'%s'", err);
     {
@@ -856,18 +870,18 @@ static void test_errors(const char *dir)
         cases_layout(&cl, vars, 5, cases_stroke, cases_cr);
         vars[1].n = 4;
         err[0] = '\0';
-        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) == -1,
+        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) == FPEG_EINVAL,
               "length mismatch rejected");
         CHECK(strstr(err, "'compression_ratio' has 4 values for 5 cases") !=
                   NULL,
               "'%s'", err);
         vars[1].n = 5;
         vars[1].name = "case";
-        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) == -1,
+        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) == FPEG_EINVAL,
               "reserved name rejected");
     }
     CHECK(!file_exists(path), "no file after layout errors");
-    CHECK(fpeg_h5_write_sweep("", &lay, res, NULL, NULL, 0) == -1,
+    CHECK(fpeg_h5_write_sweep("", &lay, res, NULL, NULL, 0) == FPEG_EINVAL,
           "empty path rejected (err may be NULL)");
 
     /* Atomic replacement: a second write replaces the first file. */

@@ -41,7 +41,7 @@ static fpeg_opt_result *run(const fpeg_spec *s, int threads)
     fpeg_opt_options_default(&o);
     o.threads = threads;
     rc = fpeg_optimize(s, &o, &r, err, sizeof err);
-    CHECK(rc == FPEG_OPT_OK && r != NULL, "fpeg_optimize: %d %s", rc, err);
+    CHECK(rc == FPEG_OK && r != NULL, "fpeg_optimize: %d %s", rc, err);
     return r;
 }
 
@@ -409,7 +409,7 @@ static void test_stops(void)
         return;
     fpeg_opt_options_default(&o);
     o.interrupt = &flag;
-    CHECK(fpeg_optimize(s, &o, &r, err, sizeof err) == FPEG_OPT_OK, "%s", err);
+    CHECK(fpeg_optimize(s, &o, &r, err, sizeof err) == FPEG_OK, "%s", err);
     if (r) {
         CHECK(r->stop == FPEG_OPT_STOP_INTERRUPTED, "stop %s",
               fpeg_opt_stop_str(r->stop));
@@ -446,10 +446,10 @@ static void expect_error(const char *text, const char *want)
     if (!s)
         return;
     rc = fpeg_opt_check(s, err, sizeof err);
-    CHECK(rc == FPEG_OPT_EINVAL, "no error for '%s'", want);
+    CHECK(rc == FPEG_EINVAL, "no error for '%s'", want);
     CHECK(strstr(err, want) != NULL, "message '%s', expected '%s'", err, want);
     rc = fpeg_optimize(s, NULL, &r, err, sizeof err);
-    CHECK(rc == FPEG_OPT_EINVAL && r == NULL, "fpeg_optimize ran: %d", rc);
+    CHECK(rc == FPEG_EINVAL && r == NULL, "fpeg_optimize ran: %d", rc);
     fpeg_spec_destroy(s);
 }
 

@@ -5,6 +5,7 @@ statuses (infeasible 1, bad specs 2 with FILE:LINE:COLUMN, an existing file
 without --force 2), the default output name, the thread count not changing
 the answer, and SIGINT / max_time stopping cleanly with the best so far.
 """
+import glob
 import json
 import os
 import signal
@@ -82,7 +83,7 @@ def prototype():
     check(d["refined_steps_per_cycle"] == 4 * d["steps_per_cycle"], "prototype: refined steps")
     check(abs(d["refined"]["power"] - o["power"]) <= 1e-4 * o["power"],
           "prototype: refined power %g vs %g" % (d["refined"]["power"], o["power"]))
-    check(not os.path.exists(out + ".tmp"), "prototype: %s.tmp left behind" % out)
+    check(not glob.glob(out + ".tmp*"), "prototype: %s.tmp* left behind" % out)
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")

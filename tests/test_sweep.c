@@ -158,7 +158,7 @@ static void test_journal(void)
 
     /* A second open of a held journal is refused (flock per open file). */
     fpeg_journal *j2 = fpeg_journal_open(path, &out, &rc, err, sizeof err);
-    CHECK(!j2 && rc == FPEG_JOURNAL_EBUSY && strstr(err, "in use"),
+    CHECK(!j2 && rc == FPEG_EBUSY && strstr(err, "in use"),
           "second open: rc %d '%s'", rc, err);
     fpeg_journal_close(j2);
     fpeg_journal_close(j);
@@ -220,7 +220,7 @@ static void test_journal(void)
     /* A damaged header (a byte of the note) is refused. */
     flip_byte(path, hsize - 12);
     j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
-    CHECK(!j && rc == FPEG_JOURNAL_EBAD && strstr(err, "damaged header"),
+    CHECK(!j && rc == FPEG_EBADFILE && strstr(err, "damaged header"),
           "damaged header: rc %d '%s'", rc, err);
     fpeg_journal_close(j);
 
@@ -228,7 +228,7 @@ static void test_journal(void)
     flip_byte(path, hsize - 12);
     flip_byte(path, 8);
     j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
-    CHECK(!j && rc == FPEG_JOURNAL_EBAD && strstr(err, "format version"),
+    CHECK(!j && rc == FPEG_EBADFILE && strstr(err, "format version"),
           "version: rc %d '%s'", rc, err);
     fpeg_journal_close(j);
 
@@ -240,12 +240,12 @@ static void test_journal(void)
         fclose(f);
     }
     j = fpeg_journal_open(path, &out, &rc, err, sizeof err);
-    CHECK(!j && rc == FPEG_JOURNAL_EBAD && strstr(err, "not an fpeg"),
+    CHECK(!j && rc == FPEG_EBADFILE && strstr(err, "not an fpeg"),
           "foreign: rc %d '%s'", rc, err);
     fpeg_journal_close(j);
     j = fpeg_journal_open("/nonexistent/dir/x.partial", &out, &rc, err,
                           sizeof err);
-    CHECK(!j && rc == FPEG_JOURNAL_EIO && strstr(err, "x.partial"),
+    CHECK(!j && rc == FPEG_EIO && strstr(err, "x.partial"),
           "missing: rc %d '%s'", rc, err);
 
     CHECK(fpeg_journal_remove(path, err, sizeof err) == 0, "remove: %s", err);
@@ -344,19 +344,19 @@ static void test_sweep_runs(void)
     if (!w)
         goto done;
     size_t ran;
-    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_SWEEP_EINVAL,
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_ESTATE,
           "finish before begin");
-    CHECK(fpeg_sweep_step(w, 5, 1, &ran, err, sizeof err) == FPEG_SWEEP_EINVAL,
+    CHECK(fpeg_sweep_step(w, 5, 1, &ran, err, sizeof err) == FPEG_ESTATE,
           "step before begin");
     CHECK(fpeg_sweep_begin(w, "first run", err, sizeof err) == 0, "%s", err);
     /* A second sweep into the same output is refused while this one runs. */
     fpeg_sweep *busy = fpeg_sweep_create(s, out, err, sizeof err);
     if (busy) {
         int rc = fpeg_sweep_begin(busy, NULL, err, sizeof err);
-        CHECK(rc == FPEG_SWEEP_EBUSY && strstr(err, "in use"),
+        CHECK(rc == FPEG_EBUSY && strstr(err, "in use"),
               "second begin: rc %d '%s'", rc, err);
         rc = fpeg_sweep_resume(busy, err, sizeof err);
-        CHECK(rc == FPEG_SWEEP_EBUSY, "second resume: rc %d '%s'", rc, err);
+        CHECK(rc == FPEG_EBUSY, "second resume: rc %d '%s'", rc, err);
         fpeg_sweep_destroy(busy);
     }
     char start[40];
@@ -367,7 +367,7 @@ static void test_sweep_runs(void)
           "%s", err);
     CHECK(fpeg_sweep_step(w, 5, 2, &ran, err, sizeof err) == 0 && ran == 5,
           "%s", err);
-    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_SWEEP_EINVAL &&
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_ESTATE &&
               strstr(err, "10 of 12"),
           "finish with 10 of 12 done: '%s'", err);
     fpeg_sweep_destroy(w);
@@ -382,7 +382,7 @@ static void test_sweep_runs(void)
         CHECK(w2 != NULL, "%s", err);
         if (w2) {
             int rc = fpeg_sweep_resume(w2, err, sizeof err);
-            CHECK(rc == FPEG_SWEEP_EINVAL &&
+            CHECK(rc == FPEG_EBADFILE &&
                       strstr(err, "spec changed since the interrupted run") &&
                       strstr(err, s->sha256) && strstr(err, s2->sha256),
                   "changed spec: rc %d '%s'", rc, err);
@@ -418,7 +418,7 @@ static void test_sweep_runs(void)
     w = fpeg_sweep_create(s, out, err, sizeof err);
     if (w) {
         int rc = fpeg_sweep_resume(w, err, sizeof err);
-        CHECK(rc == FPEG_SWEEP_EFAIL && strstr(err, ".partial"),
+        CHECK(rc == FPEG_EIO && strstr(err, ".partial"),
               "no journal: rc %d '%s'", rc, err);
         fpeg_sweep_destroy(w);
     }

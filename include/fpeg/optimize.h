@@ -6,7 +6,7 @@
  *   fpeg_spec *s = fpeg_spec_load(path, FPEG_SPEC_EXPECT_OPTIMIZE, err, n);
  *   fpeg_opt_options o;  fpeg_opt_options_default(&o);
  *   fpeg_opt_result *r;
- *   if (fpeg_optimize(s, &o, &r, err, n) == FPEG_OPT_OK && r->found)
+ *   if (fpeg_optimize(s, &o, &r, err, n) == FPEG_OK && r->found)
  *       ... r->best_x, r->best, r->refined ...
  *   fpeg_opt_result_destroy(r);
  *
@@ -57,6 +57,7 @@
 #include <stdint.h>
 
 #include "fpeg/engine.h"
+#include "fpeg/error.h"
 #include "fpeg/h5out.h"
 #include "fpeg/params.h"
 #include "fpeg/spec.h"
@@ -65,13 +66,6 @@
 extern "C" {
 #endif
 
-/* Return codes of fpeg_optimize and fpeg_opt_check. */
-enum {
-    FPEG_OPT_OK = 0,
-    FPEG_OPT_EINVAL =
-        -1, /* the spec asks for something the optimizer can't do */
-    FPEG_OPT_ENOMEM = -2
-};
 
 /* Why the search ended.  Precedence when several apply: interrupted, then
  * max_time, then max_evals, then converged. */
@@ -184,12 +178,12 @@ typedef struct {
 
 /* Checks what the parser leaves to the optimizer: a known, derivative-free
  * algorithm; objective and constraints defined for the model; at most
- * FPEG_SPEC_SOBOL_MAX_DIM variables.  0, or FPEG_OPT_EINVAL with
+ * FPEG_SPEC_SOBOL_MAX_DIM variables.  0, or FPEG_EINVAL with
  * "FILE:LINE:COLUMN: message" (or "FILE: optimize: ..." where the key cannot
  * be located in the text) in err. */
 int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen);
 
-/* Runs the search.  FPEG_OPT_OK with *out set (found may still be 0: nothing
+/* Runs the search.  FPEG_OK with *out set (found may still be 0: nothing
  * feasible; see failure), or an error code with a message in err and *out
  * NULL.  o NULL: the defaults. */
 int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *o,
@@ -208,9 +202,9 @@ int fpeg_opt_active(const fpeg_opt_result *r, int j, const fpeg_result *res,
 const char *fpeg_opt_format(char *buf, size_t len, fpeg_dim dim, double si);
 
 /* Writes every evaluation, the best design and its refinement to path (HDF5,
- * netCDF-4 compatible: dimension `eval`), atomically through <path>.tmp.
- * meta as for sweep files (title defaults to "fpeg optimize").  0, or -1
- * with a message naming the file in err. */
+ * netCDF-4 compatible: dimension `eval`), atomically as fpeg_h5_write_sweep
+ * does.  meta as for sweep files (title defaults to "fpeg optimize").
+ * FPEG_OK, or an fpeg_err with a message naming the file in err. */
 int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
                       const fpeg_h5_meta *meta, char *err, size_t errlen);
 

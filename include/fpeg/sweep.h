@@ -23,6 +23,7 @@
 #include <stddef.h>
 
 #include "fpeg/engine.h"
+#include "fpeg/error.h"
 #include "fpeg/h5out.h"
 #include "fpeg/spec.h"
 
@@ -30,13 +31,12 @@
 extern "C" {
 #endif
 
-/* Return codes besides 0: a failing system or HDF5 call, out of memory ... */
-#define FPEG_SWEEP_EFAIL (-1)
-/* ... or something the user can fix: a journal of another sweep or one
- * this build cannot read, finish before all cases are done ... */
-#define FPEG_SWEEP_EINVAL (-2)
-/* ... or a journal that another process (another sweep) holds. */
-#define FPEG_SWEEP_EBUSY (-3)
+/* Return codes (fpeg/error.h): FPEG_OK; FPEG_EIO (a failing system or HDF5
+ * call); FPEG_ENOMEM; FPEG_EINVAL (a spec or path that cannot be swept);
+ * FPEG_EBADFILE (a journal of another sweep, one this build cannot read, or
+ * one that is not a regular file); FPEG_EBUSY (a journal another process,
+ * another sweep, holds); FPEG_ESTATE (begin twice, step or finish before
+ * begin, finish before all cases are done). */
 
 typedef struct fpeg_sweep fpeg_sweep;
 
@@ -71,7 +71,7 @@ const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w);
 int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen);
 /* Opens the journal of an interrupted run, checks it belongs to this sweep
  * (same spec sha256, CSV sha256, case count, model and integrator: otherwise
- * FPEG_SWEEP_EINVAL, e.g. "spec changed since the interrupted run (sha256 A
+ * FPEG_EBADFILE, e.g. "spec changed since the interrupted run (sha256 A
  * vs B)"), takes over its results and drops a torn last record. */
 int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen);
 

@@ -2,6 +2,7 @@
 #ifndef FPEG_CLI_H
 #define FPEG_CLI_H
 
+#include <signal.h>
 #include <stdio.h>
 
 #include "fpeg/engine.h"
@@ -12,6 +13,26 @@ int fpeg_cli_optimize(int argc, char **argv);
 
 /* Exit statuses. */
 enum { FPEG_EXIT_OK = 0, FPEG_EXIT_FAIL = 1, FPEG_EXIT_USAGE = 2 };
+
+/* The exit status for a library error code (fpeg/error.h): 2 for what the
+ * user can fix (FPEG_EINVAL; FPEG_EBADFILE, a journal or file of theirs;
+ * FPEG_EBUSY, their own other run; FPEG_ESTATE), 1 for the rest (a failing
+ * system or HDF5 call, out of memory). */
+int fpeg_cli_exit_status(int rc);
+
+/* SIGINT and SIGTERM: the one piece of process state a signal handler may
+ * touch (C11 7.14.1.1), which signal asked the run to stop, 0 for none.
+ * fpeg_cli_signals_catch clears it and installs the handler with
+ * SA_RESETHAND, so a second signal is not caught and kills the process;
+ * fpeg_cli_signals_restore puts back what was there. */
+extern volatile sig_atomic_t fpeg_cli_signal;
+typedef struct {
+    struct sigaction old_int, old_term;
+} fpeg_cli_signals;
+void fpeg_cli_signals_catch(fpeg_cli_signals *s);
+void fpeg_cli_signals_restore(const fpeg_cli_signals *s);
+/* The documented status of a run stopped by sig: 130 (SIGINT), 143. */
+int fpeg_cli_signal_status(int sig);
 
 /* Applies "NAME=VALUE" (value may carry units) to p.  Returns 0 or -1 with a
  * message naming the parameter. */

@@ -9,6 +9,52 @@
 #include <sys/stat.h>
 
 #include "cli.h"
+#include "fpeg/error.h"
+
+volatile sig_atomic_t fpeg_cli_signal = 0;
+
+static void fpeg_cli_on_signal(int sig)
+{
+    fpeg_cli_signal = sig;
+}
+
+void fpeg_cli_signals_catch(fpeg_cli_signals *s)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = fpeg_cli_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    fpeg_cli_signal = 0;
+    sigaction(SIGINT, &sa, &s->old_int);
+    sigaction(SIGTERM, &sa, &s->old_term);
+}
+
+void fpeg_cli_signals_restore(const fpeg_cli_signals *s)
+{
+    sigaction(SIGINT, &s->old_int, NULL);
+    sigaction(SIGTERM, &s->old_term, NULL);
+}
+
+int fpeg_cli_signal_status(int sig)
+{
+    return sig == SIGTERM ? 143 : 130;
+}
+
+int fpeg_cli_exit_status(int rc)
+{
+    switch (rc) {
+    case FPEG_OK:
+        return FPEG_EXIT_OK;
+    case FPEG_EINVAL:
+    case FPEG_EBADFILE:
+    case FPEG_EBUSY:
+    case FPEG_ESTATE:
+        return FPEG_EXIT_USAGE;
+    default:
+        return FPEG_EXIT_FAIL;
+    }
+}
 
 int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
                  size_t errlen)

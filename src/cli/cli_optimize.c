@@ -18,16 +18,6 @@
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
 
-/* The one piece of process state a signal handler may touch (C11 7.14.1.1):
- * which signal asked the search to stop, 0 for none.  The library polls it
- * at every evaluation. */
-static volatile sig_atomic_t fpeg_optimize_signal = 0;
-
-static void fpeg_optimize_on_signal(int sig)
-{
-    fpeg_optimize_signal = sig;
-}
-
 static void optimize_usage(FILE *f)
 {
     fprintf(
@@ -296,7 +286,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     fpeg_opt_options op;
     fpeg_opt_result *r = NULL;
     fpeg_h5_meta meta;
-    struct sigaction sa, old_int, old_term;
+    fpeg_cli_signals sigs;
     char *out;
     FILE *probe;
 
@@ -410,22 +400,15 @@ int fpeg_cli_optimize(int argc, char **argv)
 
     fpeg_opt_options_default(&op);
     op.threads = threads;
-    op.interrupt = &fpeg_optimize_signal;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = fpeg_optimize_on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART | SA_RESETHAND; /* a second signal kills */
-    fpeg_optimize_signal = 0;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
+    op.interrupt = &fpeg_cli_signal; /* polled at every evaluation */
+    fpeg_cli_signals_catch(&sigs); /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
-    if (rc != FPEG_OPT_OK) {
+    fpeg_cli_signals_restore(&sigs);
+    if (rc != FPEG_OK) {
         fprintf(stderr, "%s\n", err);
         free(out);
         fpeg_spec_destroy(s);
-        return rc == FPEG_OPT_EINVAL ? FPEG_EXIT_USAGE : FPEG_EXIT_FAIL;
+        return fpeg_cli_exit_status(rc);
     }
     fpeg_sweep_utc_now(end, sizeof end);
 
@@ -497,8 +480,8 @@ int fpeg_cli_optimize(int argc, char **argv)
         if (status == FPEG_EXIT_OK)
             status = FPEG_EXIT_FAIL;
     }
-    if (r->stop == FPEG_OPT_STOP_INTERRUPTED && fpeg_optimize_signal)
-        status = fpeg_optimize_signal == SIGTERM ? 143 : 130;
+    if (r->stop == FPEG_OPT_STOP_INTERRUPTED && fpeg_cli_signal)
+        status = fpeg_cli_signal_status(fpeg_cli_signal);
     fpeg_opt_result_destroy(r);
     free(out);
     fpeg_spec_destroy(s);

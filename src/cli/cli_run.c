@@ -7,8 +7,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cli.h"
+#include "fileio.h"
 
 static void run_usage(FILE *f)
 {
@@ -219,12 +221,21 @@ int fpeg_cli_run(int argc, char **argv)
 
     fpeg_result r;
     if (trace) {
-        char tmp[4096];
-        snprintf(tmp, sizeof tmp, "%s.tmp", trace);
-        trace_ctx t = {fopen(tmp, "w")};
+        /* A fresh temporary file beside the trace (never through a
+         * symbolic link), renamed over it once written and synced. */
+        fpeg_fileio_tmp tmp;
+        if (fpeg_fileio_tmp_open(&tmp, trace, err, sizeof err) != 0) {
+            fprintf(stderr, "fpeg: run: cannot write trace: %s\n", err);
+            return FPEG_EXIT_FAIL;
+        }
+        int fd = dup(tmp.fd);
+        trace_ctx t = {fd >= 0 ? fdopen(fd, "w") : NULL};
         if (!t.f) {
-            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", tmp,
-                    strerror(errno));
+            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n",
+                    tmp.tmp, strerror(errno));
+            if (fd >= 0)
+                close(fd);
+            fpeg_fileio_tmp_discard(&tmp);
             return FPEG_EXIT_FAIL;
         }
         fprintf(t.f, "# fpeg %s (%s)\n# model: %s\n# params:", fpeg_version(),
@@ -237,10 +248,14 @@ int fpeg_cli_run(int argc, char **argv)
                 in.steps_per_cycle);
         fpeg_run_case_traced(model, &in, &p, &r, trace_row, &t);
         fprintf(t.f, "# status: %s\n", fpeg_status_str(r.status));
-        if (fclose(t.f) != 0 || rename(tmp, trace) != 0) {
-            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", trace,
-                    strerror(errno));
-            remove(tmp);
+        if (fclose(t.f) != 0) {
+            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n",
+                    tmp.tmp, strerror(errno));
+            fpeg_fileio_tmp_discard(&tmp);
+            return FPEG_EXIT_FAIL;
+        }
+        if (fpeg_fileio_tmp_commit(&tmp, err, sizeof err) != 0) {
+            fprintf(stderr, "fpeg: run: cannot write trace: %s\n", err);
             return FPEG_EXIT_FAIL;
         }
     } else {

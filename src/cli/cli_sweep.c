@@ -25,15 +25,6 @@
 /* Seconds between progress lines when stderr is not a terminal. */
 #define FPEG_LOG_INTERVAL 5.0
 
-/* The one piece of process state a signal handler may touch (C11 7.14.1.1):
- * which signal asked us to stop, 0 for none. */
-static volatile sig_atomic_t fpeg_sweep_signal = 0;
-
-static void fpeg_sweep_on_signal(int sig)
-{
-    fpeg_sweep_signal = sig;
-}
-
 static void sweep_usage(FILE *f)
 {
     fprintf(
@@ -385,12 +376,12 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     if (resume) {
         rc = fpeg_sweep_resume(w, err, sizeof err);
         if (rc != 0) {
-            if (rc == FPEG_SWEEP_EINVAL)
+            if (rc == FPEG_EBADFILE)
                 fprintf(stderr, "fpeg: sweep: %s; rerun with --force\n", err);
             else
                 fprintf(stderr, "fpeg: sweep: %s\n", err);
             fpeg_sweep_destroy(w);
-            return rc == FPEG_SWEEP_EFAIL ? FPEG_EXIT_FAIL : FPEG_EXIT_USAGE;
+            return fpeg_cli_exit_status(rc);
         }
         if (!o->quiet) {
             fprintf(stderr, "fpeg: sweep: resuming '%s': %zu of %zu cases done",
@@ -408,20 +399,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         if (rc != 0) {
             fprintf(stderr, "fpeg: sweep: %s\n", err);
             fpeg_sweep_destroy(w);
-            return rc == FPEG_SWEEP_EFAIL ? FPEG_EXIT_FAIL : FPEG_EXIT_USAGE;
+            return fpeg_cli_exit_status(rc);
         }
     }
 
-    struct sigaction sa, old_int, old_term;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = fpeg_sweep_on_signal;
-    sigemptyset(&sa.sa_mask);
-    /* SA_RESETHAND: a second signal is not caught, so a second ^C stops at
-     * once (the journal is still good up to its last whole record). */
-    sa.sa_flags = SA_RESTART | SA_RESETHAND;
-    fpeg_sweep_signal = 0;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
+    /* A second signal is not caught, so a second ^C stops at once (the
+     * journal is still good up to its last whole record). */
+    fpeg_cli_signals sigs;
+    fpeg_cli_signals_catch(&sigs);
 
     progress pr = {isatty(STDERR_FILENO), o->quiet, now_s(), 0.0,
                    fpeg_sweep_done(w)};
@@ -429,7 +414,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     size_t slab = (size_t)threads * FPEG_LANES * 8;
     int status = FPEG_EXIT_OK;
     while (fpeg_sweep_done(w) < n) {
-        if (fpeg_sweep_signal)
+        if (fpeg_cli_signal)
             break;
         size_t ran;
         double t = now_s();
@@ -442,7 +427,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         slab = next_slab(slab, ran, now_s() - t, threads);
         progress_show(&pr, fpeg_sweep_done(w), n, 0);
     }
-    int sig = fpeg_sweep_signal;
+    int sig = fpeg_cli_signal;
     if (status == FPEG_EXIT_OK && fpeg_sweep_done(w) < n) {
         /* Stopped by a signal: the journal holds every finished slab. */
         if (pr.tty && !pr.quiet)
@@ -456,7 +441,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
                 "fpeg: sweep: interrupted after %zu of %zu cases; resume "
                 "with: %s\n",
                 fpeg_sweep_done(w), n, again);
-        status = sig == SIGTERM ? 143 : 130;
+        status = fpeg_cli_signal_status(sig);
     }
     if (status == FPEG_EXIT_OK) {
         progress_show(&pr, n, n, 1);
@@ -485,8 +470,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
             printf("wrote %s (%zu cases: %s) in %s\n", out, n, counts, el);
         }
     }
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
+    fpeg_cli_signals_restore(&sigs);
     fpeg_sweep_destroy(w);
     return status;
 }
