@@ -62,7 +62,16 @@ if [ -s "$TMP/tr.csv" ] && grep -q "^t,x,v,p_l,p_r$" "$TMP/tr.csv" && grep -q "^
 else
     bad "trace file"
 fi
-[ ! -e "$TMP/tr.csv.tmp" ] && ok || bad "trace tmp left behind"
+ls "$TMP"/tr.csv.tmp* >/dev/null 2>&1 && bad "trace tmp left behind" || ok
+# a symlinked T.csv.tmp: the trace is written to T.csv only, the link's
+# target keeps its contents (issue 14)
+printf 'victim\n' > "$TMP/victim.txt"
+rm -f "$TMP/tr2.csv" "$TMP/tr2.csv.tmp"
+ln -s "$TMP/victim.txt" "$TMP/tr2.csv.tmp"
+"$BIN" run --set eta_comb=0.5 --trace "$TMP/tr2.csv" >/dev/null && ok || bad "trace beside a symlinked tmp"
+[ "$(cat "$TMP/victim.txt")" = "victim" ] && ok || bad "trace written through a symlinked tmp"
+[ -L "$TMP/tr2.csv.tmp" ] && ok || bad "trace tmp link replaced"
+[ -f "$TMP/tr2.csv" ] && [ ! -L "$TMP/tr2.csv" ] && grep -q "^t,x,v,p_l,p_r$" "$TMP/tr2.csv" && ok || bad "trace beside a symlink not written"
 
 # sweep and optimize refuse an output that is a directory before any work
 mkdir -p "$TMP/a_directory"

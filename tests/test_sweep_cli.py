@@ -541,6 +541,49 @@ def test_output_rules():
           "unwritable output: rc %d %r" % (p.returncode, p.stderr))
 
 
+def test_symlinks():
+    """Issue 14 item 3: no temporary or journal file is written through a
+    symbolic link; the link's target keeps its contents."""
+    section("symlinked tmp and journal")
+    spec = write("links.yaml", "model: otto\nparameters: {eta_comb: 0.5}\n"
+                 "axes:\n  load: {values: [300, 400]}\n")
+    victim = write("victim.txt", "victim: must stay as it is\n")
+
+    def victim_ok(tag):
+        with open(victim) as f:
+            check(f.read() == "victim: must stay as it is\n",
+                  "%s: the link's target was written" % tag)
+
+    # OUT.h5.tmp a link: the run writes only OUT.h5, the link stays a link.
+    out = os.path.join(TMP, "links.h5")
+    os.symlink(victim, out + ".tmp")
+    p = fpeg(["sweep", spec, "-o", out, "-q"])
+    check(p.returncode == 0, "symlinked OUT.h5.tmp: rc %d %r" % (p.returncode, p.stderr))
+    victim_ok("OUT.h5.tmp")
+    check(os.path.islink(out + ".tmp"), "OUT.h5.tmp link left alone")
+    check(h5py.is_hdf5(out) and not os.path.islink(out), "OUT.h5 written as a file")
+    os.unlink(out + ".tmp")
+    # OUT.h5.partial a link, with --force: refused with a clear message,
+    # nothing truncated, no output.
+    out2 = os.path.join(TMP, "links2.h5")
+    os.symlink(victim, out2 + ".partial")
+    for extra in (["--force"], ["--resume"], []):
+        p = fpeg(["sweep", spec, "-o", out2, "-q"] + extra)
+        check(p.returncode == 2 and "links2.h5.partial" in p.stderr and
+              ("symbolic link" in p.stderr or not extra),
+              "symlinked journal %s: rc %d %r" % (extra, p.returncode, p.stderr))
+        victim_ok("OUT.h5.partial %s" % extra)
+        check(not os.path.exists(out2), "no output beside a symlinked journal")
+    check(os.path.islink(out2 + ".partial"), "journal link left alone")
+    # A dangling link as the journal: not created through either.
+    gone = os.path.join(TMP, "created_through_link.txt")
+    out3 = os.path.join(TMP, "links3.h5")
+    os.symlink(gone, out3 + ".partial")
+    p = fpeg(["sweep", spec, "-o", out3, "-q", "--force"])
+    check(p.returncode == 2 and not os.path.exists(gone),
+          "dangling journal link: rc %d %r" % (p.returncode, p.stderr))
+
+
 def test_check_fig3():
     section("sweep check sweeps/fig3.yaml")
     path = os.path.join(SRC, "sweeps", "fig3.yaml")
@@ -631,6 +674,7 @@ def main():
     test_threads_identical()
     test_bad_specs()
     test_output_rules()
+    test_symlinks()
     test_check_fig3()
     test_design()
     test_interrupt_and_resume()
