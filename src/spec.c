@@ -185,14 +185,77 @@ static const char *fpeg_scalar(const fpeg_spec_ctx *c, yaml_node_t *n,
     return fpeg_text(n);
 }
 
-/* Checks that n is a mapping whose keys are names, each once, and (when
- * allowed is not NULL) each one of allowed.  where: "in axis 'stroke'" or
- * NULL at the top level. */
-static int fpeg_check_mapping(const fpeg_spec_ctx *c, yaml_node_t *n,
-                              const char *where, const char *const *allowed,
-                              int nallowed)
+/* A key's position in its mapping, for the duplicate scan. */
+typedef struct {
+    const char *name;
+    size_t i;
+} fpeg_spec_key;
+
+static int fpeg_spec_key_cmp(const void *a, const void *b)
 {
-    yaml_node_pair_t *a, *b;
+    const fpeg_spec_key *x = a, *y = b;
+    int d = strcmp(x->name, y->name);
+    if (d)
+        return d;
+    return (x->i > y->i) - (x->i < y->i);
+}
+
+/* Names written twice in mapping n: sorts (name, position) pairs, O(n log
+ * n).  Reports the earliest-written repeat against the name's first
+ * occurrence, as a pairwise scan in document order would. */
+static int fpeg_check_duplicates(const fpeg_spec_ctx *c, yaml_node_t *n,
+                                 const char *where)
+{
+    yaml_node_pair_t *pairs = n->data.mapping.pairs.start;
+    size_t np = (size_t)(n->data.mapping.pairs.top - pairs), dup = 0,
+           first = 0;
+    int found = 0;
+    fpeg_spec_key *k;
+    if (np < 2)
+        return 0;
+    k = malloc(np * sizeof *k);
+    if (!k)
+        return fpeg_spec_fail(c, n, "out of memory");
+    for (size_t i = 0; i < np; i++) {
+        k[i].name = fpeg_text(fpeg_node(c, pairs[i].key));
+        k[i].i = i;
+    }
+    qsort(k, np, sizeof *k, fpeg_spec_key_cmp);
+    for (size_t j = 1, g = 0; j < np; j++) {
+        if (strcmp(k[j].name, k[g].name) != 0) {
+            g = j;
+            continue;
+        }
+        if (j == g + 1 && (!found || k[j].i < dup)) {
+            first = k[g].i;
+            dup = k[j].i;
+            found = 1;
+        }
+    }
+    free(k);
+    if (found) {
+        yaml_node_t *kd = fpeg_node(c, pairs[dup].key);
+        yaml_node_t *k0 = fpeg_node(c, pairs[first].key);
+        return fpeg_spec_fail(c, kd, "duplicate key '%s'%s%s (first at line %zu)",
+                              fpeg_text(kd), where ? " in " : "",
+                              where ? where : "", fpeg_line(k0));
+    }
+    return 0;
+}
+
+/* How a mapping's keys are checked besides being names: against a list
+ * (allowed), or as names of parameters or outputs. */
+typedef int (*fpeg_spec_key_check)(const fpeg_spec_ctx *c, yaml_node_t *k);
+
+/* Checks that n is a mapping whose keys are names, each one of allowed
+ * (when allowed is not NULL) and accepted by check (when not NULL), then
+ * that no name is written twice: a wrong name is reported before a
+ * repeated one.  where: "in axis 'stroke'" or NULL at the top level. */
+static int fpeg_check_keys(const fpeg_spec_ctx *c, yaml_node_t *n,
+                           const char *where, const char *const *allowed,
+                           int nallowed, fpeg_spec_key_check check)
+{
+    yaml_node_pair_t *a;
     char hint[256];
     if (n->type != YAML_MAPPING_NODE) {
         if (where)
@@ -212,15 +275,8 @@ static int fpeg_check_mapping(const fpeg_spec_ctx *c, yaml_node_t *n,
             return fpeg_spec_fail(c, k, "a key must be a name, found %s",
                                   fpeg_node_what(k));
         name = fpeg_text(k);
-        for (b = n->data.mapping.pairs.start; b < a; b++) {
-            yaml_node_t *k0 = fpeg_node(c, b->key);
-            if (strcmp(fpeg_text(k0), name) == 0)
-                return fpeg_spec_fail(c, k,
-                                      "duplicate key '%s'%s%s (first at line "
-                                      "%zu)",
-                                      name, where ? " in " : "",
-                                      where ? where : "", fpeg_line(k0));
-        }
+        if (check && check(c, k) < 0)
+            return -1;
         if (allowed) {
             int found = 0;
             for (int i = 0; i < nallowed && !found; i++)
@@ -233,7 +289,14 @@ static int fpeg_check_mapping(const fpeg_spec_ctx *c, yaml_node_t *n,
             }
         }
     }
-    return 0;
+    return fpeg_check_duplicates(c, n, where);
+}
+
+static int fpeg_check_mapping(const fpeg_spec_ctx *c, yaml_node_t *n,
+                              const char *where, const char *const *allowed,
+                              int nallowed)
+{
+    return fpeg_check_keys(c, n, where, allowed, nallowed, NULL);
 }
 
 /* The value under key `name` of mapping n, or NULL; *key gets the key node. */
@@ -419,6 +482,17 @@ static int fpeg_spec_output(const fpeg_spec_ctx *c, yaml_node_t *n,
     return id;
 }
 
+/* Key checks for fpeg_check_keys: a parameter's or an output's name. */
+static int fpeg_spec_param_key(const fpeg_spec_ctx *c, yaml_node_t *k)
+{
+    return fpeg_spec_param(c, k);
+}
+
+static int fpeg_spec_output_key(const fpeg_spec_ctx *c, yaml_node_t *k)
+{
+    return fpeg_spec_output(c, k, "constraint");
+}
+
 /* Gives parameter id the role `role` (e.g. "an axis"), or fails if it has
  * one already. */
 static int fpeg_claim(fpeg_spec_ctx *c, int id, yaml_node_t *key,
@@ -483,7 +557,7 @@ static int fpeg_spec_parameters(fpeg_spec_ctx *c, yaml_node_t *v)
     yaml_node_pair_t *p;
     if (fpeg_is_null(v))
         return 0;
-    if (fpeg_check_mapping(c, v, "parameters", NULL, 0))
+    if (fpeg_check_keys(c, v, "parameters", NULL, 0, fpeg_spec_param_key))
         return -1;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
         yaml_node_t *k = fpeg_node(c, p->key), *val = fpeg_node(c, p->value);
@@ -742,7 +816,7 @@ static int fpeg_spec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
     fpeg_spec *s = c->s;
     yaml_node_pair_t *p;
     double count = 1.0;
-    if (fpeg_check_mapping(c, v, "axes", NULL, 0))
+    if (fpeg_check_keys(c, v, "axes", NULL, 0, fpeg_spec_param_key))
         return -1;
     if (fpeg_mapping_size(v) == 0)
         return fpeg_spec_fail(c, key,
@@ -812,7 +886,7 @@ static int fpeg_spec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
         return -1;
     if (vseed && fpeg_seed(c, vseed, "seed", &s->seed))
         return -1;
-    if (fpeg_check_mapping(c, vranges, "ranges", NULL, 0))
+    if (fpeg_check_keys(c, vranges, "ranges", NULL, 0, fpeg_spec_param_key))
         return -1;
     if (fpeg_mapping_size(vranges) == 0)
         return fpeg_spec_fail(c, kranges,
@@ -953,7 +1027,7 @@ static int fpeg_spec_variables(fpeg_spec_ctx *c, yaml_node_t *key,
     static const char *const keys[] = {"from", "to", "start"};
     fpeg_spec_opt *o = &c->s->opt;
     yaml_node_pair_t *p;
-    if (fpeg_check_mapping(c, v, "variables", NULL, 0))
+    if (fpeg_check_keys(c, v, "variables", NULL, 0, fpeg_spec_param_key))
         return -1;
     if (fpeg_mapping_size(v) == 0)
         return fpeg_spec_fail(c, key,
@@ -1009,7 +1083,7 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
     yaml_node_pair_t *p;
     if (fpeg_is_null(v))
         return 0;
-    if (fpeg_check_mapping(c, v, "constraints", NULL, 0))
+    if (fpeg_check_keys(c, v, "constraints", NULL, 0, fpeg_spec_output_key))
         return -1;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
         yaml_node_t *k = fpeg_node(c, p->key), *val = fpeg_node(c, p->value);

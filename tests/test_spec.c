@@ -677,6 +677,71 @@ static void test_bad_inline(void)
     fpeg_spec_destroy(NULL);
 }
 
+/* Parses text (NULL-terminated) as a sweep spec that must fail; returns 1 if
+ * the message begins with want. */
+static int fails_with(const char *txt, const char *want, char *err,
+                      size_t errlen)
+{
+    fpeg_spec *s = fpeg_spec_parse(txt, strlen(txt), "k.yaml", 0, err, errlen);
+    fpeg_spec_destroy(s);
+    return s == NULL && strncmp(err, want, strlen(want)) == 0;
+}
+
+/* Issue 14 item 4: names are checked before repeats, and the repeat scan
+ * sorts (the message, not the time, is asserted). */
+static void test_many_keys(void)
+{
+    enum { NKEYS = 100000 };
+    char err[512];
+    size_t cap = 64 + (size_t)NKEYS * 40, n;
+    char *txt = malloc(cap);
+    if (!txt)
+        return;
+    n = (size_t)snprintf(txt, cap, "model: otto\nparameters:\n");
+    for (int i = 0; i < NKEYS; i++)
+        n += (size_t)snprintf(txt + n, cap - n, "  k%d: 1\n", i);
+    snprintf(txt + n, cap - n, "axes:\n  load: {values: [300]}\n");
+    CHECK(fails_with(txt, "k.yaml:3:3: unknown parameter 'k0'", err,
+                     sizeof err),
+          "100000 unknown keys: %s", err);
+    /* 100000 keys, each of the parameter names repeated: the first repeat
+     * in document order is named against its first occurrence. */
+    n = (size_t)snprintf(txt, cap, "model: otto\naxes:\n");
+    for (int i = 0; i < NKEYS; i++)
+        n += (size_t)snprintf(txt + n, cap - n, "  %s: {values: [%d]}\n",
+                              i % 2 ? "load" : "mass", i + 1);
+    CHECK(fails_with(txt,
+                     "k.yaml:5:3: duplicate key 'mass' in axes (first at "
+                     "line 3)",
+                     err, sizeof err),
+          "100000 repeated keys: %s", err);
+    free(txt);
+
+    /* A wrong name after a repeat is reported first; repeats in order. */
+    CHECK(fails_with("model: otto\nparameters: {mass: 1, mass: 2, strok: 3}\n"
+                     "axes: {load: {values: [1]}}\n",
+                     "k.yaml:2:32: unknown parameter 'strok'", err,
+                     sizeof err),
+          "unknown before duplicate: %s", err);
+    CHECK(fails_with("model: otto\nintegrator: {rtol: 1e-9, rtol: 1e-8, "
+                     "bogus: 1}\naxes: {load: {values: [1]}}\n",
+                     "k.yaml:2:38: unknown key 'bogus' in integrator", err,
+                     sizeof err),
+          "unknown key before duplicate: %s", err);
+    CHECK(fails_with("model: otto\nparameters: {load: 1, mass: 2, mass: 3, "
+                     "load: 4}\naxes: {stroke: {values: [1]}}\n",
+                     "k.yaml:2:32: duplicate key 'mass' in parameters (first "
+                     "at line 2)",
+                     err, sizeof err),
+          "earliest repeat: %s", err);
+    CHECK(fails_with("model: otto\noptimize:\n  maximize: power\n"
+                     "  variables: {stroke: {from: 1, to: 2}}\n"
+                     "  constraints: {gap: {min: 1}, gap: {max: 2}, "
+                     "powr: {min: 1}}\n",
+                     "k.yaml:5:47: unknown output 'powr'", err, sizeof err),
+          "unknown output before duplicate: %s", err);
+}
+
 /* The sweeps shipped in sweeps/ load and have the case counts their
  * comments promise. */
 static void test_shipped(const char *src)
@@ -739,6 +804,7 @@ int main(void)
     test_optimize();
     test_bad();
     test_bad_inline();
+    test_many_keys();
     test_shipped(src);
     return fpeg_test_finish("test_spec");
 }
