@@ -18,3 +18,29 @@ int fpeg_failf(char *err, size_t errlen, int rc, const char *fmt, ...)
     va_end(ap);
     return rc;
 }
+
+int fpeg_vfailf_at(char *err, size_t errlen, int rc, const char *file,
+                   size_t line, size_t col, const char *fmt, va_list ap)
+{
+    int used;
+    if (!err || errlen == 0)
+        return rc;
+    if (line)
+        used = snprintf(err, errlen, "%s:%zu:%zu: ", file, line, col);
+    else
+        used = snprintf(err, errlen, "%s: ", file);
+    if (used < 0 || (size_t)used >= errlen)
+        return rc;
+    vsnprintf(err + used, errlen - (size_t)used, fmt, ap);
+    return rc;
+}
+
+int fpeg_failf_at(char *err, size_t errlen, int rc, const char *file,
+                  size_t line, size_t col, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    rc = fpeg_vfailf_at(err, errlen, rc, file, line, col, fmt, ap);
+    va_end(ap);
+    return rc;
+}

@@ -1,6 +1,9 @@
 /* Private: the one way library code reports an error into a caller's
  * buffer.  Writes the message (truncated to errlen; err may be NULL) and
- * returns rc, so a failure reads `return fpeg_failf(err, n, -1, "...", x);`. */
+ * returns rc, so a failure reads
+ * `return fpeg_failf(err, n, FPEG_EINVAL, "...", x);`.  The _at forms put
+ * "FILE:LINE:COLUMN: " (1-based) in front, for messages about a spec or a
+ * cases file; line 0 (position unknown) gives "FILE: " alone. */
 #ifndef FPEG_FAIL_H
 #define FPEG_FAIL_H
 
@@ -17,5 +20,11 @@ int fpeg_failf(char *err, size_t errlen, int rc, const char *fmt, ...)
     FPEG_FAIL_PRINTF(4, 5);
 int fpeg_vfailf(char *err, size_t errlen, int rc, const char *fmt, va_list ap)
     FPEG_FAIL_PRINTF(4, 0);
+int fpeg_failf_at(char *err, size_t errlen, int rc, const char *file,
+                  size_t line, size_t col, const char *fmt, ...)
+    FPEG_FAIL_PRINTF(7, 8);
+int fpeg_vfailf_at(char *err, size_t errlen, int rc, const char *file,
+                   size_t line, size_t col, const char *fmt, va_list ap)
+    FPEG_FAIL_PRINTF(7, 0);
 
 #endif

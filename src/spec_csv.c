@@ -16,6 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fail.h"
+#include "fpeg/error.h"
 #include "spec_impl.h"
 
 #define FPEG_CSV_CELL_MAX 256 /* longest cell or header we take */
@@ -43,16 +45,11 @@ static int fpeg_csv_fail(const fpeg_csv_ctx *c, size_t line, size_t col,
                          const char *fmt, ...)
 {
     va_list ap;
-    int used;
-    if (!c->err || c->errlen == 0)
-        return -1;
-    used = snprintf(c->err, c->errlen, "%s:%zu:%zu: ", c->path, line, col);
-    if (used < 0 || (size_t)used >= c->errlen)
-        return -1;
     va_start(ap, fmt);
-    vsnprintf(c->err + used, c->errlen - (size_t)used, fmt, ap);
+    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt,
+                   ap);
     va_end(ap);
-    return -1;
+    return FPEG_EINVAL;
 }
 
 static int fpeg_csv_space(char ch)
