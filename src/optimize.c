@@ -267,86 +267,22 @@ static int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
 
 /* ---------------------------------------------------------------- checks */
 
-static int fpeg_opt_word(char c)
+/* msg at the node the spec keeps for path (its key when at_key), or
+ * "FILE: optimize: msg" where the spec has no such node (one built in
+ * code). */
+static int fpeg_opt_check_fail(const fpeg_spec *s, const char *path,
+                               int at_key, char *err, size_t errlen,
+                               const char *msg)
 {
-    return isalnum((unsigned char)c) || c == '_';
-}
-
-/* Finds `key:` (a whole word, outside comments, after byte `after`) and,
- * when value is given, that value right after it (optionally quoted).
- * Sets 1-based line and column of the value (or the key).  1 if found. */
-static int fpeg_opt_locate(const char *text, const char *key, const char *value,
-                           size_t after, size_t *line, size_t *col)
-{
-    size_t kn = strlen(key), i, ln = 1, ls = 0;
-    int in_comment = 0;
-    for (i = 0; text[i]; i++) {
-        char c = text[i];
-        if (c == '\n') {
-            ln++;
-            ls = i + 1;
-            in_comment = 0;
-            continue;
-        }
-        if (in_comment)
-            continue;
-        if (c == '#' && (i == ls || isspace((unsigned char)text[i - 1]))) {
-            in_comment = 1;
-            continue;
-        }
-        if (i < after || strncmp(text + i, key, kn) != 0 ||
-            (i > 0 && fpeg_opt_word(text[i - 1])))
-            continue;
-        {
-            size_t j = i + kn, v;
-            while (text[j] == ' ' || text[j] == '\t')
-                j++;
-            if (text[j] != ':')
-                continue;
-            j++;
-            while (text[j] == ' ' || text[j] == '\t')
-                j++;
-            v = j;
-            if (value) {
-                size_t vn = strlen(value);
-                if (text[j] == '"' || text[j] == '\'')
-                    j++;
-                if (strncmp(text + j, value, vn) != 0 ||
-                    fpeg_opt_word(text[j + vn]))
-                    continue;
-            }
-            *line = ln;
-            *col = (value ? v : i) - ls + 1;
-            return 1;
-        }
+    fpeg_spec_pos pos, key;
+    if (fpeg_spec_where(s, path, &pos, &key)) {
+        if (at_key)
+            pos = key;
+        return fpeg_failf_at(err, errlen, FPEG_EINVAL, s->path, pos.line,
+                             pos.col, "%s", msg);
     }
-    return 0;
-}
-
-static int fpeg_opt_check_fail(const fpeg_spec *s, const char *key,
-                               const char *value, size_t after, char *err,
-                               size_t errlen, const char *msg)
-{
-    size_t line, col;
-    if (err && errlen) {
-        if (s->text && fpeg_opt_locate(s->text, key, value, after, &line, &col))
-            snprintf(err, errlen, "%s:%zu:%zu: %s", s->path, line, col, msg);
-        else
-            snprintf(err, errlen, "%s: optimize: %s", s->path, msg);
-    }
-    return FPEG_EINVAL;
-}
-
-/* Byte offset of `key:` in the text, 0 if not found. */
-static size_t fpeg_opt_offset(const char *text, const char *key)
-{
-    size_t line, col, i, ln = 1;
-    if (!text || !fpeg_opt_locate(text, key, NULL, 0, &line, &col))
-        return 0;
-    for (i = 0; text[i] && ln < line; i++)
-        if (text[i] == '\n')
-            ln++;
-    return i + col - 1;
+    return fpeg_failf(err, errlen, FPEG_EINVAL, "%s: optimize: %s", s->path,
+                      msg);
 }
 
 /* Defined for the model and not NaN by construction: the linear model
@@ -362,7 +298,7 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
 {
     const fpeg_spec_opt *o;
     fpeg_opt_algo al;
-    char msg[512];
+    char msg[512], path[128];
     int j;
     if (err && errlen)
         err[0] = '\0';
@@ -375,7 +311,7 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
                              "section)",
                              s->path);
     if (fpeg_opt_algo_parse(o->algorithm, &al, msg, sizeof msg))
-        return fpeg_opt_check_fail(s, "algorithm", o->algorithm, 0, err, errlen,
+        return fpeg_opt_check_fail(s, "optimize/algorithm", 0, err, errlen,
                                    msg);
     if (o->objective < 0 || o->objective >= FPEG_OUT_COUNT)
         return fpeg_opt_fail(err, errlen, "%s: optimize: no objective",
@@ -387,8 +323,10 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
                  "%s: output '%s' is not defined for model '%s'",
                  o->sense > 0 ? "maximize" : "minimize", name,
                  fpeg_model_str(s->model));
-        return fpeg_opt_check_fail(s, o->sense > 0 ? "maximize" : "minimize",
-                                   name, 0, err, errlen, msg);
+        return fpeg_opt_check_fail(s,
+                                   o->sense > 0 ? "optimize/maximize"
+                                                : "optimize/minimize",
+                                   0, err, errlen, msg);
     }
     for (j = 0; j < o->ncons; j++) {
         const char *name =
@@ -398,14 +336,14 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
         snprintf(msg, sizeof msg,
                  "constraint '%s': output not defined for model '%s'", name,
                  fpeg_model_str(s->model));
-        return fpeg_opt_check_fail(s, name, NULL,
-                                   fpeg_opt_offset(s->text, "constraints"), err,
-                                   errlen, msg);
+        snprintf(path, sizeof path, "optimize/constraints/%s", name);
+        return fpeg_opt_check_fail(s, path, 1, err, errlen, msg);
     }
     if (o->nvars < 1 || o->nvars > FPEG_SPEC_SOBOL_MAX_DIM) {
         snprintf(msg, sizeof msg, "variables: 1 to %d are allowed, found %d",
                  FPEG_SPEC_SOBOL_MAX_DIM, o->nvars);
-        return fpeg_opt_check_fail(s, "variables", NULL, 0, err, errlen, msg);
+        return fpeg_opt_check_fail(s, "optimize/variables", 1, err, errlen,
+                                   msg);
     }
     return 0;
 }

@@ -49,7 +49,7 @@ static int fpeg_spec_read_model(fpeg_spec_ctx *c, yaml_node_t *root)
     return 0;
 }
 
-static int fpeg_spec_parameters(fpeg_spec_ctx *c, yaml_node_t *v)
+static int fpeg_spec_read_parameters(fpeg_spec_ctx *c, yaml_node_t *v)
 {
     yaml_node_pair_t *p;
     if (fpeg_sy_is_null(v))
@@ -74,7 +74,7 @@ static int fpeg_spec_parameters(fpeg_spec_ctx *c, yaml_node_t *v)
     return 0;
 }
 
-static int fpeg_spec_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
+static int fpeg_spec_read_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
 {
     static const char *const keys[] = {
         "steps_per_cycle", "rtol",           "max_cycles", "t_max",
@@ -207,10 +207,10 @@ static int fpeg_spec_build(fpeg_spec_ctx *c, yaml_node_t *root, int expect)
         fpeg_sy_string(c, x, "output", &s->output))
         return -1;
     if ((x = fpeg_sy_find(c, root, "parameters", NULL)) &&
-        fpeg_spec_parameters(c, x))
+        fpeg_spec_read_parameters(c, x))
         return -1;
     if ((x = fpeg_sy_find(c, root, "integrator", NULL)) &&
-        fpeg_spec_integrator(c, x))
+        fpeg_spec_read_integrator(c, x))
         return -1;
 
     /* Exactly one of axes, design, cases (a sweep) or optimize. */
@@ -432,8 +432,8 @@ fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
                                   r2->start_mark.column + 1,
                                   "a second YAML document: a spec file holds "
                                   "one (remove the '---' line)");
-            else
-                rc = fpeg_spec_build(&c, root, expect);
+            else if ((rc = fpeg_spec_build(&c, root, expect)) == 0)
+                rc = fpeg_sy_index(&c, root);
             yaml_document_delete(&doc2);
         }
     }
@@ -481,6 +481,8 @@ void fpeg_spec_destroy(fpeg_spec *s)
     free(s->output);
     free(s->text);
     free(s->path);
+    free(s->nodes);
+    free(s->node_keys);
     free(s);
 }
 
@@ -546,4 +548,44 @@ const char *fpeg_spec_kind_str(fpeg_spec_kind k)
         return "optimize";
     }
     return "unknown";
+}
+
+fpeg_spec_kind fpeg_spec_get_kind(const fpeg_spec *s)
+{
+    return s->kind;
+}
+
+fpeg_model fpeg_spec_model(const fpeg_spec *s)
+{
+    return s->model;
+}
+
+const char *fpeg_spec_path(const fpeg_spec *s)
+{
+    return s->path;
+}
+
+const char *fpeg_spec_text(const fpeg_spec *s)
+{
+    return s->text;
+}
+
+const char *fpeg_spec_sha256(const fpeg_spec *s)
+{
+    return s->sha256;
+}
+
+const char *fpeg_spec_title(const fpeg_spec *s)
+{
+    return s->title;
+}
+
+const char *fpeg_spec_output(const fpeg_spec *s)
+{
+    return s->output;
+}
+
+const fpeg_integrator *fpeg_spec_integrator(const fpeg_spec *s)
+{
+    return &s->integ;
 }

@@ -456,3 +456,140 @@ int fpeg_sy_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
     return 0;
 }
 
+
+/* -------------------------------------------------------- node positions */
+
+typedef struct {
+    fpeg_spec_ctx *c;
+    unsigned char *seen; /* per libyaml node: indexed once (aliases) */
+    size_t n, bytes;     /* counted, then filled */
+    fpeg_spec_node *nodes;
+    char *keys;
+} fpeg_sy_walk;
+
+static size_t fpeg_sy_node_id(const fpeg_spec_ctx *c, const yaml_node_t *n)
+{
+    return (size_t)(n - c->doc->nodes.start);
+}
+
+static fpeg_spec_pos fpeg_sy_pos(const yaml_node_t *n)
+{
+    fpeg_spec_pos p;
+    p.line = n->start_mark.line + 1;
+    p.col = n->start_mark.column + 1;
+    return p;
+}
+
+/* Visits n and what it holds, depth first in document order: counts (when
+ * w->nodes is NULL) or fills.  An aliased node is visited once, so an alias
+ * bomb costs nothing; depth is bounded by the depth check at parse time. */
+static void fpeg_sy_visit(fpeg_sy_walk *w, yaml_node_t *n, size_t parent,
+                          const yaml_node_t *key, size_t item)
+{
+    size_t id = fpeg_sy_node_id(w->c, n), self = w->n;
+    if (w->seen[id])
+        return;
+    w->seen[id] = 1;
+    if (w->nodes) {
+        fpeg_spec_node *e = &w->nodes[self];
+        e->parent = parent;
+        e->item = item;
+        e->key = NULL;
+        e->key_pos.line = e->key_pos.col = 0;
+        e->pos = fpeg_sy_pos(n);
+        if (key && key->type == YAML_SCALAR_NODE) {
+            size_t len = strlen(fpeg_sy_text(key)) + 1;
+            memcpy(w->keys + w->bytes, fpeg_sy_text(key), len);
+            e->key = w->keys + w->bytes;
+            e->key_pos = fpeg_sy_pos(key);
+            w->bytes += len;
+        }
+    } else if (key && key->type == YAML_SCALAR_NODE) {
+        w->bytes += strlen(fpeg_sy_text(key)) + 1;
+    }
+    w->n++;
+    if (n->type == YAML_MAPPING_NODE) {
+        for (yaml_node_pair_t *p = n->data.mapping.pairs.start;
+             p < n->data.mapping.pairs.top; p++)
+            fpeg_sy_visit(w, fpeg_sy_node(w->c, p->value), self,
+                          fpeg_sy_node(w->c, p->key), 0);
+    } else if (n->type == YAML_SEQUENCE_NODE) {
+        size_t k = 0;
+        for (yaml_node_item_t *it = n->data.sequence.items.start;
+             it < n->data.sequence.items.top; it++, k++)
+            fpeg_sy_visit(w, fpeg_sy_node(w->c, *it), self, NULL, k);
+    }
+}
+
+int fpeg_sy_index(fpeg_spec_ctx *c, yaml_node_t *root)
+{
+    size_t total = (size_t)(c->doc->nodes.top - c->doc->nodes.start);
+    fpeg_sy_walk w;
+    memset(&w, 0, sizeof w);
+    w.c = c;
+    w.seen = calloc(total ? total : 1, 1);
+    if (!w.seen)
+        return fpeg_sy_fail_at(c, 1, 1, "out of memory");
+    fpeg_sy_visit(&w, root, SIZE_MAX, NULL, 0);
+    w.nodes = malloc((w.n ? w.n : 1) * sizeof *w.nodes);
+    w.keys = malloc(w.bytes ? w.bytes : 1);
+    if (!w.nodes || !w.keys) {
+        free(w.seen);
+        free(w.nodes);
+        free(w.keys);
+        return fpeg_sy_fail_at(c, 1, 1, "out of memory");
+    }
+    memset(w.seen, 0, total ? total : 1);
+    w.n = w.bytes = 0;
+    fpeg_sy_visit(&w, root, SIZE_MAX, NULL, 0);
+    free(w.seen);
+    c->s->nodes = w.nodes;
+    c->s->node_keys = w.keys;
+    c->s->nnodes = w.n;
+    return 0;
+}
+
+/* The child of node `parent` named by the n characters at name: a key of a
+ * mapping or an index of a list.  SIZE_MAX if none.  Children follow their
+ * parent in the table. */
+static size_t fpeg_sy_child(const fpeg_spec *s, size_t parent,
+                            const char *name, size_t n)
+{
+    char *end;
+    unsigned long long item = strtoull(name, &end, 10);
+    int is_index = n > 0 && (size_t)(end - name) == n && name[0] != '-' &&
+                   name[0] != '+';
+    for (size_t i = parent + 1; i < s->nnodes; i++) {
+        const fpeg_spec_node *e = &s->nodes[i];
+        if (e->parent != parent)
+            continue;
+        if (e->key ? strlen(e->key) == n && strncmp(e->key, name, n) == 0
+                   : is_index && e->item == item)
+            return i;
+    }
+    return SIZE_MAX;
+}
+
+int fpeg_spec_where(const fpeg_spec *s, const char *path, fpeg_spec_pos *pos,
+                    fpeg_spec_pos *key_pos)
+{
+    fpeg_spec_pos none = {0, 0};
+    size_t at = 0;
+    *pos = none;
+    if (key_pos)
+        *key_pos = none;
+    if (!s || !path || s->nnodes == 0)
+        return 0;
+    while (*path) {
+        const char *slash = strchr(path, '/');
+        size_t n = slash ? (size_t)(slash - path) : strlen(path);
+        at = fpeg_sy_child(s, at, path, n);
+        if (at == SIZE_MAX)
+            return 0;
+        path += n + (slash ? 1 : 0);
+    }
+    *pos = s->nodes[at].pos;
+    if (key_pos)
+        *key_pos = s->nodes[at].key_pos;
+    return 1;
+}

@@ -742,6 +742,70 @@ static void test_many_keys(void)
           "unknown output before duplicate: %s", err);
 }
 
+/* The spec keeps the position of every node (fpeg_spec_where). */
+static void test_positions(void)
+{
+    static const char txt[] =
+        "model: otto  # a comment with axes: in it\n" /* line 1 */
+        "title: 'positions'\n"
+        "parameters: {mass: 5 kg}\n"
+        "axes:\n"
+        "  load:   {values: [200, 300, 400]}\n" /* line 5 */
+        "  stroke:\n"
+        "    from: 30 mm\n"
+        "    to: 36 mm\n"
+        "    num: &n 9\n"
+        "integrator: {steps_per_cycle: *n}\n"; /* line 10 */
+    char err[512];
+    fpeg_spec_pos pos, key;
+    fpeg_spec *s = fpeg_spec_parse(txt, sizeof txt - 1, "p.yaml", 0, err,
+                                   sizeof err);
+    CHECK(s != NULL, "%s", err);
+    if (!s)
+        return;
+    CHECK(fpeg_spec_where(s, "", &pos, &key) && pos.line == 1 &&
+              pos.col == 1 && key.line == 0,
+          "root at %zu:%zu", pos.line, pos.col);
+    CHECK(fpeg_spec_where(s, "model", &pos, &key) && pos.line == 1 &&
+              pos.col == 8 && key.line == 1 && key.col == 1,
+          "model at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line,
+          key.col);
+    CHECK(fpeg_spec_where(s, "parameters/mass", &pos, &key) &&
+              pos.line == 3 && pos.col == 20 && key.col == 14,
+          "parameters/mass at %zu:%zu key %zu:%zu", pos.line, pos.col,
+          key.line, key.col);
+    CHECK(fpeg_spec_where(s, "axes/load/values/2", &pos, &key) &&
+              pos.line == 5 && pos.col == 31 && key.line == 0,
+          "values[2] at %zu:%zu", pos.line, pos.col);
+    CHECK(fpeg_spec_where(s, "axes/stroke/num", &pos, NULL) && pos.line == 9 &&
+              pos.col == 10,
+          "num at %zu:%zu", pos.line, pos.col);
+    CHECK(fpeg_spec_where(s, "axes/stroke", &pos, &key) && pos.line == 7 &&
+              pos.col == 5 && key.line == 6 && key.col == 3,
+          "a block mapping at %zu:%zu key %zu:%zu", pos.line, pos.col,
+          key.line, key.col);
+    /* An aliased node is kept once, where it is first written. */
+    CHECK(!fpeg_spec_where(s, "integrator/steps_per_cycle", &pos, &key) &&
+              pos.line == 0 && key.line == 0,
+          "alias: %zu:%zu", pos.line, pos.col);
+    CHECK(!fpeg_spec_where(s, "axes/load/values/3", &pos, NULL), "values[3]");
+    CHECK(!fpeg_spec_where(s, "axes/lo", &pos, NULL), "a prefix of a key");
+    CHECK(!fpeg_spec_where(s, "axes/load/values/x", &pos, NULL),
+          "not an index");
+    CHECK(!fpeg_spec_where(NULL, "", &pos, NULL), "no spec");
+    /* Accessors. */
+    CHECK(fpeg_spec_model(s) == FPEG_MODEL_OTTO &&
+              strcmp(fpeg_spec_path(s), "p.yaml") == 0 &&
+              strcmp(fpeg_spec_title(s), "positions") == 0 &&
+              fpeg_spec_output(s) == NULL &&
+              fpeg_spec_get_kind(s) == FPEG_SPEC_GRID &&
+              fpeg_spec_integrator(s)->steps_per_cycle == 9 &&
+              strcmp(fpeg_spec_text(s), txt) == 0 &&
+              strlen(fpeg_spec_sha256(s)) == 64,
+          "accessors");
+    fpeg_spec_destroy(s);
+}
+
 /* The sweeps shipped in sweeps/ load and have the case counts their
  * comments promise. */
 static void test_shipped(const char *src)
@@ -805,6 +869,7 @@ int main(void)
     test_bad();
     test_bad_inline();
     test_many_keys();
+    test_positions();
     test_shipped(src);
     return fpeg_test_finish("test_spec");
 }

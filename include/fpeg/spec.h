@@ -18,6 +18,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "fpeg/engine.h"
 #include "fpeg/params.h"
@@ -71,6 +72,24 @@ typedef struct fpeg_spec_opt {
     uint64_t seed;      /* default 1 */
 } fpeg_spec_opt;
 
+/* Where a node of the spec file starts: 1-based line and column (in
+ * characters); line 0 where it is not known (a spec built in code). */
+typedef struct {
+    size_t line, col;
+} fpeg_spec_pos;
+
+/* One node of the spec's YAML document, in document order, so that
+ * messages written after loading (the optimizer's checks) can name the
+ * place without reading the text again (see fpeg_spec_where). */
+typedef struct {
+    size_t parent;    /* index in nodes of the enclosing node; SIZE_MAX: root */
+    const char *key;  /* the mapping key it is written under; NULL for a list
+                       * item or the root */
+    size_t item;      /* index in the enclosing list */
+    fpeg_spec_pos key_pos; /* where the key starts ({0, 0}: no key) */
+    fpeg_spec_pos pos;     /* where the value starts */
+} fpeg_spec_node;
+
 typedef struct {
     char *path; /* as given for messages */
     char *text; /* the spec text, NUL-terminated */
@@ -104,6 +123,12 @@ typedef struct {
 
     /* OPTIMIZE */
     fpeg_spec_opt opt;
+
+    /* Every node of the document (an aliased node once), and the text of
+     * their keys. */
+    size_t nnodes;
+    fpeg_spec_node *nodes;
+    char *node_keys;
 } fpeg_spec;
 
 /* Reads and checks a spec file.  `expect` is a mask of FPEG_SPEC_EXPECT_*
@@ -130,6 +155,33 @@ void fpeg_spec_case_params(const fpeg_spec *s, size_t i, fpeg_params *out);
 void fpeg_spec_case_index(const fpeg_spec *s, size_t i, size_t idx[]);
 
 const char *fpeg_spec_kind_str(fpeg_spec_kind k);
+
+/* Where the node at path starts.  path names the mapping keys and list
+ * indices from the top, separated by '/': "optimize/algorithm",
+ * "axes/load/values/2", "" for the whole document.  *pos gets where its
+ * value starts and *key_pos (may be NULL) where its key does ({0, 0} for a
+ * list item or the root).  1 if there is such a node, else 0 with both
+ * {0, 0}. */
+int fpeg_spec_where(const fpeg_spec *s, const char *path, fpeg_spec_pos *pos,
+                    fpeg_spec_pos *key_pos);
+
+/* Accessors: what the CLI reads of a spec. */
+fpeg_spec_kind fpeg_spec_get_kind(const fpeg_spec *s);
+fpeg_model fpeg_spec_model(const fpeg_spec *s);
+const char *fpeg_spec_path(const fpeg_spec *s);    /* as given */
+const char *fpeg_spec_text(const fpeg_spec *s);    /* NUL-terminated */
+const char *fpeg_spec_sha256(const fpeg_spec *s);  /* hex of the text */
+const char *fpeg_spec_title(const fpeg_spec *s);   /* NULL: not given */
+const char *fpeg_spec_output(const fpeg_spec *s);  /* NULL: not given */
+const fpeg_integrator *fpeg_spec_integrator(const fpeg_spec *s);
+
+/* Prints the plan of a sweep spec: its file, sha256, title, model, the
+ * dimensions (axes with their values; design or cases with the varied
+ * parameters and their ranges) and the fixed parameters, in the display
+ * units (units.c), as `fpeg sweep check` shows them. */
+void fpeg_spec_print_plan(const fpeg_spec *s, FILE *f);
+/* "integrator  steps_per_cycle 200, rtol ..." and a newline. */
+void fpeg_spec_print_integrator(const fpeg_spec *s, FILE *f);
 
 #ifdef __cplusplus
 }

@@ -215,8 +215,8 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     for (k = 0; k < r->evals.n; k++)
         if (r->evals.start[k] < 0)
             sample++;
-    fprintf(f, "spec         %s (model %s)\n", s->path,
-            fpeg_model_str(s->model));
+    fprintf(f, "spec         %s (model %s)\n", fpeg_spec_path(s),
+            fpeg_model_str(fpeg_spec_model(s)));
     fprintf(f, "plan         %s\n", r->plan);
     if (verbose)
         print_starts(f, r);
@@ -359,7 +359,7 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return FPEG_EXIT_USAGE;
     }
-    out = fpeg_cli_output_path(out_opt, s->output, spec_path, "_opt.h5");
+    out = fpeg_cli_output_path(out_opt, fpeg_spec_output(s), spec_path, "_opt.h5");
     if (!out) {
         fprintf(stderr, "fpeg: optimize: out of memory\n");
         fpeg_spec_destroy(s);
@@ -414,12 +414,12 @@ int fpeg_cli_optimize(int argc, char **argv)
 
     snprintf(history, sizeof history, "%s %s", start, cmdline);
     memset(&meta, 0, sizeof meta);
-    meta.title = s->title;
+    meta.title = fpeg_spec_title(s);
     meta.history = history;
-    meta.spec_text = s->text;
-    meta.spec_sha256 = s->sha256;
-    meta.spec_path = s->path;
-    meta.integ = &s->integ;
+    meta.spec_text = fpeg_spec_text(s);
+    meta.spec_sha256 = fpeg_spec_sha256(s);
+    meta.spec_path = fpeg_spec_path(s);
+    meta.integ = fpeg_spec_integrator(s);
     meta.threads = r->threads;
     meta.start_time = start;
     meta.end_time = end;
