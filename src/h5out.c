@@ -13,18 +13,6 @@
 
 #include "h5util.h"
 
-/* CF flag attributes of `status`, from the one status list. */
-#define FPEG_X(id, num, name) " " name
-static const char fpeg_h5_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
-#undef FPEG_X
-#define FPEG_X(id, num, name) num,
-static const signed char fpeg_h5_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
-#undef FPEG_X
-
-_Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
-_Static_assert(sizeof fpeg_h5_flag_values == FPEG_STATUS_COUNT,
-               "one flag value per status");
-
 typedef struct {
     const fpeg_result *r;
     int out; /* output id, or -1 for the status */
@@ -234,11 +222,7 @@ static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
     if (ds < 0)
         goto done;
     g.out = -1;
-    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
-                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
-                            fpeg_h5_flag_values) < 0 ||
-        fpeg_h5u_attr_str(u, ds, "flag_meanings", fpeg_h5_flag_meanings + 1) <
-            0 ||
+    if (fpeg_h5u_status_flags(u, ds) < 0 ||
         fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_SCHAR, fpeg_h5_fill_status, &g,
                              buf, FPEG_H5U_SLAB_BYTES, "status") < 0) {
         H5Dclose(ds);

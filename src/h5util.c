@@ -560,3 +560,26 @@ hid_t fpeg_h5u_coord(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
     }
     return ds;
 }
+
+/* CF flag attributes of `status`, from the one status list. */
+#define FPEG_X(id, num, name) " " name
+static const char fpeg_h5u_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
+#undef FPEG_X
+#define FPEG_X(id, num, name) num,
+static const signed char fpeg_h5u_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
+#undef FPEG_X
+
+_Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
+_Static_assert(sizeof fpeg_h5u_flag_values == FPEG_STATUS_COUNT,
+               "one flag value per status");
+
+int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds)
+{
+    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
+                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
+                            fpeg_h5u_flag_values) < 0)
+        return FPEG_EIO;
+    /* " ok invalid ...": the list's leading blank dropped */
+    return fpeg_h5u_attr_str(u, ds, "flag_meanings",
+                             fpeg_h5u_flag_meanings + 1);
+}

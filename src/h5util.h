@@ -54,6 +54,10 @@ int fpeg_h5u_failf(fpeg_h5u *u, int code, const char *fmt, ...)
 #endif
     ;
 
+/* CF flag_values and flag_meanings of a `status` variable (int8), from the
+ * one status list (FPEG_STATUS_LIST). */
+int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds);
+
 /* Atomic files, through the file-I/O module (fileio.h).  fpeg_h5u_create
  * creates a fresh temporary file for path (never through a symbolic link),
  * has HDF5 create its file on that name with creation-order tracking on

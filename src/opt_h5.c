@@ -18,12 +18,6 @@
 
 #include "h5util.h"
 
-#define FPEG_X(id, num, name) " " name
-static const char fpeg_opt_h5_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
-#undef FPEG_X
-#define FPEG_X(id, num, name) num,
-static const signed char fpeg_opt_h5_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
-#undef FPEG_X
 static const signed char fpeg_opt_h5_feas_values[] = {0, 1};
 
 static const char *fpeg_opt_h5_var_name(const fpeg_opt_result *r, int j)
@@ -176,11 +170,7 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
     if (fpeg_opt_h5_var(u, f, scale, "status", H5T_STD_I8LE, H5T_NATIVE_SCHAR,
                         n, e->status, NULL, "case status", &ds) < 0)
         goto done;
-    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
-                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
-                            fpeg_opt_h5_flag_values) < 0 ||
-        fpeg_h5u_attr_str(u, ds, "flag_meanings",
-                          fpeg_opt_h5_flag_meanings + 1) < 0 ||
+    if (fpeg_h5u_status_flags(u, ds) < 0 ||
         fpeg_opt_h5_finish(u, ds, scale, "status") < 0)
         goto done;
     for (j = 0; j < o->ncons; j++) {

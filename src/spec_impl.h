@@ -115,6 +115,15 @@ int fpeg_sy_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
                         const char *what, const char *lo_key,
                         const char *hi_key, int allow_equal);
 
+/* One `NAME: {from: A, to: B, ...}` entry of a mapping of parameter ranges
+ * (design ranges, optimizer variables): the parameter id, claimed for role,
+ * and its bounds in SI (from < to), or -1.  noun ("range") and form
+ * ("{from: A, to: B}") name the entry in messages; keys, the keys allowed. */
+int fpeg_sy_param_range(fpeg_spec_ctx *c, const yaml_node_pair_t *p,
+                        const char *noun, const char *role, const char *form,
+                        const char *const *keys, int nkeys, double *lo,
+                        double *hi);
+
 /* Fills c->s->nodes with the position of every node under root. */
 int fpeg_sy_index(fpeg_spec_ctx *c, yaml_node_t *root);
 

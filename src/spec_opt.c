@@ -25,42 +25,29 @@ static int fpeg_spec_variables(fpeg_spec_ctx *c, yaml_node_t *key,
                               "variables: at least one variable is needed, "
                               "e.g. stroke: {from: 25 mm, to: 45 mm}");
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
-        yaml_node_t *vfrom, *vto, *vstart;
-        int id = fpeg_sy_param(c, k), j = o->nvars;
-        const fpeg_param_info *info;
-        char where[96];
+        yaml_node_t *val = fpeg_sy_node(c, p->value), *vstart;
+        int j = o->nvars;
+        int id = fpeg_sy_param_range(c, p, "variable", "a variable",
+                                     "{from: A, to: B, start: X}", keys, 3,
+                                     &o->lo[j], &o->hi[j]);
+        const char *name;
         if (id < 0)
             return -1;
-        info = fpeg_param_info_get((fpeg_param_id)id);
-        snprintf(where, sizeof where, "variable '%s'", info->name);
-        if (fpeg_sy_claim(c, id, k, "a variable"))
-            return -1;
-        if (fpeg_sy_check_mapping(c, val, where, keys, 3))
-            return -1;
-        vfrom = fpeg_sy_find(c, val, "from", NULL);
-        vto = fpeg_sy_find(c, val, "to", NULL);
+        name = fpeg_param_info_get((fpeg_param_id)id)->name;
         vstart = fpeg_sy_find(c, val, "start", NULL);
-        if (!vfrom || !vto)
-            return fpeg_sy_fail(c, k,
-                                  "variable '%s': missing key '%s' (a "
-                                  "variable is {from: A, to: B, start: X})",
-                                  info->name, !vfrom ? "from" : "to");
-        if (fpeg_sy_quantity(c, vfrom, info->dim, info->name, &o->lo[j]) ||
-            fpeg_sy_quantity(c, vto, info->dim, info->name, &o->hi[j]) ||
-            fpeg_sy_check_order(c, vfrom, vto, o->lo[j], o->hi[j], where, "from",
-                             "to", 0))
-            return -1;
         o->start[j] = NAN;
         if (vstart) {
-            if (fpeg_sy_quantity(c, vstart, info->dim, info->name, &o->start[j]))
+            fpeg_dim dim = fpeg_param_info_get((fpeg_param_id)id)->dim;
+            if (fpeg_sy_quantity(c, vstart, dim, name, &o->start[j]))
                 return -1;
             if (o->start[j] < o->lo[j] || o->start[j] > o->hi[j])
-                return fpeg_sy_fail(c, vstart,
-                                      "variable '%s': start '%s' lies outside "
-                                      "[from '%s', to '%s']",
-                                      info->name, fpeg_sy_text(vstart),
-                                      fpeg_sy_text(vfrom), fpeg_sy_text(vto));
+                return fpeg_sy_fail(
+                    c, vstart,
+                    "variable '%s': start '%s' lies outside [from '%s', to "
+                    "'%s']",
+                    name, fpeg_sy_text(vstart),
+                    fpeg_sy_text(fpeg_sy_find(c, val, "from", NULL)),
+                    fpeg_sy_text(fpeg_sy_find(c, val, "to", NULL)));
         }
         o->var_param[o->nvars++] = id;
     }

@@ -280,32 +280,11 @@ int fpeg_spec_sec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
     for (p = vranges->data.mapping.pairs.start;
          p < vranges->data.mapping.pairs.top; p++) {
         static const char *const rkeys[] = {"from", "to"};
-        yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
-        yaml_node_t *vfrom, *vto;
-        int id = fpeg_sy_param(c, k);
-        const fpeg_param_info *info;
-        char where[96];
+        int id = fpeg_sy_param_range(c, p, "range", "a design range",
+                                     "{from: A, to: B}", rkeys, 2,
+                                     &s->range_lo[s->nvary],
+                                     &s->range_hi[s->nvary]);
         if (id < 0)
-            return -1;
-        info = fpeg_param_info_get((fpeg_param_id)id);
-        snprintf(where, sizeof where, "range '%s'", info->name);
-        if (fpeg_sy_claim(c, id, k, "a design range"))
-            return -1;
-        if (fpeg_sy_check_mapping(c, val, where, rkeys, 2))
-            return -1;
-        vfrom = fpeg_sy_find(c, val, "from", NULL);
-        vto = fpeg_sy_find(c, val, "to", NULL);
-        if (!vfrom || !vto)
-            return fpeg_sy_fail(c, k,
-                                  "range '%s': missing key '%s' (a range is "
-                                  "{from: A, to: B})",
-                                  info->name, !vfrom ? "from" : "to");
-        if (fpeg_sy_quantity(c, vfrom, info->dim, info->name,
-                          &s->range_lo[s->nvary]) ||
-            fpeg_sy_quantity(c, vto, info->dim, info->name,
-                          &s->range_hi[s->nvary]) ||
-            fpeg_sy_check_order(c, vfrom, vto, s->range_lo[s->nvary],
-                             s->range_hi[s->nvary], where, "from", "to", 0))
             return -1;
         s->vary_param[s->nvary++] = id;
     }

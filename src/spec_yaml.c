@@ -457,6 +457,36 @@ int fpeg_sy_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
 }
 
 
+/* A parameter's range entry (spec_impl.h). */
+int fpeg_sy_param_range(fpeg_spec_ctx *c, const yaml_node_pair_t *p,
+                        const char *noun, const char *role, const char *form,
+                        const char *const *keys, int nkeys, double *lo,
+                        double *hi)
+{
+    yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
+    yaml_node_t *vfrom, *vto;
+    const fpeg_param_info *info;
+    char where[96];
+    int id = fpeg_sy_param(c, k);
+    if (id < 0)
+        return -1;
+    info = fpeg_param_info_get((fpeg_param_id)id);
+    snprintf(where, sizeof where, "%s '%s'", noun, info->name);
+    if (fpeg_sy_claim(c, id, k, role) ||
+        fpeg_sy_check_mapping(c, val, where, keys, nkeys))
+        return -1;
+    vfrom = fpeg_sy_find(c, val, "from", NULL);
+    vto = fpeg_sy_find(c, val, "to", NULL);
+    if (!vfrom || !vto)
+        return fpeg_sy_fail(c, k, "%s: missing key '%s' (a %s is %s)", where,
+                            !vfrom ? "from" : "to", noun, form);
+    if (fpeg_sy_quantity(c, vfrom, info->dim, info->name, lo) ||
+        fpeg_sy_quantity(c, vto, info->dim, info->name, hi) ||
+        fpeg_sy_check_order(c, vfrom, vto, *lo, *hi, where, "from", "to", 0))
+        return -1;
+    return id;
+}
+
 /* -------------------------------------------------------- node positions */
 
 typedef struct {
