@@ -57,7 +57,8 @@ if(FPEG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-file(GLOB FPEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+file(GLOB FPEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c
+     ${CMAKE_SOURCE_DIR}/src/engine/*.c ${CMAKE_SOURCE_DIR}/src/models/*.c)
 add_library(fpeg_lib STATIC ${FPEG_LIB_SOURCES})
 set_target_properties(fpeg_lib PROPERTIES OUTPUT_NAME fpeg)
 target_include_directories(fpeg_lib PUBLIC ${CMAKE_SOURCE_DIR}/include

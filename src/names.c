@@ -5,7 +5,7 @@
 #include "fpeg/engine.h"
 
 static const char *const model_names[] = {
-#define FPEG_X(id, name) name,
+#define FPEG_X(id, name) #name,
     FPEG_MODEL_LIST(FPEG_X)
 #undef FPEG_X
 };
@@ -65,13 +65,6 @@ int fpeg_output_find(const char *name)
         if (name && strcmp(name, output_table[i].name) == 0)
             return i;
     return -1;
-}
-
-int fpeg_output_defined(fpeg_model m, fpeg_output_id id)
-{
-    if (id == FPEG_OUT_T_max || id == FPEG_OUT_gamma_eff)
-        return m == FPEG_MODEL_REALGAS;
-    return (int)id >= 0 && id < FPEG_OUT_COUNT;
 }
 
 const char *fpeg_version(void)

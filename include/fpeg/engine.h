@@ -11,11 +11,14 @@
 extern "C" {
 #endif
 
+/* The models: one line each (id, name); the model itself is the one file
+ * src/models/<name>.c, whose type table fpeg_model_<name> the engine calls
+ * (docs/architecture.md, "Adding a model"). */
 #define FPEG_MODEL_LIST(X)                                                     \
-    X(LINEAR, "linear")                                                        \
-    X(IDEAL, "ideal")                                                          \
-    X(OTTO, "otto")                                                            \
-    X(REALGAS, "realgas")
+    X(LINEAR, linear)                                                          \
+    X(IDEAL, ideal)                                                            \
+    X(OTTO, otto)                                                              \
+    X(REALGAS, realgas)
 
 typedef enum {
 #define FPEG_X(id, name) FPEG_MODEL_##id,
@@ -101,6 +104,10 @@ typedef struct {
     double w_gas, e_load, e_visc, q_added, u_scav;
 } fpeg_result;
 
+/* Blanks a result: every output and energy NAN, status invalid (what a case
+ * that never ran reads as). */
+void fpeg_result_clear(fpeg_result *r);
+
 /* How a case is integrated.  Tolerances are parameters, recorded in outputs. */
 typedef struct {
     int steps_per_cycle; /* fixed RK4 steps per cycle (in transformed time) */
@@ -148,10 +155,16 @@ typedef struct fpeg_lanes fpeg_lanes;
 
 fpeg_lanes *fpeg_lanes_create(fpeg_model model, const fpeg_integrator *in);
 void fpeg_lanes_destroy(fpeg_lanes *L);
-/* Puts a resolved case into a free lane; returns the lane or -1 if none is
- * free. `tag` is the caller's case id, returned by harvest.  A case that fails
- * validation finishes at once with status invalid. */
+/* Puts a case into a free lane; returns the lane, -1 if none is free, or -2
+ * if the case needs another kernel variant than the cases already in the set
+ * (all lanes of a set share one compiled right-hand side: a sub-model choice,
+ * see fpeg_lanes_variant).  `tag` is the caller's case id, returned by
+ * harvest.  A case that fails validation finishes at once with status
+ * invalid. */
 int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *p, int64_t tag);
+/* The kernel variant a case needs in this set (0 for single-kernel models);
+ * cases of one variant can share a set. */
+int fpeg_lanes_variant(const fpeg_lanes *L, const fpeg_params *p);
 /* Advances every busy lane by one step (or to a turning point).  Returns the
  * number of lanes that finished and wait to be harvested. */
 int fpeg_lanes_step(fpeg_lanes *L);
@@ -160,6 +173,9 @@ int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r);
 int fpeg_lanes_busy(const fpeg_lanes *L);
 /* State of one lane for traces: t, x, v, p_l, p_r (p NAN for linear). */
 void fpeg_lanes_probe(const fpeg_lanes *L, int lane, double out[5]);
+/* Whether someone traces the set: closed-form models (linear) then
+ * integrate their transient too (set before loading; default off). */
+void fpeg_lanes_set_trace(fpeg_lanes *L, int on);
 
 /* One case through the lane engine (same code path as a sweep, bit for bit). */
 fpeg_status fpeg_run_case(fpeg_model model, const fpeg_integrator *in,
@@ -172,8 +188,10 @@ fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
                                  fpeg_trace_fn fn, void *user);
 
 /* Many cases over OpenMP threads (threads <= 0: the OpenMP default).
- * results[i] belongs to cases[i]; identical for any thread count. */
-void fpeg_run_batch(fpeg_model model, const fpeg_integrator *in,
+ * results[i] belongs to cases[i]; identical for any thread count.  Returns
+ * FPEG_OK, FPEG_EINVAL for an unknown model, or FPEG_ENOMEM when lane sets
+ * could not be allocated (cases no lane reached read as invalid). */
+int fpeg_run_batch(fpeg_model model, const fpeg_integrator *in,
                     const fpeg_params *cases, fpeg_result *results, size_t n,
                     int threads);
 
