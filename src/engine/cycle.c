@@ -148,7 +148,7 @@ static int accelerate(fpeg_lanes *L, int l, double *y, double xr, double xl,
         return 0;
     /* Aitken's extrapolation is safe only once the iteration converges
      * geometrically: two successive contraction ratios must agree (far from
-     * the cycle the map is strongly nonlinear and a jump could land
+     * the cycle the map is strongly curved and a jump could land
      * anywhere). */
     double z1 = c->z[1], z2 = c->z[2], z3 = c->z[3];
     double d10 = z1 - c->z[0], d21 = z2 - z1, d32 = z3 - z2;

@@ -21,7 +21,7 @@ enum {
     Y_el, /* load dissipation  int c_mag v^2 dt [J] */
     Y_ev, /* viscous dissipation int c_vis v^2 dt [J] */
     Y_wg, /* gas (or forcing) work int F v dt [J] */
-    Y_gm, /* model quadrature, e.g. int gamma_mean dt (realgas) */
+    Y_gm, /* a model's quadrature, e.g. int gamma_mean dt */
     Y_gl, /* gas state of the left cylinder (the model's: T, p) */
     Y_gr, /* gas state of the right cylinder */
     NY

@@ -5,16 +5,16 @@
  *
  * A model names the state rows it integrates in an X-list, e.g.
  *
- *   #define OTTO_STATE(X) FPEG_ROD_STATE(X) X(gl) X(gr)
- *   FPEG_STATE(otto_st, OTTO_STATE)
- *   FPEG_INLINE otto_st otto_rhs(const fpeg_lanes *L, int l, otto_st y)
+ *   #define MY_STATE(X) FPEG_ROD_STATE(X) X(gl) X(gr)
+ *   FPEG_STATE(my_st, MY_STATE)
+ *   FPEG_INLINE my_st my_rhs(const fpeg_lanes *L, int l, my_st y)
  *   { ... }
- *   FPEG_KERNEL(otto, otto_st, OTTO_STATE, otto_rhs)
- *   static const fpeg_kernel otto_kernel = FPEG_KERNEL_ENTRY(otto);
+ *   FPEG_KERNEL(mine, my_st, MY_STATE, my_rhs)
+ *   static const fpeg_kernel my_kernel = FPEG_KERNEL_ENTRY(mine);
  *
  * which defines the struct of named doubles (passed by value, so the
  * vectoriser keeps it in registers: local arrays in a simd loop become
- * scatter stores), the vector step otto_step and its scalar forms.  The rows are
+ * scatter stores), the vector step mine_step and its scalar forms.  The rows are
  * the Y_<name> components of engine_impl.h.
  *
  * The step is Kutta's classical fourth-order method with a fixed step h in

@@ -35,7 +35,7 @@ typedef struct fpeg_kernel {
 enum {
     /* Outputs and status come from a closed form computed at load; the
      * transient is integrated only when traced, in physical time, and is
-     * never a collision or a stall (the linear model). */
+     * never a collision or a stall. */
     FPEG_MT_CLOSED_FORM = 1
 };
 
