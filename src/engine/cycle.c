@@ -221,7 +221,8 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
     c->q_added = c->u_scav = 0.0;
     fpeg_status st = FPEG_STATUS_OK;
     int restarted = 0;
-    if (L->in.accelerate && L->in.split && !closed && c->segment >= 1)
+    if (L->in.accelerate && L->in.split && !closed && c->segment >= 1 &&
+        !(fpeg_lanes_flags(L) & FPEG_MT_NO_RETURN_MAP))
         restarted = accelerate(L, l, y, xr, xl, &st);
     if (!restarted) {
         c->s_start = L->s[l];

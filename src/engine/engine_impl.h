@@ -24,6 +24,11 @@ enum {
     Y_gm, /* a model's quadrature, e.g. int gamma_mean dt */
     Y_gl, /* gas state of the left cylinder (the model's: T, p) */
     Y_gr, /* gas state of the right cylinder */
+    Y_u0, /* further rows a model may name (a coil current, loss */
+    Y_u1, /* quadratures, ...): the model file says what they hold */
+    Y_u2,
+    Y_u3,
+    Y_u4,
     NY
 };
 
@@ -89,6 +94,12 @@ struct fpeg_lanes {
     _Alignas(64) double dirv[W];   /* dir as double */
     _Alignas(64) double tmaxv[W];  /* time limit */
     _Alignas(64) double flag[W]; /* event bits, as doubles for the vectoriser */
+    /* The model's armed switching event, linear in the state:
+     * sigma = ev_x x + ev_t t - ev_c crosses zero upward (an ignition
+     * position, the end of a burn).  Disarmed: ev_x = ev_t = 0, ev_c = inf. */
+    _Alignas(64) double ev_x[W];
+    _Alignas(64) double ev_t[W];
+    _Alignas(64) double ev_c[W];
 
     const struct fpeg_model_type *type;
     const struct fpeg_kernel *kern; /* the type's kernel for this set */

@@ -103,3 +103,63 @@ void fpeg_event_speed_peak(fpeg_lanes *L, int l)
     if (sp > L->ctl[l].vmax)
         L->ctl[l].vmax = sp;
 }
+
+double fpeg_event_turning_theta(const fpeg_lanes *L, int l)
+{
+    double h = L->h[l];
+    return hermite_root(L->y_old[Y_v][l], h * L->k1_old[Y_v][l], L->y[Y_v][l],
+                        h * L->k1[Y_v][l], 0);
+}
+
+/* sigma = ev_x x + ev_t t - ev_c and its derivative along the flow. */
+static double sigma(const fpeg_lanes *L, int l, const double *y)
+{
+    return L->ev_x[l] * y[Y_x] + L->ev_t[l] * y[Y_t] - L->ev_c[l];
+}
+
+static double dsigma(const fpeg_lanes *L, int l, const double *k)
+{
+    return L->ev_x[l] * k[Y_x] + L->ev_t[l] * k[Y_t];
+}
+
+double fpeg_event_switch(const fpeg_lanes *L, int l, double *y)
+{
+    double y0[NY], k0[NY], y1[NY], k1[NY], k[NY];
+    double h = L->h[l];
+    fpeg_lane_get_old(L, l, y0, k0);
+    fpeg_lane_get(L, l, y1, k1);
+    double s0 = sigma(L, l, y0), s1 = sigma(L, l, y1);
+    /* The Hermite cubic of sigma over the step gives the first guess;
+     * Newton on sigma of the RK4 sub-step makes it exact to rounding. */
+    double th = hermite_root(s0, h * dsigma(L, l, k0), s1, h * dsigma(L, l, k1),
+                             0);
+    double scale = fabs(s0) + fabs(s1) + DBL_MIN;
+    for (int it = 0; it < 8; it++) {
+        L->kern->sub(L, l, y0, k0, th * h, y);
+        L->kern->rhs(L, l, y, k);
+        double ds = h * dsigma(L, l, k), sv = sigma(L, l, y);
+        if (ds == 0.0)
+            break;
+        double dth = sv / ds;
+        double nt = th - dth;
+        if (nt < 0.0)
+            nt = 0.5 * th;
+        if (nt > 1.0)
+            nt = 0.5 * (th + 1.0);
+        th = nt;
+        if (fabs(dth) < 4.0 * DBL_EPSILON || fabs(sv) < 1e-15 * scale)
+            break;
+    }
+    L->kern->sub(L, l, y0, k0, th * h, y);
+    return th;
+}
+
+double fpeg_event_switch_theta(const fpeg_lanes *L, int l)
+{
+    double y0[NY], k0[NY], y1[NY], k1[NY];
+    double h = L->h[l];
+    fpeg_lane_get_old(L, l, y0, k0);
+    fpeg_lane_get(L, l, y1, k1);
+    return hermite_root(sigma(L, l, y0), h * dsigma(L, l, k0), sigma(L, l, y1),
+                        h * dsigma(L, l, k1), 0);
+}

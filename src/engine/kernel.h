@@ -43,7 +43,8 @@ enum {
     FPEG_F_COLL = 4,  /* beyond the collision limit */
     FPEG_F_STALL = 8, /* no turning point for too long */
     FPEG_F_TIME = 16, /* time limit */
-    FPEG_F_NAN = 32
+    FPEG_F_NAN = 32,
+    FPEG_F_EVENT = 64 /* the model's switching function crossed zero */
 };
 
 /* The rows every model integrates: the rod and its quadratures. */
@@ -73,6 +74,21 @@ enum {
 #define FPEG_ROD_RHS(d, L, l, y, f, g)                                         \
     do {                                                                       \
         double a_ = ((f) - ((L)->cmag[l] + (L)->cvis[l]) * (y).v) *            \
+                    (L)->inv_m[l];                                             \
+        (d).x = (g) * (y).v;                                                   \
+        (d).v = (g) * a_;                                                      \
+        (d).t = (g);                                                           \
+        (d).el = (g) * (L)->cmag[l] * (y).v * (y).v;                           \
+        (d).ev = (g) * (L)->cvis[l] * (y).v * (y).v;                           \
+        (d).wg = (g) * (f) * (y).v;                                            \
+    } while (0)
+
+/* The same with a force fx that is not the gas's (friction, a generator
+ * current): it acts on the rod but stays out of the gas-work quadrature wg,
+ * so wg remains the indicated work. */
+#define FPEG_ROD_RHS_X(d, L, l, y, f, fx, g)                                   \
+    do {                                                                       \
+        double a_ = ((f) + (fx) - ((L)->cmag[l] + (L)->cvis[l]) * (y).v) *     \
                     (L)->inv_m[l];                                             \
         (d).x = (g) * (y).v;                                                   \
         (d).v = (g) * a_;                                                      \
@@ -173,11 +189,17 @@ FPEG_INLINE double fpeg_time_g(const fpeg_lanes *L, int l, double x)
             fl += (yn.t - L->tlast[l] > L->tstall[l]) ? (double)FPEG_F_STALL   \
                                                       : 0.0;                   \
             fl += (yn.t > L->tmaxv[l]) ? (double)FPEG_F_TIME : 0.0;            \
+            fl += (L->ev_x[l] * yn.x + L->ev_t[l] * yn.t - L->ev_c[l] >= 0.0)  \
+                      ? (double)FPEG_F_EVENT                                   \
+                      : 0.0;                                                   \
             L->flag[l] = fl;                                                   \
         }                                                                      \
     }
 
-/* The fpeg_kernel initialiser of a kernel defined with FPEG_KERNEL. */
-#define FPEG_KERNEL_ENTRY(NAME) {NAME##_step, NAME##_rhs1, NAME##_sub}
+/* The fpeg_kernel initialiser of a kernel defined with FPEG_KERNEL, and the
+ * same with kernel flags (FPEG_MT_*). */
+#define FPEG_KERNEL_ENTRY(NAME) {NAME##_step, NAME##_rhs1, NAME##_sub, 0}
+#define FPEG_KERNEL_ENTRY_F(NAME, FLAGS)                                       \
+    {NAME##_step, NAME##_rhs1, NAME##_sub, (FLAGS)}
 
 #endif

@@ -107,12 +107,38 @@ static void breakdown(fpeg_lanes *L, int l)
                                            : FPEG_STATUS_NONFINITE);
 }
 
+/* The model's switching event inside the last step: cut the step there,
+ * let the model switch, restart the grid. */
+static void switch_event(fpeg_lanes *L, int l)
+{
+    double y[NY];
+    double th = fpeg_event_switch(L, l, y);
+    if (!(isfinite(y[Y_x]) && isfinite(y[Y_v]))) {
+        fpeg_lane_finish(L, l, FPEG_STATUS_NONFINITE);
+        return;
+    }
+    L->s[l] -= (1.0 - th) * L->h[l];
+    fpeg_status st = L->type->event(L, l, y);
+    fpeg_lane_put(L, l, y);
+    if (st != FPEG_STATUS_OK)
+        fpeg_lane_finish(L, l, st);
+}
+
 static void handle_flags(fpeg_lanes *L, int l, int fl)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
     if (fl & FPEG_F_NAN) {
         breakdown(L, l);
         return;
+    }
+    if ((fl & FPEG_F_EVENT) && L->type->event) {
+        /* The model's switch comes first unless a turning point is earlier
+         * in the step; what lies after it is stepped again. */
+        if (!(fl & FPEG_F_TP) ||
+            fpeg_event_turning_theta(L, l) > fpeg_event_switch_theta(L, l)) {
+            switch_event(L, l);
+            return;
+        }
     }
     if (fl & FPEG_F_PEAK)
         fpeg_event_speed_peak(L, l);
@@ -162,6 +188,7 @@ static void lane_idle(fpeg_lanes *L, int l)
     L->tstall[l] = INFINITY;
     L->tmaxv[l] = INFINITY;
     L->dirv[l] = 1.0;
+    fpeg_lane_disarm(L, l);
     for (int k = 0; k < FPEG_MP_MAX; k++)
         L->mp[k][l] = 1.0;
     if (L->type->idle)
@@ -313,6 +340,7 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
         L->y[j][l] = L->k1[j][l] = L->y_old[j][l] = L->k1_old[j][l] = 0.0;
     L->tlast[l] = 0.0;
     L->dirv[l] = 1.0;
+    fpeg_lane_disarm(L, l);
     char err[256];
     if (fpeg_params_resolve(&c->p, err, sizeof err) != 0 ||
         (L->type->check && L->type->check(&c->p, err, sizeof err) != 0)) {

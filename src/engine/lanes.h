@@ -7,6 +7,8 @@
 #ifndef FPEG_ENGINE_LANES_H
 #define FPEG_ENGINE_LANES_H
 
+#include <math.h>
+
 #include "engine/engine_impl.h"
 #include "engine/model.h"
 
@@ -34,9 +36,22 @@
 /* Amplitude below this fraction of the stroke: stalled. */
 #define FPEG_MIN_AMPLITUDE 1e-6
 
+/* Model flags of the set: the type's and its kernel variant's. */
+static inline unsigned fpeg_lanes_flags(const fpeg_lanes *L)
+{
+    return L->type->flags | L->kern->flags;
+}
+
 static inline int fpeg_lanes_closed_form(const fpeg_lanes *L)
 {
-    return (L->type->flags & FPEG_MT_CLOSED_FORM) != 0;
+    return (fpeg_lanes_flags(L) & FPEG_MT_CLOSED_FORM) != 0;
+}
+
+/* Disarms lane l's switching event. */
+static inline void fpeg_lane_disarm(fpeg_lanes *L, int l)
+{
+    L->ev_x[l] = L->ev_t[l] = 0.0;
+    L->ev_c[l] = INFINITY;
 }
 
 /* lanes.c */
@@ -57,6 +72,13 @@ double fpeg_lane_damping_cap(const fpeg_params *p, double h);
  * and when. */
 double fpeg_event_turning_point(const fpeg_lanes *L, int l, double *y,
                                 double *xtp, double *ttp);
+/* Locates the armed switching event inside the last step of lane l: y the
+ * RK4 sub-step where it is reached; returns theta. */
+double fpeg_event_switch(const fpeg_lanes *L, int l, double *y);
+/* Step fractions of the switching event and of the turning point, from
+ * the Hermite interpolant alone (no sub-steps): which comes first. */
+double fpeg_event_switch_theta(const fpeg_lanes *L, int l);
+double fpeg_event_turning_theta(const fpeg_lanes *L, int l);
 /* The speed maximum inside the last step of lane l, into ctl->vmax. */
 void fpeg_event_speed_peak(fpeg_lanes *L, int l);
 

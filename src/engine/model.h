@@ -29,6 +29,7 @@ typedef struct fpeg_kernel {
     void (*rhs)(const fpeg_lanes *L, int l, const double *y, double *dy);
     void (*sub)(const fpeg_lanes *L, int l, const double *y0, const double *k0,
                 double h, double *out);
+    unsigned flags; /* FPEG_MT_* that hold for this variant only */
 } fpeg_kernel;
 
 /* Model flags. */
@@ -36,7 +37,12 @@ enum {
     /* Outputs and status come from a closed form computed at load; the
      * transient is integrated only when traced, in physical time, and is
      * never a collision or a stall. */
-    FPEG_MT_CLOSED_FORM = 1
+    FPEG_MT_CLOSED_FORM = 1,
+    /* The state at a turning point is not determined by x alone (heat
+     * losses, a coil current, a burn in progress), so the limit cycle is no
+     * one-dimensional return map: no Steffensen; convergence by consecutive
+     * cycles alone. */
+    FPEG_MT_NO_RETURN_MAP = 2
 };
 
 typedef struct fpeg_model_type {
@@ -65,6 +71,10 @@ typedef struct fpeg_model_type {
      * combustion term switches on (side, or -side under the test-only
      * paper sign).  NULL: nothing happens (forced models). */
     fpeg_status (*fire)(fpeg_lanes *L, int l, double *y, int side, int burn);
+    /* The armed switching event (L->ev_x/ev_t/ev_c) was reached in state y:
+     * switch the model's coefficients and arm the next event or disarm
+     * (NULL: the model never arms one). */
+    fpeg_status (*event)(fpeg_lanes *L, int l, double *y);
     /* Cylinder pressures at state y (NAN when the model has none). */
     void (*pressures)(const fpeg_lanes *L, int l, const double *y,
                       double *pl, double *pr);
