@@ -128,11 +128,12 @@ static void test_energy_balance(fpeg_model m)
     p.eta_comb = 0.4385;
     p.c_visc = 23.7;
     p.load = 412.5;
-    /* The balance holds to the integration error (fourth order): 400
-     * steps per cycle put it below 1e-8 (200, the default, gives ~7e-8). */
-    fpeg_result r = run(m, &p, 400);
-    CHECK(r.status == FPEG_STATUS_OK, "%s status %s", fpeg_model_str(m),
-          fpeg_status_str(r.status));
+    /* The balance holds to the integration error and falls at fourth order:
+     * 512 steps per cycle put it below 1e-8 (256, the default, ~1e-7 with
+     * the pressures integrated as states). */
+    fpeg_result r = run(m, &p, 512), r2 = run(m, &p, 256);
+    CHECK(r.status == FPEG_STATUS_OK && r2.status == FPEG_STATUS_OK,
+          "%s status %s", fpeg_model_str(m), fpeg_status_str(r.status));
     double diss = r.e_load + r.e_visc;
     CHECK(r.w_gas > 0.0, "%s: net gas work must be positive (%g)",
           fpeg_model_str(m), r.w_gas);
@@ -140,6 +141,11 @@ static void test_energy_balance(fpeg_model m)
           "%s: energy balance: gas work %.12g J vs dissipation %.12g J (rel "
           "%.2e)",
           fpeg_model_str(m), r.w_gas, diss, fpeg_test_rel(r.w_gas, diss));
+    double e2 = fpeg_test_rel(r2.w_gas, r2.e_load + r2.e_visc);
+    CHECK(e2 > 10.0 * fpeg_test_rel(r.w_gas, diss),
+          "%s: energy balance error must fall at fourth order (%.3g at 256 "
+          "steps, %.3g at 512)",
+          fpeg_model_str(m), e2, fpeg_test_rel(r.w_gas, diss));
     /* the load's share and the reported power agree */
     CHECK_REL(r.v[FPEG_OUT_power], r.e_load * r.v[FPEG_OUT_f], 1e-12);
     /* heat: two firings of Q per cycle */

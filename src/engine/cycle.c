@@ -124,8 +124,8 @@ static void fix_step(fpeg_lanes *L, int l, double xr, double xl,
                                         (c->d.zeta - FPEG_ADAPT_ZETA));
         mult = fmin(FPEG_ADAPT_MAX, mult);
     }
-    c->h_fixed = fpeg_lane_damping_cap(&c->p,
-                                       s_cycle / (L->in.steps_per_cycle * mult));
+    c->h_fixed =
+        fpeg_lane_damping_cap(&c->p, s_cycle / (fpeg_lanes_steps(L) * mult));
     L->h[l] = c->h_fixed;
     c->nz = 0;
 }

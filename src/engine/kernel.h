@@ -197,9 +197,9 @@ FPEG_INLINE double fpeg_time_g(const fpeg_lanes *L, int l, double x)
     }
 
 /* The fpeg_kernel initialiser of a kernel defined with FPEG_KERNEL, and the
- * same with kernel flags (FPEG_MT_*). */
-#define FPEG_KERNEL_ENTRY(NAME) {NAME##_step, NAME##_rhs1, NAME##_sub, 0}
-#define FPEG_KERNEL_ENTRY_F(NAME, FLAGS)                                       \
-    {NAME##_step, NAME##_rhs1, NAME##_sub, (FLAGS)}
+ * same with kernel flags (FPEG_MT_*) and a steps factor. */
+#define FPEG_KERNEL_ENTRY(NAME) {NAME##_step, NAME##_rhs1, NAME##_sub, 0, 1.0}
+#define FPEG_KERNEL_ENTRY_F(NAME, FLAGS, STEPS_FACTOR)                         \
+    {NAME##_step, NAME##_rhs1, NAME##_sub, (FLAGS), (STEPS_FACTOR)}
 
 #endif

@@ -275,7 +275,7 @@ static int lane_setup(fpeg_lanes *L, int l)
     L->tstall[l] = closed ? INFINITY : tst;
     L->tmaxv[l] = L->in.t_max > 0.0 ? L->in.t_max : 2000.0 / fref;
     L->s[l] = 0.0;
-    L->h[l] = 1.0 / (fref * L->in.steps_per_cycle);
+    L->h[l] = 1.0 / (fref * fpeg_lanes_steps(L));
     L->h[l] = fpeg_lane_damping_cap(p, L->h[l]);
     c->h_fixed = 0.0;
     if (!(isfinite(L->h[l]) && L->h[l] > 0.0)) {

@@ -47,6 +47,13 @@ static inline int fpeg_lanes_closed_form(const fpeg_lanes *L)
     return (fpeg_lanes_flags(L) & FPEG_MT_CLOSED_FORM) != 0;
 }
 
+/* Steps per cycle of the set: the integrator's times the kernel's factor. */
+static inline double fpeg_lanes_steps(const fpeg_lanes *L)
+{
+    double f = L->kern->steps_factor;
+    return L->in.steps_per_cycle * (f > 0.0 ? f : 1.0);
+}
+
 /* Disarms lane l's switching event. */
 static inline void fpeg_lane_disarm(fpeg_lanes *L, int l)
 {

@@ -30,6 +30,11 @@ typedef struct fpeg_kernel {
     void (*sub)(const fpeg_lanes *L, int l, const double *y0, const double *k0,
                 double h, double *out);
     unsigned flags; /* FPEG_MT_* that hold for this variant only */
+    /* Steps per cycle relative to the integrator's steps_per_cycle (0 means
+     * 1): a right-hand side whose error constant is larger takes more
+     * steps, so every model meets the same default accuracy (fitted in the
+     * accuracy study, bench/RESULTS.md). */
+    double steps_factor;
 } fpeg_kernel;
 
 /* Model flags. */

@@ -12,17 +12,18 @@ static fpeg_status ideal_fire(fpeg_lanes *L, int l, double *y, int side,
                               int burn)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
-    (void)y, (void)side;
+    (void)side;
     double coef = c->p.dp_comb * pow(c->p.clearance / L->ls[l], c->p.gamma);
     c->q_added += c->p.q_comb;
-    fpeg_poly_burn(L, l, burn, coef);
+    fpeg_poly_burn(L, l, y, burn, coef);
     return FPEG_STATUS_OK;
 }
 
 const fpeg_model_type fpeg_model_ideal = {
     .name = "ideal",
-    .nkernels = 1,
-    .kernels = &fpeg_poly_kernel,
+    .nkernels = FPEG_POLY_NKERNELS,
+    .kernels = fpeg_poly_kernels,
+    .variant = fpeg_poly_variant,
     .load = fpeg_poly_load,
     .fire = ideal_fire,
     .pressures = fpeg_poly_pressures,

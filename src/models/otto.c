@@ -23,14 +23,15 @@ static fpeg_status otto_fire(fpeg_lanes *L, int l, double *y, int side,
     double coef =
         (gam - 1.0) * q * pow(lt, gam - 1.0) / (L->area[l] * pow(ls, gam));
     c->q_added += q;
-    fpeg_poly_burn(L, l, burn, coef);
+    fpeg_poly_burn(L, l, y, burn, coef);
     return FPEG_STATUS_OK;
 }
 
 const fpeg_model_type fpeg_model_otto = {
     .name = "otto",
-    .nkernels = 1,
-    .kernels = &fpeg_poly_kernel,
+    .nkernels = FPEG_POLY_NKERNELS,
+    .kernels = fpeg_poly_kernels,
+    .variant = fpeg_poly_variant,
     .load = fpeg_poly_load,
     .fire = otto_fire,
     .pressures = fpeg_poly_pressures,
