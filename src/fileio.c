@@ -131,8 +131,8 @@ int fpeg_fileio_tmp_open(fpeg_fileio_tmp *t, const char *path, char *err,
      * ordinary create. */
     for (unsigned k = 0; k < FPEG_FILEIO_TRIES && t->fd < 0; k++) {
         snprintf(t->tmp, cap, "%s.tmp.%ld.%u", path, (long)getpid(), k);
-        t->fd = open(t->tmp,
-                     O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+        t->fd = open(t->tmp, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
+                     0644);
         e = errno;
         if (t->fd < 0 && e != EEXIST)
             break;
@@ -168,13 +168,12 @@ int fpeg_fileio_tmp_commit(fpeg_fileio_tmp *t, char *err, size_t errlen)
 {
     int rc = fpeg_fileio_sync(t->fd, t->tmp, err, errlen);
     if (rc == FPEG_OK && close(t->fd) != 0)
-        rc = fpeg_failf(err, errlen, FPEG_EIO, "cannot close '%s': %s",
-                        t->tmp, strerror(errno));
+        rc = fpeg_failf(err, errlen, FPEG_EIO, "cannot close '%s': %s", t->tmp,
+                        strerror(errno));
     t->fd = -1;
     if (rc == FPEG_OK && rename(t->tmp, t->path) != 0)
-        rc = fpeg_failf(err, errlen, FPEG_EIO,
-                        "cannot rename '%s' to '%s': %s", t->tmp, t->path,
-                        strerror(errno));
+        rc = fpeg_failf(err, errlen, FPEG_EIO, "cannot rename '%s' to '%s': %s",
+                        t->tmp, t->path, strerror(errno));
     if (rc != FPEG_OK) {
         fpeg_fileio_tmp_discard(t);
         return rc;

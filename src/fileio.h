@@ -4,10 +4,11 @@
  *
  * Safety: no file is ever opened through a symbolic link.  A temporary file
  * is a fresh name created with O_CREAT | O_EXCL | O_NOFOLLOW in the
- * target's directory ("<path>.tmp.<pid>.<n>", the first n not taken), so a symlink or another file of that name is never
- * followed, truncated or renamed; an existing file is opened with
- * O_NOFOLLOW and must be a regular file.  The final name is replaced only by
- * rename(2) at the end, after the data are on disk.
+ * target's directory ("<path>.tmp.<pid>.<n>", the first n not taken), so a
+ * symlink or another file of that name is never followed, truncated or renamed;
+ * an existing file is opened with O_NOFOLLOW and must be a regular file.  The
+ * final name is replaced only by rename(2) at the end, after the data are on
+ * disk.
  *
  * Every function returns FPEG_OK or an fpeg_err (FPEG_EIO for a failing
  * system call, FPEG_EBADFILE for a file that is not a regular file or is a

@@ -64,10 +64,12 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
     if (!lay)
         return fpeg_h5u_failf(u, FPEG_EINVAL, "no layout given");
     if ((int)lay->model < 0 || lay->model >= FPEG_MODEL_COUNT)
-        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown model %d", (int)lay->model);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown model %d",
+                              (int)lay->model);
     if (lay->kind == FPEG_H5_GRID) {
         if (lay->ndims < 1 || lay->ndims > H5S_MAX_RANK || !lay->dims)
-            return fpeg_h5u_failf(u, FPEG_EINVAL, "a grid needs 1 to %d axes, got %d",
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "a grid needs 1 to %d axes, got %d",
                                   H5S_MAX_RANK, lay->ndims);
         c = lay->dims;
         nc = lay->ndims;
@@ -80,8 +82,8 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
         }
     } else if (lay->kind == FPEG_H5_CASES) {
         if (lay->nvars < 0 || (lay->nvars > 0 && !lay->vars))
-            return fpeg_h5u_failf(u, FPEG_EINVAL, "bad varied-parameter list (%d)",
-                                  lay->nvars);
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "bad varied-parameter list (%d)", lay->nvars);
         c = lay->vars;
         nc = lay->nvars;
         *rank = 1;
@@ -90,30 +92,37 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
         for (i = 0; i < nc; i++)
             if (c[i].n != lay->ncases)
                 return fpeg_h5u_failf(
-                    u, FPEG_EINVAL, "parameter '%s' has %zu values for %zu cases",
+                    u, FPEG_EINVAL,
+                    "parameter '%s' has %zu values for %zu cases",
                     c[i].name ? c[i].name : "(null)", c[i].n, lay->ncases);
     } else {
-        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown layout kind %d", (int)lay->kind);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown layout kind %d",
+                              (int)lay->kind);
     }
     for (i = 0; i < nc; i++) {
         if (!fpeg_h5_name_ok(c[i].name))
-            return fpeg_h5u_failf(u, FPEG_EINVAL, "axis/parameter %d has a bad name '%s'", i,
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "axis/parameter %d has a bad name '%s'", i,
                                   c[i].name ? c[i].name : "(null)");
         if ((int)c[i].dim < 0 || c[i].dim >= FPEG_DIM_COUNT)
-            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' has an unknown dimension %d",
-                                  c[i].name, (int)c[i].dim);
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "'%s' has an unknown dimension %d", c[i].name,
+                                  (int)c[i].dim);
         if (c[i].n > 0 && !c[i].values)
-            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' has no values", c[i].name);
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' has no values",
+                                  c[i].name);
         if (strcmp(c[i].name, "status") == 0 ||
             (lay->kind == FPEG_H5_CASES && strcmp(c[i].name, "case") == 0))
-            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' is a reserved variable name",
-                                  c[i].name);
+            return fpeg_h5u_failf(
+                u, FPEG_EINVAL, "'%s' is a reserved variable name", c[i].name);
         for (j = 0; j < i; j++)
             if (strcmp(c[i].name, c[j].name) == 0)
-                return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' appears twice", c[i].name);
+                return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' appears twice",
+                                      c[i].name);
     }
     if (total > 0 && !results)
-        return fpeg_h5u_failf(u, FPEG_EINVAL, "no results given for %zu cases", total);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "no results given for %zu cases",
+                              total);
     return 0;
 }
 

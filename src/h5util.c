@@ -320,7 +320,8 @@ int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
     hsize_t dim = n;
     hid_t space;
     if (n == 0)
-        return fpeg_h5u_failf(u, FPEG_EINVAL, "attribute '%s' has no values", name);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "attribute '%s' has no values",
+                              name);
     space = H5Screate_simple(1, &dim, NULL);
     if (space < 0)
         return fpeg_h5u_fail(u, "H5Screate_simple", name);
@@ -365,8 +366,9 @@ hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
     int k, empty = 0;
     size_t elsize;
     if (rank < 1 || rank > H5S_MAX_RANK) {
-        fpeg_h5u_failf(u, FPEG_EINVAL, "dataset '%s': rank %d out of range 1..%d", name,
-                       rank, H5S_MAX_RANK);
+        fpeg_h5u_failf(u, FPEG_EINVAL,
+                       "dataset '%s': rank %d out of range 1..%d", name, rank,
+                       H5S_MAX_RANK);
         return -1;
     }
     for (k = 0; k < rank; k++)
@@ -447,7 +449,8 @@ int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
         goto done;
     }
     if (elsize == 0 || bufbytes < elsize) {
-        fpeg_h5u_failf(u, FPEG_EINVAL, "dataset '%s': slab buffer too small", name);
+        fpeg_h5u_failf(u, FPEG_EINVAL, "dataset '%s': slab buffer too small",
+                       name);
         goto done;
     }
     maxel = bufbytes / elsize;

@@ -228,8 +228,8 @@ fpeg_journal *fpeg_journal_create(const char *path,
     }
     /* No O_TRUNC: a journal another sweep holds must survive our attempt;
      * no symbolic link or other non-regular file is opened or truncated. */
-    r = fpeg_fileio_open_regular(path, O_RDWR | O_CREAT, "journal", &j->fd,
-                                 err, errlen);
+    r = fpeg_fileio_open_regular(path, O_RDWR | O_CREAT, "journal", &j->fd, err,
+                                 errlen);
     if (r != FPEG_OK)
         goto fail;
     if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
@@ -316,7 +316,7 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
         goto fail;
     }
     got = fpeg_fileio_pread_all(j->fd, hdr + FPEG_JOURNAL_FIXED,
-                         hsize - FPEG_JOURNAL_FIXED, FPEG_JOURNAL_FIXED);
+                                hsize - FPEG_JOURNAL_FIXED, FPEG_JOURNAL_FIXED);
     uint64_t sum;
     if (got != (ssize_t)(hsize - FPEG_JOURNAL_FIXED) ||
         (memcpy(&sum, hdr + hsize - 8, 8), sum != fpeg_fnv1a(hdr, hsize - 8))) {
@@ -449,7 +449,8 @@ int fpeg_journal_append(fpeg_journal *j, const size_t *index,
         for (size_t k = 0; k < m; k++)
             fpeg_journal_encode(j->buf + k * FPEG_JOURNAL_REC,
                                 (uint64_t)index[done + k], &results[done + k]);
-        if (fpeg_fileio_pwrite_all(j->fd, j->buf, m * FPEG_JOURNAL_REC, j->end) != 0)
+        if (fpeg_fileio_pwrite_all(j->fd, j->buf, m * FPEG_JOURNAL_REC,
+                                   j->end) != 0)
             return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                      "cannot write journal '%s': %s", j->path,
                                      strerror(errno));

@@ -17,8 +17,9 @@
 #include "fpeg/engine.h"
 #include "fpeg/error.h"
 
-#define FPEG_JOURNAL_VERSION 2 /* 2: integrator in FPEG_INTEGRATOR_LIST order  \
-                                */
+#define FPEG_JOURNAL_VERSION                                                   \
+    2 /* 2: integrator in FPEG_INTEGRATOR_LIST order                           \
+       */
 #define FPEG_JOURNAL_TIME_LEN 32 /* "2024-05-01T12:00:00Z" and the NUL */
 #define FPEG_JOURNAL_NOTE_MAX 4096
 

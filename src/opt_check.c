@@ -68,7 +68,6 @@ const char *fpeg_opt_format(char *buf, size_t len, fpeg_dim dim, double si)
 
 /* ------------------------------------------------------------- algorithms */
 
-
 static int fpeg_opt_algo_takes_local(nlopt_algorithm a)
 {
     return a == NLOPT_AUGLAG || a == NLOPT_G_MLSL || a == NLOPT_G_MLSL_LDS;
@@ -143,7 +142,7 @@ static int fpeg_opt_algo_one(const char *name, const char *written,
 
 /* Parses "auto", "NAME" or "NAME+LOCAL". */
 int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
-                               size_t errlen)
+                        size_t errlen)
 {
     char head[80], tail[80];
     const char *plus = strchr(text, '+');
@@ -203,9 +202,8 @@ int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
 /* msg at the node the spec keeps for path (its key when at_key), or
  * "FILE: optimize: msg" where the spec has no such node (one built in
  * code). */
-static int fpeg_opt_check_fail(const fpeg_spec *s, const char *path,
-                               int at_key, char *err, size_t errlen,
-                               const char *msg)
+static int fpeg_opt_check_fail(const fpeg_spec *s, const char *path, int at_key,
+                               char *err, size_t errlen, const char *msg)
 {
     fpeg_spec_pos pos, key;
     if (fpeg_spec_where(s, path, &pos, &key)) {
@@ -256,10 +254,9 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
                  "%s: output '%s' is not defined for model '%s'",
                  o->sense > 0 ? "maximize" : "minimize", name,
                  fpeg_model_str(s->model));
-        return fpeg_opt_check_fail(s,
-                                   o->sense > 0 ? "optimize/maximize"
-                                                : "optimize/minimize",
-                                   0, err, errlen, msg);
+        return fpeg_opt_check_fail(
+            s, o->sense > 0 ? "optimize/maximize" : "optimize/minimize", 0, err,
+            errlen, msg);
     }
     for (j = 0; j < o->ncons; j++) {
         const char *name =
@@ -280,4 +277,3 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
     }
     return 0;
 }
-

@@ -111,54 +111,51 @@ typedef struct {
     int segments; /* searches run (auto continues unfinished ones) */
 } fpeg_opt_run;
 
-
 /* opt_check.c */
 int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
-                               size_t errlen);
+                        size_t errlen);
 
 /* opt_problem.c */
 double fpeg_opt_now(void);
 void fpeg_opt_problem_init(fpeg_opt_problem *P, const fpeg_spec *s,
-                                  const fpeg_opt_options *op, double t0);
-void fpeg_opt_point(const fpeg_opt_problem *P, const double *u,
-                           double *x, fpeg_params *p);
+                           const fpeg_opt_options *op, double t0);
+void fpeg_opt_point(const fpeg_opt_problem *P, const double *u, double *x,
+                    fpeg_params *p);
 void fpeg_opt_params_from_x(const fpeg_opt_problem *P, const double *x,
-                                   fpeg_params *p);
+                            fpeg_params *p);
 int fpeg_opt_feasible(const fpeg_opt_problem *P, int status, double obj,
-                             const double *cons);
+                      const double *cons);
 double fpeg_opt_violation(const fpeg_opt_problem *P, const double *cons);
 void fpeg_opt_evals_init(fpeg_opt_evals *e, int nvars, int ncons);
 void fpeg_opt_evals_free(fpeg_opt_evals *e);
 int fpeg_opt_evals_push(fpeg_opt_evals *e, int start, int index,
-                               const double *x, double obj, const double *cons,
-                               int feasible, int status);
+                        const double *x, double obj, const double *cons,
+                        int feasible, int status);
 int fpeg_opt_evals_append(fpeg_opt_evals *d, const fpeg_opt_evals *s);
-void fpeg_opt_row(const fpeg_opt_problem *P, const fpeg_result *r,
-                         double *obj, double *cons);
+void fpeg_opt_row(const fpeg_opt_problem *P, const fpeg_result *r, double *obj,
+                  double *cons);
 
 /* opt_local.c */
-void fpeg_opt_run_init(fpeg_opt_run *R, const fpeg_opt_problem *P,
-                              int id, fpeg_opt_origin origin, const double *u0);
+void fpeg_opt_run_init(fpeg_opt_run *R, const fpeg_opt_problem *P, int id,
+                       fpeg_opt_origin origin, const double *u0);
 void fpeg_opt_run_preload(fpeg_opt_run *R, const double *u, int status,
-                                 double obj, const double *cons);
+                          double obj, const double *cons);
 void fpeg_opt_run_search(fpeg_opt_run *R);
 long fpeg_opt_share(long total, int k, int i);
-void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs,
-                              int nruns, long used_before, long b_min,
-                              double step, int threads);
+void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs, int nruns,
+                       long used_before, long b_min, double step, int threads);
 void fpeg_opt_runs_free(fpeg_opt_run *runs, int k);
 void fpeg_opt_runs_exec(fpeg_opt_run *runs, int k, int threads);
 
 /* opt_sample.c */
 int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
-                           int threads, fpeg_opt_evals *log,
-                           int *stop_interrupt, int *stop_time);
-void fpeg_opt_x_to_u(const fpeg_opt_problem *P, const double *x,
-                            double *u);
-int fpeg_opt_pick(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
-                         int k, double dmin, size_t *rows);
+                    int threads, fpeg_opt_evals *log, int *stop_interrupt,
+                    int *stop_time);
+void fpeg_opt_x_to_u(const fpeg_opt_problem *P, const double *x, double *u);
+int fpeg_opt_pick(const fpeg_opt_problem *P, const fpeg_opt_evals *e, int k,
+                  double dmin, size_t *rows);
 int fpeg_opt_spec_start(const fpeg_opt_problem *P, double *u);
 void fpeg_opt_explain(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
-                             char *buf, size_t len);
+                      char *buf, size_t len);
 
 #endif

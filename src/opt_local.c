@@ -20,9 +20,8 @@
 
 /* -------------------------------------------------------------- one search */
 
-
-void fpeg_opt_run_init(fpeg_opt_run *R, const fpeg_opt_problem *P,
-                              int id, fpeg_opt_origin origin, const double *u0)
+void fpeg_opt_run_init(fpeg_opt_run *R, const fpeg_opt_problem *P, int id,
+                       fpeg_opt_origin origin, const double *u0)
 {
     memset(R, 0, sizeof *R);
     R->P = P;
@@ -185,7 +184,7 @@ static void fpeg_opt_nlopt_g(unsigned m, double *res, unsigned n,
 /* Seeds the cache with an evaluation already made elsewhere (the global
  * sample), so the search's first call does not simulate it again. */
 void fpeg_opt_run_preload(fpeg_opt_run *R, const double *u, int status,
-                                 double obj, const double *cons)
+                          double obj, const double *cons)
 {
     fpeg_opt_set_scale(R, status, obj);
     fpeg_opt_score(R, status, obj, cons);
@@ -308,9 +307,8 @@ static int fpeg_opt_run_better(const fpeg_opt_run *a, const fpeg_opt_run *b)
  * ran out of it, best first, each restarted from its best point with half
  * the first step.  Every decision depends on finished, deterministic runs
  * only, so the result still does not depend on the thread count. */
-void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs,
-                              int nruns, long used_before, long b_min,
-                              double step, int threads)
+void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs, int nruns,
+                       long used_before, long b_min, double step, int threads)
 {
     int round, i, j;
     int *pick = malloc((size_t)(nruns ? nruns : 1) * sizeof *pick);
@@ -401,4 +399,3 @@ void fpeg_opt_runs_exec(fpeg_opt_run *runs, int k, int threads)
     for (i = 0; i < k; i++)
         fpeg_opt_run_search(&runs[i]);
 }
-

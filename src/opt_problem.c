@@ -17,7 +17,6 @@
 
 /* ---------------------------------------------------------------- problem */
 
-
 double fpeg_opt_now(void)
 {
     struct timespec t;
@@ -26,7 +25,7 @@ double fpeg_opt_now(void)
 }
 
 void fpeg_opt_problem_init(fpeg_opt_problem *P, const fpeg_spec *s,
-                                  const fpeg_opt_options *op, double t0)
+                           const fpeg_opt_options *op, double t0)
 {
     const fpeg_spec_opt *o = &s->opt;
     int j;
@@ -60,8 +59,8 @@ void fpeg_opt_problem_init(fpeg_opt_problem *P, const fpeg_spec *s,
 }
 
 /* Variables from u (clamped into the box), and the case to run. */
-void fpeg_opt_point(const fpeg_opt_problem *P, const double *u,
-                           double *x, fpeg_params *p)
+void fpeg_opt_point(const fpeg_opt_problem *P, const double *u, double *x,
+                    fpeg_params *p)
 {
     int j;
     *p = P->base;
@@ -82,7 +81,7 @@ void fpeg_opt_point(const fpeg_opt_problem *P, const double *u,
 }
 
 void fpeg_opt_params_from_x(const fpeg_opt_problem *P, const double *x,
-                                   fpeg_params *p)
+                            fpeg_params *p)
 {
     int j;
     *p = P->base;
@@ -91,7 +90,7 @@ void fpeg_opt_params_from_x(const fpeg_opt_problem *P, const double *x,
 }
 
 int fpeg_opt_feasible(const fpeg_opt_problem *P, int status, double obj,
-                             const double *cons)
+                      const double *cons)
 {
     int i;
     if (status != FPEG_STATUS_OK || !isfinite(obj))
@@ -147,7 +146,7 @@ void fpeg_opt_evals_free(fpeg_opt_evals *e)
     do {                                                                       \
         void *q_ = realloc((ptr), (count) * sizeof *(ptr) + 1);                \
         if (!q_)                                                               \
-            return FPEG_ENOMEM;                                                        \
+            return FPEG_ENOMEM;                                                \
         (ptr) = q_;                                                            \
     } while (0)
 
@@ -171,8 +170,8 @@ static int fpeg_opt_evals_reserve(fpeg_opt_evals *e, size_t need)
 }
 
 int fpeg_opt_evals_push(fpeg_opt_evals *e, int start, int index,
-                               const double *x, double obj, const double *cons,
-                               int feasible, int status)
+                        const double *x, double obj, const double *cons,
+                        int feasible, int status)
 {
     size_t i = e->n, nv = (size_t)e->nvars, nc = (size_t)e->ncons;
     if (fpeg_opt_evals_reserve(e, i + 1))
@@ -211,8 +210,8 @@ int fpeg_opt_evals_append(fpeg_opt_evals *d, const fpeg_opt_evals *s)
 }
 
 /* One result's row: objective and constrained outputs. */
-void fpeg_opt_row(const fpeg_opt_problem *P, const fpeg_result *r,
-                         double *obj, double *cons)
+void fpeg_opt_row(const fpeg_opt_problem *P, const fpeg_result *r, double *obj,
+                  double *cons)
 {
     int j;
     *obj = r->v[P->o->objective];

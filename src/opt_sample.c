@@ -13,16 +13,16 @@
 
 #include <nlopt.h>
 
-#include "opt_impl.h"
 #include "design.h"
+#include "opt_impl.h"
 
 /* ----------------------------------------------------------- global stage */
 
 /* Runs the points u (n x d) in batches into the log as start -1.  Stops
  * early (between batches) on an interrupt or the deadline. */
 int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
-                           int threads, fpeg_opt_evals *log,
-                           int *stop_interrupt, int *stop_time)
+                    int threads, fpeg_opt_evals *log, int *stop_interrupt,
+                    int *stop_time)
 {
     size_t chunk = n < FPEG_OPT_CHUNK ? n : FPEG_OPT_CHUNK, i0, i;
     fpeg_params *cases = malloc((chunk ? chunk : 1) * sizeof *cases);
@@ -85,8 +85,7 @@ static int fpeg_opt_cand_cmp(const void *a, const void *b)
     return x->row < y->row ? -1 : (x->row > y->row);
 }
 
-void fpeg_opt_x_to_u(const fpeg_opt_problem *P, const double *x,
-                            double *u)
+void fpeg_opt_x_to_u(const fpeg_opt_problem *P, const double *x, double *u)
 {
     int j;
     for (j = 0; j < P->n; j++)
@@ -96,8 +95,8 @@ void fpeg_opt_x_to_u(const fpeg_opt_problem *P, const double *x,
 /* Up to k rows of the sample as starts: the best feasible first, then the
  * least violating, at least dmin apart in u when enough are.  Returns the
  * count placed in rows[]. */
-int fpeg_opt_pick(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
-                         int k, double dmin, size_t *rows)
+int fpeg_opt_pick(const fpeg_opt_problem *P, const fpeg_opt_evals *e, int k,
+                  double dmin, size_t *rows)
 {
     fpeg_opt_cand *c = malloc((e->n ? e->n : 1) * sizeof *c);
     size_t nc = 0, i;
@@ -169,7 +168,7 @@ int fpeg_opt_spec_start(const fpeg_opt_problem *P, double *u)
 
 /* Why nothing was feasible: the most common first failure. */
 void fpeg_opt_explain(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
-                             char *buf, size_t len)
+                      char *buf, size_t len)
 {
     /* reasons: 0..FPEG_STATUS_COUNT-1 statuses, then the objective, then a
      * constraint function each */
@@ -256,4 +255,3 @@ void fpeg_opt_explain(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
                 fpeg_opt_format(b2, sizeof b2, info->dim, closest[best]));
     }
 }
-

@@ -181,8 +181,8 @@ static int fpeg_opt_plan_auto(fpeg_opt_driver *D)
                        have_worst);
     free(rows);
     snprintf(D->R->plan, sizeof D->R->plan,
-             "auto: %zu-point Sobol sample + %d LN_COBYLA start%s",
-             D->sample.n, D->nruns, D->nruns == 1 ? "" : "s");
+             "auto: %zu-point Sobol sample + %d LN_COBYLA start%s", D->sample.n,
+             D->nruns, D->nruns == 1 ? "" : "s");
     fpeg_opt_runs_exec(D->runs, D->nruns, D->threads);
     fpeg_opt_continue(P, D->runs, D->nruns, (long)D->sample.n, b_min, h,
                       D->threads);
@@ -280,8 +280,7 @@ static int fpeg_opt_plan_global(fpeg_opt_driver *D)
     D->nruns = 1;
     fpeg_opt_run_search(G);
     fpeg_opt_algo_name(&P->algo, name, sizeof name);
-    snprintf(D->R->plan, sizeof D->R->plan, "%s, then LN_COBYLA polish",
-             name);
+    snprintf(D->R->plan, sizeof D->R->plan, "%s, then LN_COBYLA polish", name);
     fpeg_opt_polish(D);
     return FPEG_OK;
 }
@@ -329,8 +328,7 @@ static int fpeg_opt_collect(fpeg_opt_driver *D)
 static fpeg_opt_stop fpeg_opt_stop_reason(const fpeg_opt_driver *D)
 {
     int budget = D->stop_budget;
-    if (D->P.algo.strategy == FPEG_OPT_GLOBAL && !D->stop_int &&
-        !D->stop_time)
+    if (D->P.algo.strategy == FPEG_OPT_GLOBAL && !D->stop_int && !D->stop_time)
         budget = budget || D->runs[0].result == NLOPT_MAXEVAL_REACHED;
     if (D->stop_int || (D->P.interrupt && *D->P.interrupt))
         return FPEG_OPT_STOP_INTERRUPTED;
@@ -457,8 +455,7 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
     if (D.R->found)
         fpeg_opt_refine(&D, s);
     else
-        fpeg_opt_explain(&D.P, &D.R->evals, D.R->failure,
-                         sizeof D.R->failure);
+        fpeg_opt_explain(&D.P, &D.R->evals, D.R->failure, sizeof D.R->failure);
     D.R->wall_s = fpeg_opt_now() - t0;
     fpeg_opt_driver_free(&D);
     *out = D.R;

@@ -35,8 +35,8 @@ static int fpeg_spec_read_model(fpeg_spec_ctx *c, yaml_node_t *root)
         names[i] = fpeg_model_str((fpeg_model)i);
     if (!v)
         return fpeg_sy_fail(c, root,
-                              "missing key 'model' (one of: linear, ideal, "
-                              "otto, realgas)");
+                            "missing key 'model' (one of: linear, ideal, "
+                            "otto, realgas)");
     t = fpeg_sy_scalar(c, v, "model");
     if (!t)
         return -1;
@@ -57,7 +57,8 @@ static int fpeg_spec_read_parameters(fpeg_spec_ctx *c, yaml_node_t *v)
     if (fpeg_sy_check_keys(c, v, "parameters", NULL, 0, fpeg_sy_param_key))
         return -1;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
+        yaml_node_t *k = fpeg_sy_node(c, p->key),
+                    *val = fpeg_sy_node(c, p->value);
         int id = fpeg_sy_param(c, k);
         const fpeg_param_info *info;
         double x;
@@ -85,10 +86,11 @@ static int fpeg_spec_read_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
     if (fpeg_sy_is_null(v))
         return 0;
     if (fpeg_sy_check_mapping(c, v, "integrator", keys,
-                           (int)(sizeof keys / sizeof keys[0])))
+                              (int)(sizeof keys / sizeof keys[0])))
         return -1;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
+        yaml_node_t *k = fpeg_sy_node(c, p->key),
+                    *val = fpeg_sy_node(c, p->value);
         const char *name = fpeg_sy_text(k);
         long l;
         if (strcmp(name, "steps_per_cycle") == 0) {
@@ -123,13 +125,13 @@ static int fpeg_spec_read_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
             else {
                 fpeg_sy_hint(t, kinds, 2, msg, sizeof msg);
                 return fpeg_sy_fail(c, val, "gamma_model: unknown '%s' %s", t,
-                                      msg);
+                                    msg);
             }
             if (c->s->model != FPEG_MODEL_REALGAS)
                 return fpeg_sy_fail(c, k,
-                                      "gamma_model applies to model realgas "
-                                      "only (this spec's model is %s)",
-                                      fpeg_model_str(c->s->model));
+                                    "gamma_model applies to model realgas "
+                                    "only (this spec's model is %s)",
+                                    fpeg_model_str(c->s->model));
         }
         /* Defaults pass, so the first failure belongs to this key. */
         if (fpeg_integrator_check(in, msg, sizeof msg))
@@ -142,7 +144,7 @@ static int fpeg_spec_read_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
 
 /* Reads a whole file; 0, or -1 with errno's text in why. */
 int fpeg_spec_read_file(const char *path, char **text, size_t *len, char *why,
-                          size_t whylen)
+                        size_t whylen)
 {
     FILE *f = fopen(path, "rb");
     char *buf = NULL;
@@ -196,7 +198,7 @@ static int fpeg_spec_build(fpeg_spec_ctx *c, yaml_node_t *root, int expect)
     yaml_node_t *sec_key = NULL, *sec_val = NULL, *x;
 
     if (fpeg_sy_check_mapping(c, root, NULL, keys,
-                           (int)(sizeof keys / sizeof keys[0])))
+                              (int)(sizeof keys / sizeof keys[0])))
         return -1;
     if (fpeg_spec_read_model(c, root))
         return -1;
@@ -246,16 +248,16 @@ static int fpeg_spec_build(fpeg_spec_ctx *c, yaml_node_t *root, int expect)
     if (!strcmp(fpeg_sy_text(sec_key), "optimize")) {
         if (!(expect & FPEG_SPEC_EXPECT_OPTIMIZE))
             return fpeg_sy_fail(c, sec_key,
-                                  "this is an optimize spec ('optimize:'); run "
-                                  "it with fpeg optimize, or give a sweep "
-                                  "(axes, design or cases)");
+                                "this is an optimize spec ('optimize:'); run "
+                                "it with fpeg optimize, or give a sweep "
+                                "(axes, design or cases)");
         return fpeg_spec_sec_optimize(c, sec_key, sec_val);
     }
     if (!(expect & FPEG_SPEC_EXPECT_SWEEP))
         return fpeg_sy_fail(c, sec_key,
-                              "this is a sweep spec ('%s:'); run it with fpeg "
-                              "sweep, or give an 'optimize:' section",
-                              fpeg_sy_text(sec_key));
+                            "this is a sweep spec ('%s:'); run it with fpeg "
+                            "sweep, or give an 'optimize:' section",
+                            fpeg_sy_text(sec_key));
     if (!strcmp(fpeg_sy_text(sec_key), "axes"))
         return fpeg_spec_sec_axes(c, sec_key, sec_val);
     if (!strcmp(fpeg_sy_text(sec_key), "design"))
@@ -297,11 +299,11 @@ static int fpeg_spec_yaml_error(const fpeg_spec_ctx *c, const yaml_parser_t *yp)
     col = yp->problem_mark.column + 1;
     if (yp->context)
         return fpeg_sy_fail_at(c, line, col,
-                                 "YAML syntax error: %s (%s at line %zu, "
-                                 "column %zu)",
-                                 problem, yp->context,
-                                 (size_t)yp->context_mark.line + 1,
-                                 (size_t)yp->context_mark.column + 1);
+                               "YAML syntax error: %s (%s at line %zu, "
+                               "column %zu)",
+                               problem, yp->context,
+                               (size_t)yp->context_mark.line + 1,
+                               (size_t)yp->context_mark.column + 1);
     return fpeg_sy_fail_at(c, line, col, "YAML syntax error: %s", problem);
 }
 
@@ -418,9 +420,9 @@ fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
     root = yaml_document_get_root_node(&doc);
     if (!root) {
         fpeg_sy_fail_at(&c, 1, 1,
-                          "the spec is empty: it needs at least 'model:' and "
-                          "one of 'axes:', 'design:', 'cases:' or "
-                          "'optimize:'");
+                        "the spec is empty: it needs at least 'model:' and "
+                        "one of 'axes:', 'design:', 'cases:' or "
+                        "'optimize:'");
     } else {
         yaml_document_t doc2;
         if (!yaml_parser_load(&yp, &doc2)) {
@@ -429,9 +431,9 @@ fpeg_spec *fpeg_spec_parse(const char *text, size_t len,
             yaml_node_t *r2 = yaml_document_get_root_node(&doc2);
             if (r2)
                 fpeg_sy_fail_at(&c, r2->start_mark.line + 1,
-                                  r2->start_mark.column + 1,
-                                  "a second YAML document: a spec file holds "
-                                  "one (remove the '---' line)");
+                                r2->start_mark.column + 1,
+                                "a second YAML document: a spec file holds "
+                                "one (remove the '---' line)");
             else if ((rc = fpeg_spec_build(&c, root, expect)) == 0)
                 rc = fpeg_sy_index(&c, root);
             yaml_document_delete(&doc2);

@@ -46,8 +46,7 @@ static int fpeg_csv_fail(const fpeg_csv_ctx *c, size_t line, size_t col,
 {
     va_list ap;
     va_start(ap, fmt);
-    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt,
-                   ap);
+    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt, ap);
     va_end(ap);
     return FPEG_EINVAL;
 }

@@ -52,14 +52,14 @@ typedef struct {
 /* A message at line, col (1-based) or at node n's first character; -1. */
 int fpeg_sy_fail_at(const fpeg_spec_ctx *c, size_t line, size_t col,
                     const char *fmt, ...) FPEG_FAIL_PRINTF(4, 5);
-int fpeg_sy_fail(const fpeg_spec_ctx *c, const yaml_node_t *n,
-                 const char *fmt, ...) FPEG_FAIL_PRINTF(3, 4);
+int fpeg_sy_fail(const fpeg_spec_ctx *c, const yaml_node_t *n, const char *fmt,
+                 ...) FPEG_FAIL_PRINTF(3, 4);
 size_t fpeg_sy_line(const yaml_node_t *n);
 /* "a mapping", "a list", "a single value" */
 const char *fpeg_sy_node_what(const yaml_node_t *n);
 /* "(did you mean 'x'?)" or "(expected one of: a, b, c)". */
-void fpeg_sy_hint(const char *word, const char *const *names, int n,
-                  char *buf, size_t len);
+void fpeg_sy_hint(const char *word, const char *const *names, int n, char *buf,
+                  size_t len);
 
 yaml_node_t *fpeg_sy_node(const fpeg_spec_ctx *c, int index);
 const char *fpeg_sy_text(const yaml_node_t *n);
@@ -107,8 +107,7 @@ int fpeg_sy_string(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
 int fpeg_sy_param(const fpeg_spec_ctx *c, yaml_node_t *k);
 int fpeg_sy_output(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what);
 /* Gives parameter id the role `role`, or fails if it has one already. */
-int fpeg_sy_claim(fpeg_spec_ctx *c, int id, yaml_node_t *key,
-                  const char *role);
+int fpeg_sy_claim(fpeg_spec_ctx *c, int id, yaml_node_t *key, const char *role);
 /* from < to (or <=, allow_equal); messages point at hi_node. */
 int fpeg_sy_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
                         yaml_node_t *hi_node, double lo, double hi,
@@ -135,8 +134,7 @@ int fpeg_spec_read_file(const char *path, char **text, size_t *len, char *why,
 int fpeg_spec_sec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v);
 int fpeg_spec_sec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v);
 int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v);
-int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
-                           yaml_node_t *v);
+int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v);
 
 /* ------------------------------------------------------- spec_csv.c */
 

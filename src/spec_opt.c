@@ -22,8 +22,8 @@ static int fpeg_spec_variables(fpeg_spec_ctx *c, yaml_node_t *key,
         return -1;
     if (fpeg_sy_mapping_size(v) == 0)
         return fpeg_sy_fail(c, key,
-                              "variables: at least one variable is needed, "
-                              "e.g. stroke: {from: 25 mm, to: 45 mm}");
+                            "variables: at least one variable is needed, "
+                            "e.g. stroke: {from: 25 mm, to: 45 mm}");
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
         yaml_node_t *val = fpeg_sy_node(c, p->value), *vstart;
         int j = o->nvars;
@@ -64,7 +64,8 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
     if (fpeg_sy_check_keys(c, v, "constraints", NULL, 0, fpeg_sy_output_key))
         return -1;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
+        yaml_node_t *k = fpeg_sy_node(c, p->key),
+                    *val = fpeg_sy_node(c, p->value);
         yaml_node_t *vmin, *vmax;
         int id = fpeg_sy_output(c, k, "constraint"), j = o->ncons;
         const fpeg_output_info *info;
@@ -79,9 +80,9 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
         vmax = fpeg_sy_find(c, val, "max", NULL);
         if (!vmin && !vmax)
             return fpeg_sy_fail(c, k,
-                                  "constraint '%s': give min, max or both, "
-                                  "e.g. {min: 1 mm}",
-                                  info->name);
+                                "constraint '%s': give min, max or both, "
+                                "e.g. {min: 1 mm}",
+                                info->name);
         o->con_min[j] = NAN;
         o->con_max[j] = NAN;
         if (vmin &&
@@ -91,16 +92,15 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
             fpeg_sy_quantity(c, vmax, info->dim, info->name, &o->con_max[j]))
             return -1;
         if (vmin && vmax &&
-            fpeg_sy_check_order(c, vmin, vmax, o->con_min[j], o->con_max[j], where,
-                             "min", "max", 1))
+            fpeg_sy_check_order(c, vmin, vmax, o->con_min[j], o->con_max[j],
+                                where, "min", "max", 1))
             return -1;
         o->con_output[o->ncons++] = id;
     }
     return 0;
 }
 
-int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
-                              yaml_node_t *v)
+int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
 {
     static const char *const keys[] = {"maximize",    "minimize",  "variables",
                                        "constraints", "algorithm", "starts",
@@ -110,7 +110,7 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
     yaml_node_t *kmax, *kmin, *vmax, *vmin, *kvars, *vvars, *x;
     long l;
     if (fpeg_sy_check_mapping(c, v, "optimize", keys,
-                           (int)(sizeof keys / sizeof keys[0])))
+                              (int)(sizeof keys / sizeof keys[0])))
         return -1;
     c->s->kind = FPEG_SPEC_OPTIMIZE;
     vmax = fpeg_sy_find(c, v, "maximize", &kmax);
@@ -119,13 +119,13 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
         yaml_node_t *later =
             kmin->start_mark.index > kmax->start_mark.index ? kmin : kmax;
         return fpeg_sy_fail(c, later,
-                              "optimize: give maximize or minimize, not both");
+                            "optimize: give maximize or minimize, not both");
     }
     if (!vmax && !vmin)
         return fpeg_sy_fail(c, key,
-                              "optimize: missing key 'maximize' or "
-                              "'minimize' (the output to optimise, e.g. "
-                              "maximize: power)");
+                            "optimize: missing key 'maximize' or "
+                            "'minimize' (the output to optimise, e.g. "
+                            "maximize: power)");
     o->sense = vmax ? 1 : -1;
     o->objective =
         fpeg_sy_output(c, vmax ? vmax : vmin, vmax ? "maximize" : "minimize");
@@ -133,10 +133,9 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
         return -1;
     vvars = fpeg_sy_find(c, v, "variables", &kvars);
     if (!vvars)
-        return fpeg_sy_fail(
-            c, key,
-            "optimize: missing key 'variables' (the inputs "
-            "to vary, e.g. stroke: {from: 25 mm, to: 45 mm})");
+        return fpeg_sy_fail(c, key,
+                            "optimize: missing key 'variables' (the inputs "
+                            "to vary, e.g. stroke: {from: 25 mm, to: 45 mm})");
     if (fpeg_spec_variables(c, kvars, vvars))
         return -1;
     if ((x = fpeg_sy_find(c, v, "constraints", NULL)) &&
@@ -148,13 +147,13 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
             return -1;
         if (t[0] == '\0' || fpeg_sy_is_null(x))
             return fpeg_sy_fail(c, x,
-                                  "algorithm: a name is needed (auto, "
-                                  "or an NLopt algorithm)");
+                                "algorithm: a name is needed (auto, "
+                                "or an NLopt algorithm)");
         if (strlen(t) >= sizeof o->algorithm)
             return fpeg_sy_fail(c, x,
-                                  "algorithm: name longer than %zu "
-                                  "characters",
-                                  sizeof o->algorithm - 1);
+                                "algorithm: name longer than %zu "
+                                "characters",
+                                sizeof o->algorithm - 1);
         snprintf(o->algorithm, sizeof o->algorithm, "%s", t);
     }
     if ((x = fpeg_sy_find(c, v, "starts", NULL))) {
@@ -172,31 +171,30 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key,
             return -1;
         if (o->max_time < 0)
             return fpeg_sy_fail(c, x,
-                                  "max_time: must be >= 0 (0: no "
-                                  "limit), found '%s'",
-                                  fpeg_sy_text(x));
+                                "max_time: must be >= 0 (0: no "
+                                "limit), found '%s'",
+                                fpeg_sy_text(x));
     }
     if ((x = fpeg_sy_find(c, v, "xtol_rel", NULL))) {
         if (fpeg_sy_quantity(c, x, FPEG_DIM_NONE, "xtol_rel", &o->xtol_rel))
             return -1;
         if (o->xtol_rel < 0)
             return fpeg_sy_fail(c, x,
-                                  "xtol_rel: must be >= 0 (0: off), "
-                                  "found '%s'",
-                                  fpeg_sy_text(x));
+                                "xtol_rel: must be >= 0 (0: off), "
+                                "found '%s'",
+                                fpeg_sy_text(x));
     }
     if ((x = fpeg_sy_find(c, v, "ftol_rel", NULL))) {
         if (fpeg_sy_quantity(c, x, FPEG_DIM_NONE, "ftol_rel", &o->ftol_rel))
             return -1;
         if (o->ftol_rel < 0)
             return fpeg_sy_fail(c, x,
-                                  "ftol_rel: must be >= 0 (0: off), "
-                                  "found '%s'",
-                                  fpeg_sy_text(x));
+                                "ftol_rel: must be >= 0 (0: off), "
+                                "found '%s'",
+                                fpeg_sy_text(x));
     }
     if ((x = fpeg_sy_find(c, v, "seed", NULL)) &&
         fpeg_sy_seed(c, x, "seed", &o->seed))
         return -1;
     return 0;
 }
-

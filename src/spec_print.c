@@ -85,7 +85,8 @@ void fpeg_spec_print_plan(const fpeg_spec *s, FILE *f)
         fprintf(f, "title       %s\n", s->title);
     fprintf(f, "model       %s\n", fpeg_model_str(s->model));
     if (s->kind == FPEG_SPEC_GRID) {
-        fprintf(f, 
+        fprintf(
+            f,
             "kind        grid, %d dimension%s (C order, the last fastest):\n",
             s->naxes, s->naxes == 1 ? "" : "s");
         for (int k = 0; k < s->naxes; k++) {
@@ -95,27 +96,29 @@ void fpeg_spec_print_plan(const fpeg_spec *s, FILE *f)
         }
     } else {
         if (s->kind == FPEG_SPEC_DESIGN)
-            fprintf(f, "kind        design %s, %zu samples, seed %llu, dimension "
-                   "'case' over %d parameter%s:\n",
-                   s->design_kind, s->ncases, (unsigned long long)s->seed,
-                   s->nvary, s->nvary == 1 ? "" : "s");
+            fprintf(f,
+                    "kind        design %s, %zu samples, seed %llu, dimension "
+                    "'case' over %d parameter%s:\n",
+                    s->design_kind, s->ncases, (unsigned long long)s->seed,
+                    s->nvary, s->nvary == 1 ? "" : "s");
         else
-            fprintf(f, "kind        cases from %s (sha256 %s), dimension 'case' "
-                   "over %d parameter%s:\n",
-                   s->cases_path ? s->cases_path : "?", s->cases_sha256,
-                   s->nvary, s->nvary == 1 ? "" : "s");
+            fprintf(f,
+                    "kind        cases from %s (sha256 %s), dimension 'case' "
+                    "over %d parameter%s:\n",
+                    s->cases_path ? s->cases_path : "?", s->cases_sha256,
+                    s->nvary, s->nvary == 1 ? "" : "s");
         for (int k = 0; k < s->nvary; k++)
-            print_dimension(f, s->vary_param[k], s->ncases,
-                            s->vary_values + k, (size_t)s->nvary, NULL);
+            print_dimension(f, s->vary_param[k], s->ncases, s->vary_values + k,
+                            (size_t)s->nvary, NULL);
     }
     int nfixed = 0;
     for (int i = 0; i < FPEG_PARAM_COUNT; i++)
         if (s->fixed[i]) {
             const fpeg_param_info *pi = fpeg_param_info_get((fpeg_param_id)i);
             const char *u = fpeg_dim_si_unit(pi->dim);
-            fprintf(f, "%s%s = %.6g%s%s", nfixed ? ", " : "fixed       ", pi->name,
-                   fpeg_param_value(&s->base, (fpeg_param_id)i),
-                   strcmp(u, "1") ? " " : "", strcmp(u, "1") ? u : "");
+            fprintf(f, "%s%s = %.6g%s%s", nfixed ? ", " : "fixed       ",
+                    pi->name, fpeg_param_value(&s->base, (fpeg_param_id)i),
+                    strcmp(u, "1") ? " " : "", strcmp(u, "1") ? u : "");
             nfixed++;
         }
     if (nfixed)

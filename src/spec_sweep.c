@@ -35,9 +35,9 @@ static int fpeg_spec_grid_room(fpeg_spec_ctx *c, yaml_node_t *at,
 {
     if (c->grid_count * n > (double)FPEG_SPEC_MAX_CASES)
         return fpeg_sy_fail(c, at,
-                              "axis '%s': the grid would have %.0f cases, "
-                              "more than the limit of %u",
-                              name, c->grid_count * n, FPEG_SPEC_MAX_CASES);
+                            "axis '%s': the grid would have %.0f cases, "
+                            "more than the limit of %u",
+                            name, c->grid_count * n, FPEG_SPEC_MAX_CASES);
     return 0;
 }
 
@@ -55,9 +55,9 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
     ax->param = id;
     if (v->type != YAML_MAPPING_NODE)
         return fpeg_sy_fail(c, v,
-                              "axis '%s': expected {from: A, to: B, num: N} or "
-                              "{values: [...]}, found %s",
-                              info->name, fpeg_sy_node_what(v));
+                            "axis '%s': expected {from: A, to: B, num: N} or "
+                            "{values: [...]}, found %s",
+                            info->name, fpeg_sy_node_what(v));
     if (fpeg_sy_check_mapping(c, v, where, keys, 5))
         return -1;
     vvals = fpeg_sy_find(c, v, "values", &kv);
@@ -69,15 +69,15 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
             yaml_node_t *ko;
             if (fpeg_sy_find(c, v, others[i], &ko))
                 return fpeg_sy_fail(c, ko,
-                                      "axis '%s': '%s' cannot be combined "
-                                      "with 'values' (line %zu)",
-                                      info->name, others[i], fpeg_sy_line(kv));
+                                    "axis '%s': '%s' cannot be combined "
+                                    "with 'values' (line %zu)",
+                                    info->name, others[i], fpeg_sy_line(kv));
         }
         if (vvals->type != YAML_SEQUENCE_NODE)
             return fpeg_sy_fail(c, vvals,
-                                  "axis '%s': values: expected a list [a, b, "
-                                  "...], found %s",
-                                  info->name, fpeg_sy_node_what(vvals));
+                                "axis '%s': values: expected a list [a, b, "
+                                "...], found %s",
+                                info->name, fpeg_sy_node_what(vvals));
         n = (size_t)(vvals->data.sequence.items.top -
                      vvals->data.sequence.items.start);
         if (n == 0)
@@ -140,12 +140,12 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
     vsp = fpeg_sy_find(c, v, "spacing", &kv);
     if (!vfrom || !vto || !vnum)
         return fpeg_sy_fail(c, key,
-                              "axis '%s': missing key '%s' (an axis is "
-                              "{from: A, to: B, num: N} or {values: [...]})",
-                              info->name,
-                              !vfrom ? "from"
-                              : !vto ? "to"
-                                     : "num");
+                            "axis '%s': missing key '%s' (an axis is "
+                            "{from: A, to: B, num: N} or {values: [...]})",
+                            info->name,
+                            !vfrom ? "from"
+                            : !vto ? "to"
+                                   : "num");
     if (fpeg_sy_quantity(c, vfrom, info->dim, info->name, &from) ||
         fpeg_sy_quantity(c, vto, info->dim, info->name, &to))
         return -1;
@@ -162,23 +162,23 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
         else if (strcmp(t, "linear") != 0) {
             fpeg_sy_hint(t, kinds, 2, hint, sizeof hint);
             return fpeg_sy_fail(c, vsp, "axis '%s': unknown spacing '%s' %s",
-                                  info->name, t, hint);
+                                info->name, t, hint);
         }
     }
     if (from > to)
         return fpeg_sy_check_order(c, vfrom, vto, from, to, where, "from", "to",
-                                0);
+                                   0);
     if (from == to && num > 1)
         return fpeg_sy_fail(c, vto,
-                              "axis '%s': empty range: from '%s' equals to "
-                              "'%s' but num is %ld (use num: 1, or values:)",
-                              info->name, fpeg_sy_text(vfrom), fpeg_sy_text(vto),
-                              num);
+                            "axis '%s': empty range: from '%s' equals to "
+                            "'%s' but num is %ld (use num: 1, or values:)",
+                            info->name, fpeg_sy_text(vfrom), fpeg_sy_text(vto),
+                            num);
     if (ax->log_spacing && !(from > 0))
         return fpeg_sy_fail(c, vfrom,
-                              "axis '%s': log spacing needs from and to above "
-                              "zero, found from '%s'",
-                              info->name, fpeg_sy_text(vfrom));
+                            "axis '%s': log spacing needs from and to above "
+                            "zero, found from '%s'",
+                            info->name, fpeg_sy_text(vfrom));
     if (fpeg_spec_grid_room(c, vnum, info->name, (double)num))
         return -1;
     ax->n = (size_t)num;
@@ -205,12 +205,13 @@ int fpeg_spec_sec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
         return -1;
     if (fpeg_sy_mapping_size(v) == 0)
         return fpeg_sy_fail(c, key,
-                              "axes: at least one axis is needed, e.g. "
-                              "stroke: {from: 30 mm, to: 36 mm, num: 7}");
+                            "axes: at least one axis is needed, e.g. "
+                            "stroke: {from: 30 mm, to: 36 mm, num: 7}");
     s->kind = FPEG_SPEC_GRID;
     c->grid_count = 1.0;
     for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
-        yaml_node_t *k = fpeg_sy_node(c, p->key), *val = fpeg_sy_node(c, p->value);
+        yaml_node_t *k = fpeg_sy_node(c, p->key),
+                    *val = fpeg_sy_node(c, p->value);
         int id = fpeg_sy_param(c, k);
         if (id < 0)
             return -1;
@@ -224,9 +225,9 @@ int fpeg_spec_sec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
     }
     if (count > (double)FPEG_SPEC_MAX_CASES)
         return fpeg_sy_fail(c, key,
-                              "axes: the grid has %.0f cases, more than the "
-                              "limit of %u",
-                              count, FPEG_SPEC_MAX_CASES);
+                            "axes: the grid has %.0f cases, more than the "
+                            "limit of %u",
+                            count, FPEG_SPEC_MAX_CASES);
     return 0;
 }
 
@@ -251,23 +252,23 @@ int fpeg_spec_sec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
     vranges = fpeg_sy_find(c, v, "ranges", &kranges);
     if (!vkind || !vsamples || !vranges)
         return fpeg_sy_fail(c, key,
-                              "design: missing key '%s' (a design is {kind: "
-                              "lhs | sobol | random, samples: N, seed: S, "
-                              "ranges: {NAME: {from: A, to: B}, ...}})",
-                              !vkind      ? "kind"
-                              : !vsamples ? "samples"
-                                          : "ranges");
+                            "design: missing key '%s' (a design is {kind: "
+                            "lhs | sobol | random, samples: N, seed: S, "
+                            "ranges: {NAME: {from: A, to: B}, ...}})",
+                            !vkind      ? "kind"
+                            : !vsamples ? "samples"
+                                        : "ranges");
     kind = fpeg_sy_scalar(c, vkind, "kind");
     if (!kind)
         return -1;
     if (!fpeg_design_kind_known(kind)) {
         fpeg_sy_hint(kind, kinds, 3, hint, sizeof hint);
         return fpeg_sy_fail(c, vkind, "design: unknown kind '%s' %s", kind,
-                              hint);
+                            hint);
     }
     snprintf(s->design_kind, sizeof s->design_kind, "%s", kind);
     if (fpeg_sy_integer(c, vsamples, "samples", 1, (long)FPEG_SPEC_MAX_ROWS,
-                     &samples))
+                        &samples))
         return -1;
     if (vseed && fpeg_sy_seed(c, vseed, "seed", &s->seed))
         return -1;
@@ -275,31 +276,30 @@ int fpeg_spec_sec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
         return -1;
     if (fpeg_sy_mapping_size(vranges) == 0)
         return fpeg_sy_fail(c, kranges,
-                              "ranges: at least one parameter range is "
-                              "needed, e.g. stroke: {from: 30 mm, to: 36 mm}");
+                            "ranges: at least one parameter range is "
+                            "needed, e.g. stroke: {from: 30 mm, to: 36 mm}");
     for (p = vranges->data.mapping.pairs.start;
          p < vranges->data.mapping.pairs.top; p++) {
         static const char *const rkeys[] = {"from", "to"};
-        int id = fpeg_sy_param_range(c, p, "range", "a design range",
-                                     "{from: A, to: B}", rkeys, 2,
-                                     &s->range_lo[s->nvary],
-                                     &s->range_hi[s->nvary]);
+        int id = fpeg_sy_param_range(
+            c, p, "range", "a design range", "{from: A, to: B}", rkeys, 2,
+            &s->range_lo[s->nvary], &s->range_hi[s->nvary]);
         if (id < 0)
             return -1;
         s->vary_param[s->nvary++] = id;
     }
     if (strcmp(kind, "sobol") == 0 && s->nvary > FPEG_SPEC_SOBOL_MAX_DIM)
         return fpeg_sy_fail(c, kranges,
-                              "design: sobol supports at most %d ranges, "
-                              "found %d",
-                              FPEG_SPEC_SOBOL_MAX_DIM, s->nvary);
+                            "design: sobol supports at most %d ranges, "
+                            "found %d",
+                            FPEG_SPEC_SOBOL_MAX_DIM, s->nvary);
     s->ncases = (size_t)samples;
     s->vary_values = malloc(s->ncases * (size_t)s->nvary * sizeof(double));
     if (!s->vary_values ||
         fpeg_design_fill(kind, s->ncases, s->nvary, s->range_lo, s->range_hi,
                          s->seed, s->vary_values))
         return fpeg_sy_fail(c, v, "design: out of memory for %zu samples",
-                              s->ncases);
+                            s->ncases);
     return 0;
 }
 
@@ -317,8 +317,8 @@ int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v)
         return -1;
     if (file[0] == '\0' || fpeg_sy_is_null(v))
         return fpeg_sy_fail(c, v,
-                              "cases: the name of a CSV file is needed "
-                              "(relative to the spec's folder)");
+                            "cases: the name of a CSV file is needed "
+                            "(relative to the spec's folder)");
     s->kind = FPEG_SPEC_CASES;
     slash = strrchr(c->path, '/');
     dirlen = (file[0] == '/' || !slash) ? 0 : (size_t)(slash - c->path) + 1;
@@ -329,8 +329,8 @@ int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v)
     memcpy(s->cases_path, c->path, dirlen);
     memcpy(s->cases_path + dirlen, file, flen + 1);
     if (fpeg_spec_read_file(s->cases_path, &text, &len, why, sizeof why))
-        return fpeg_sy_fail(c, v, "cases: cannot read '%s': %s",
-                              s->cases_path, why);
+        return fpeg_sy_fail(c, v, "cases: cannot read '%s': %s", s->cases_path,
+                            why);
     fpeg_sha256_hex(text, len, s->cases_sha256);
     rc = fpeg_spec_csv_parse(text, len, s->cases_path, s->fixed,
                              FPEG_SPEC_MAX_ROWS, &s->nvary, s->vary_param,
@@ -338,4 +338,3 @@ int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v)
     free(text);
     return rc;
 }
-

@@ -22,22 +22,20 @@ int fpeg_sy_fail_at(const fpeg_spec_ctx *c, size_t line, size_t col,
 {
     va_list ap;
     va_start(ap, fmt);
-    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt,
-                   ap);
+    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt, ap);
     va_end(ap);
     return FPEG_EINVAL;
 }
 
 /* A message at node n's first character. */
-int fpeg_sy_fail(const fpeg_spec_ctx *c, const yaml_node_t *n,
-                 const char *fmt, ...)
+int fpeg_sy_fail(const fpeg_spec_ctx *c, const yaml_node_t *n, const char *fmt,
+                 ...)
 {
     va_list ap;
     size_t line = n ? n->start_mark.line + 1 : 1;
     size_t col = n ? n->start_mark.column + 1 : 1;
     va_start(ap, fmt);
-    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt,
-                   ap);
+    fpeg_vfailf_at(c->err, c->errlen, FPEG_EINVAL, c->path, line, col, fmt, ap);
     va_end(ap);
     return FPEG_EINVAL;
 }
@@ -63,8 +61,8 @@ const char *fpeg_sy_node_what(const yaml_node_t *n)
 }
 
 /* "(did you mean 'x'?)" or "(expected one of: a, b, c)". */
-void fpeg_sy_hint(const char *word, const char *const *names, int n,
-                      char *buf, size_t len)
+void fpeg_sy_hint(const char *word, const char *const *names, int n, char *buf,
+                  size_t len)
 {
     const char *near = fpeg_suggest(word, names, n);
     size_t used;
@@ -106,11 +104,11 @@ int fpeg_sy_is_null(const yaml_node_t *n)
 }
 
 const char *fpeg_sy_scalar(const fpeg_spec_ctx *c, yaml_node_t *n,
-                               const char *what)
+                           const char *what)
 {
     if (n->type != YAML_SCALAR_NODE) {
         fpeg_sy_fail(c, n, "%s: expected a single value, found %s", what,
-                       fpeg_sy_node_what(n));
+                     fpeg_sy_node_what(n));
         return NULL;
     }
     if (strlen(fpeg_sy_text(n)) != n->data.scalar.length) {
@@ -142,8 +140,7 @@ static int fpeg_check_duplicates(const fpeg_spec_ctx *c, yaml_node_t *n,
                                  const char *where)
 {
     yaml_node_pair_t *pairs = n->data.mapping.pairs.start;
-    size_t np = (size_t)(n->data.mapping.pairs.top - pairs), dup = 0,
-           first = 0;
+    size_t np = (size_t)(n->data.mapping.pairs.top - pairs), dup = 0, first = 0;
     int found = 0;
     fpeg_spec_key *k;
     if (np < 2)
@@ -172,8 +169,8 @@ static int fpeg_check_duplicates(const fpeg_spec_ctx *c, yaml_node_t *n,
         yaml_node_t *kd = fpeg_sy_node(c, pairs[dup].key);
         yaml_node_t *k0 = fpeg_sy_node(c, pairs[first].key);
         return fpeg_sy_fail(c, kd, "duplicate key '%s'%s%s (first at line %zu)",
-                              fpeg_sy_text(kd), where ? " in " : "",
-                              where ? where : "", fpeg_sy_line(k0));
+                            fpeg_sy_text(kd), where ? " in " : "",
+                            where ? where : "", fpeg_sy_line(k0));
     }
     return 0;
 }
@@ -183,28 +180,28 @@ static int fpeg_check_duplicates(const fpeg_spec_ctx *c, yaml_node_t *n,
  * that no name is written twice: a wrong name is reported before a
  * repeated one.  where: "in axis 'stroke'" or NULL at the top level. */
 int fpeg_sy_check_keys(const fpeg_spec_ctx *c, yaml_node_t *n,
-                           const char *where, const char *const *allowed,
-                           int nallowed, fpeg_spec_key_check check)
+                       const char *where, const char *const *allowed,
+                       int nallowed, fpeg_spec_key_check check)
 {
     yaml_node_pair_t *a;
     char hint[256];
     if (n->type != YAML_MAPPING_NODE) {
         if (where)
             return fpeg_sy_fail(c, n,
-                                  "%s: expected a mapping (NAME: value, ...), "
-                                  "found %s",
-                                  where, fpeg_sy_node_what(n));
+                                "%s: expected a mapping (NAME: value, ...), "
+                                "found %s",
+                                where, fpeg_sy_node_what(n));
         return fpeg_sy_fail(c, n,
-                              "a spec is a mapping of keys (model:, axes:, "
-                              "...), found %s",
-                              fpeg_sy_node_what(n));
+                            "a spec is a mapping of keys (model:, axes:, "
+                            "...), found %s",
+                            fpeg_sy_node_what(n));
     }
     for (a = n->data.mapping.pairs.start; a < n->data.mapping.pairs.top; a++) {
         yaml_node_t *k = fpeg_sy_node(c, a->key);
         const char *name;
         if (k->type != YAML_SCALAR_NODE)
             return fpeg_sy_fail(c, k, "a key must be a name, found %s",
-                                  fpeg_sy_node_what(k));
+                                fpeg_sy_node_what(k));
         name = fpeg_sy_text(k);
         if (check && check(c, k) < 0)
             return -1;
@@ -215,8 +212,8 @@ int fpeg_sy_check_keys(const fpeg_spec_ctx *c, yaml_node_t *n,
             if (!found) {
                 fpeg_sy_hint(name, allowed, nallowed, hint, sizeof hint);
                 return fpeg_sy_fail(c, k, "unknown key '%s'%s%s %s", name,
-                                      where ? " in " : "", where ? where : "",
-                                      hint);
+                                    where ? " in " : "", where ? where : "",
+                                    hint);
             }
         }
     }
@@ -224,15 +221,15 @@ int fpeg_sy_check_keys(const fpeg_spec_ctx *c, yaml_node_t *n,
 }
 
 int fpeg_sy_check_mapping(const fpeg_spec_ctx *c, yaml_node_t *n,
-                              const char *where, const char *const *allowed,
-                              int nallowed)
+                          const char *where, const char *const *allowed,
+                          int nallowed)
 {
     return fpeg_sy_check_keys(c, n, where, allowed, nallowed, NULL);
 }
 
 /* The value under key `name` of mapping n, or NULL; *key gets the key node. */
 yaml_node_t *fpeg_sy_find(const fpeg_spec_ctx *c, yaml_node_t *n,
-                              const char *name, yaml_node_t **key)
+                          const char *name, yaml_node_t **key)
 {
     yaml_node_pair_t *p;
     for (p = n->data.mapping.pairs.start; p < n->data.mapping.pairs.top; p++) {
@@ -257,7 +254,7 @@ size_t fpeg_sy_mapping_size(const yaml_node_t *n)
 
 /* A quantity of dimension dim ("35 mm", "1.2bar", 0.5) into SI. */
 int fpeg_sy_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
-                         const char *what, double *out)
+                     const char *what, double *out)
 {
     char msg[256];
     const char *t = fpeg_sy_scalar(c, n, what);
@@ -265,16 +262,16 @@ int fpeg_sy_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
         return -1;
     if (fpeg_sy_is_null(n))
         return fpeg_sy_fail(c, n,
-                              "%s: a value is needed (a number, with a "
-                              "unit or in %s)",
-                              what, fpeg_dim_si_unit(dim));
+                            "%s: a value is needed (a number, with a "
+                            "unit or in %s)",
+                            what, fpeg_dim_si_unit(dim));
     if (fpeg_unit_parse(t, dim, out, msg, sizeof msg))
         return fpeg_sy_fail(c, n, "%s: %s", what, msg);
     return 0;
 }
 
-int fpeg_sy_integer(const fpeg_spec_ctx *c, yaml_node_t *n,
-                        const char *what, long lo, long hi, long *out)
+int fpeg_sy_integer(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
+                    long lo, long hi, long *out)
 {
     const char *t = fpeg_sy_scalar(c, n, what), *d;
     char *end;
@@ -284,21 +281,21 @@ int fpeg_sy_integer(const fpeg_spec_ctx *c, yaml_node_t *n,
     d = (*t == '+' || *t == '-') ? t + 1 : t;
     if (*d < '0' || *d > '9')
         return fpeg_sy_fail(c, n, "%s: expected a whole number, found '%s'",
-                              what, t);
+                            what, t);
     errno = 0;
     v = strtol(t, &end, 10);
     if (*end != '\0')
         return fpeg_sy_fail(c, n, "%s: expected a whole number, found '%s'",
-                              what, t);
+                            what, t);
     if (errno == ERANGE || v < lo || v > hi)
         return fpeg_sy_fail(c, n, "%s: must be between %ld and %ld, found %s",
-                              what, lo, hi, t);
+                            what, lo, hi, t);
     *out = v;
     return 0;
 }
 
 int fpeg_sy_seed(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
-                     uint64_t *out)
+                 uint64_t *out)
 {
     const char *t = fpeg_sy_scalar(c, n, what);
     char *end;
@@ -320,7 +317,7 @@ int fpeg_sy_seed(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
 }
 
 int fpeg_sy_bool(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
-                     int *out)
+                 int *out)
 {
     static const char *const yes[] = {"true", "True", "TRUE", "yes",
                                       "Yes",  "YES",  "on",   "On"};
@@ -340,12 +337,12 @@ int fpeg_sy_bool(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
         }
     }
     return fpeg_sy_fail(c, n, "%s: expected true or false, found '%s'", what,
-                          t);
+                        t);
 }
 
 /* A non-empty string, copied. */
 int fpeg_sy_string(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
-                       char **out)
+                   char **out)
 {
     const char *t = fpeg_sy_scalar(c, n, what);
     if (!t)
@@ -390,8 +387,7 @@ int fpeg_sy_param(const fpeg_spec_ctx *c, yaml_node_t *k)
 
 /* An output name at node n (a scalar); -1 with a message if unknown or not
  * defined for the spec's model. */
-int fpeg_sy_output(const fpeg_spec_ctx *c, yaml_node_t *n,
-                            const char *what)
+int fpeg_sy_output(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what)
 {
     const char *names[FPEG_OUT_COUNT];
     char hint[512];
@@ -407,7 +403,7 @@ int fpeg_sy_output(const fpeg_spec_ctx *c, yaml_node_t *n,
     }
     if (!fpeg_output_defined(c->s->model, (fpeg_output_id)id)) {
         fpeg_sy_fail(c, n, "output '%s' is not defined for model %s", name,
-                       fpeg_model_str(c->s->model));
+                     fpeg_model_str(c->s->model));
         return -1;
     }
     return id;
@@ -426,13 +422,12 @@ int fpeg_sy_output_key(const fpeg_spec_ctx *c, yaml_node_t *k)
 
 /* Gives parameter id the role `role` (e.g. "an axis"), or fails if it has
  * one already. */
-int fpeg_sy_claim(fpeg_spec_ctx *c, int id, yaml_node_t *key,
-                      const char *role)
+int fpeg_sy_claim(fpeg_spec_ctx *c, int id, yaml_node_t *key, const char *role)
 {
     if (c->claim_key[id])
         return fpeg_sy_fail(c, key, "'%s' is both %s (line %zu) and %s",
-                              fpeg_sy_text(key), c->claim_role[id],
-                              fpeg_sy_line(c->claim_key[id]), role);
+                            fpeg_sy_text(key), c->claim_role[id],
+                            fpeg_sy_line(c->claim_key[id]), role);
     c->claim_key[id] = key;
     c->claim_role[id] = role;
     return 0;
@@ -441,9 +436,9 @@ int fpeg_sy_claim(fpeg_spec_ctx *c, int id, yaml_node_t *key,
 /* A {from, to} pair of parameter or output `name`, checked from < to
  * (strict) or from <= to.  Messages point at the `to` node. */
 int fpeg_sy_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
-                            yaml_node_t *hi_node, double lo, double hi,
-                            const char *what, const char *lo_key,
-                            const char *hi_key, int allow_equal)
+                        yaml_node_t *hi_node, double lo, double hi,
+                        const char *what, const char *lo_key,
+                        const char *hi_key, int allow_equal)
 {
     if (lo > hi)
         return fpeg_sy_fail(
@@ -455,7 +450,6 @@ int fpeg_sy_check_order(const fpeg_spec_ctx *c, yaml_node_t *lo_node,
             fpeg_sy_text(lo_node), hi_key, fpeg_sy_text(hi_node));
     return 0;
 }
-
 
 /* A parameter's range entry (spec_impl.h). */
 int fpeg_sy_param_range(fpeg_spec_ctx *c, const yaml_node_pair_t *p,
@@ -582,13 +576,13 @@ int fpeg_sy_index(fpeg_spec_ctx *c, yaml_node_t *root)
 /* The child of node `parent` named by the n characters at name: a key of a
  * mapping or an index of a list.  SIZE_MAX if none.  Children follow their
  * parent in the table. */
-static size_t fpeg_sy_child(const fpeg_spec *s, size_t parent,
-                            const char *name, size_t n)
+static size_t fpeg_sy_child(const fpeg_spec *s, size_t parent, const char *name,
+                            size_t n)
 {
     char *end;
     unsigned long long item = strtoull(name, &end, 10);
-    int is_index = n > 0 && (size_t)(end - name) == n && name[0] != '-' &&
-                   name[0] != '+';
+    int is_index =
+        n > 0 && (size_t)(end - name) == n && name[0] != '-' && name[0] != '+';
     for (size_t i = parent + 1; i < s->nnodes; i++) {
         const fpeg_spec_node *e = &s->nodes[i];
         if (e->parent != parent)

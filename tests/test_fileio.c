@@ -219,7 +219,8 @@ static void test_h5_link(void)
 int main(void)
 {
     const char *env = getenv("FPEG_TEST_TMP");
-    snprintf(dir, sizeof dir, "%s", env && env[0] ? env : "/tmp/fpeg_test_fileio");
+    snprintf(dir, sizeof dir, "%s",
+             env && env[0] ? env : "/tmp/fpeg_test_fileio");
     mkdir(dir, 0755);
     test_tmp_commit();
     test_open_regular();

@@ -847,7 +847,8 @@ static void test_errors(const char *dir)
     join(path, sizeof path, dir, "never.h5");
     unlink(path);
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, NULL, NULL, err, sizeof err) == FPEG_EINVAL,
+    CHECK(fpeg_h5_write_sweep(path, &lay, NULL, NULL, err, sizeof err) ==
+              FPEG_EINVAL,
           "NULL results rejected");
     CHECK(strstr(err, "no results") != NULL, "'%s'", err);
     dup[0] = axes[0];
@@ -856,12 +857,14 @@ static void test_errors(const char *dir)
     lay.dims = dup;
     lay.ndims = 2;
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == FPEG_EINVAL,
+    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) ==
+              FPEG_EINVAL,
           "duplicate axis rejected");
     CHECK(strstr(err, "'p_intake' appears twice") != NULL, "'%s'", err);
     dup[1].name = "a/b";
     err[0] = '\0';
-    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) == FPEG_EINVAL,
+    CHECK(fpeg_h5_write_sweep(path, &lay, res, NULL, err, sizeof err) ==
+              FPEG_EINVAL,
           "bad name rejected");
     CHECK(strstr(err, "a/b") != NULL, "'%s'", err);
     {
@@ -870,14 +873,16 @@ static void test_errors(const char *dir)
         cases_layout(&cl, vars, 5, cases_stroke, cases_cr);
         vars[1].n = 4;
         err[0] = '\0';
-        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) == FPEG_EINVAL,
+        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) ==
+                  FPEG_EINVAL,
               "length mismatch rejected");
         CHECK(strstr(err, "'compression_ratio' has 4 values for 5 cases") !=
                   NULL,
               "'%s'", err);
         vars[1].n = 5;
         vars[1].name = "case";
-        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) == FPEG_EINVAL,
+        CHECK(fpeg_h5_write_sweep(path, &cl, res, NULL, err, sizeof err) ==
+                  FPEG_EINVAL,
               "reserved name rejected");
     }
     CHECK(!file_exists(path), "no file after layout errors");

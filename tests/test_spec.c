@@ -13,9 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "design.h"
 #include "fpeg/spec.h"
 #include "sha256.h"
-#include "design.h"
 #include "spec_impl.h"
 #include "testutil.h"
 
@@ -701,9 +701,9 @@ static void test_many_keys(void)
     for (int i = 0; i < NKEYS; i++)
         n += (size_t)snprintf(txt + n, cap - n, "  k%d: 1\n", i);
     snprintf(txt + n, cap - n, "axes:\n  load: {values: [300]}\n");
-    CHECK(fails_with(txt, "k.yaml:3:3: unknown parameter 'k0'", err,
-                     sizeof err),
-          "100000 unknown keys: %s", err);
+    CHECK(
+        fails_with(txt, "k.yaml:3:3: unknown parameter 'k0'", err, sizeof err),
+        "100000 unknown keys: %s", err);
     /* 100000 keys, each of the parameter names repeated: the first repeat
      * in document order is named against its first occurrence. */
     n = (size_t)snprintf(txt, cap, "model: otto\naxes:\n");
@@ -720,8 +720,7 @@ static void test_many_keys(void)
     /* A wrong name after a repeat is reported first; repeats in order. */
     CHECK(fails_with("model: otto\nparameters: {mass: 1, mass: 2, strok: 3}\n"
                      "axes: {load: {values: [1]}}\n",
-                     "k.yaml:2:32: unknown parameter 'strok'", err,
-                     sizeof err),
+                     "k.yaml:2:32: unknown parameter 'strok'", err, sizeof err),
           "unknown before duplicate: %s", err);
     CHECK(fails_with("model: otto\nintegrator: {rtol: 1e-9, rtol: 1e-8, "
                      "bogus: 1}\naxes: {load: {values: [1]}}\n",
@@ -758,22 +757,21 @@ static void test_positions(void)
         "integrator: {steps_per_cycle: *n}\n"; /* line 10 */
     char err[512];
     fpeg_spec_pos pos, key;
-    fpeg_spec *s = fpeg_spec_parse(txt, sizeof txt - 1, "p.yaml", 0, err,
-                                   sizeof err);
+    fpeg_spec *s =
+        fpeg_spec_parse(txt, sizeof txt - 1, "p.yaml", 0, err, sizeof err);
     CHECK(s != NULL, "%s", err);
     if (!s)
         return;
-    CHECK(fpeg_spec_where(s, "", &pos, &key) && pos.line == 1 &&
-              pos.col == 1 && key.line == 0,
+    CHECK(fpeg_spec_where(s, "", &pos, &key) && pos.line == 1 && pos.col == 1 &&
+              key.line == 0,
           "root at %zu:%zu", pos.line, pos.col);
     CHECK(fpeg_spec_where(s, "model", &pos, &key) && pos.line == 1 &&
               pos.col == 8 && key.line == 1 && key.col == 1,
-          "model at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line,
+          "model at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line, key.col);
+    CHECK(fpeg_spec_where(s, "parameters/mass", &pos, &key) && pos.line == 3 &&
+              pos.col == 20 && key.col == 14,
+          "parameters/mass at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line,
           key.col);
-    CHECK(fpeg_spec_where(s, "parameters/mass", &pos, &key) &&
-              pos.line == 3 && pos.col == 20 && key.col == 14,
-          "parameters/mass at %zu:%zu key %zu:%zu", pos.line, pos.col,
-          key.line, key.col);
     CHECK(fpeg_spec_where(s, "axes/load/values/2", &pos, &key) &&
               pos.line == 5 && pos.col == 31 && key.line == 0,
           "values[2] at %zu:%zu", pos.line, pos.col);
@@ -782,8 +780,8 @@ static void test_positions(void)
           "num at %zu:%zu", pos.line, pos.col);
     CHECK(fpeg_spec_where(s, "axes/stroke", &pos, &key) && pos.line == 7 &&
               pos.col == 5 && key.line == 6 && key.col == 3,
-          "a block mapping at %zu:%zu key %zu:%zu", pos.line, pos.col,
-          key.line, key.col);
+          "a block mapping at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line,
+          key.col);
     /* An aliased node is kept once, where it is first written. */
     CHECK(!fpeg_spec_where(s, "integrator/steps_per_cycle", &pos, &key) &&
               pos.line == 0 && key.line == 0,

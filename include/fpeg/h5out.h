@@ -60,12 +60,12 @@ typedef struct {
 /* Writes the sweep to path atomically: to a fresh temporary file beside it
  * ("<path>.tmp.<pid>.<n>", created exclusively, never through a symbolic
  * link), closed and synced, then rename(2) over path; on failure the tmp
- * file is removed and an existing file at path is untouched.  results has one entry per case (GRID:
- * the product of the axis lengths, C order).  An output whose name equals an
- * axis or varied parameter (a sweep over dp_comb or q_comb) is not written
- * again: the coordinate holds it.  Data go out in slabs of at most 1 MiB, so
- * no second copy of the results is made.  meta may be NULL.
- * Returns FPEG_OK, or an fpeg_err (FPEG_EIO for a failing HDF5 or system
+ * file is removed and an existing file at path is untouched.  results has one
+ * entry per case (GRID: the product of the axis lengths, C order).  An output
+ * whose name equals an axis or varied parameter (a sweep over dp_comb or
+ * q_comb) is not written again: the coordinate holds it.  Data go out in slabs
+ * of at most 1 MiB, so no second copy of the results is made.  meta may be
+ * NULL. Returns FPEG_OK, or an fpeg_err (FPEG_EIO for a failing HDF5 or system
  * call, FPEG_ENOMEM, FPEG_EINVAL for a bad layout) with a message naming the
  * file and the failing call in err (errlen bytes; err may be NULL). */
 int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,

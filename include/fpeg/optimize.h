@@ -66,7 +66,6 @@
 extern "C" {
 #endif
 
-
 /* Why the search ended.  Precedence when several apply: interrupted, then
  * max_time, then max_evals, then converged. */
 #define FPEG_OPT_STOP_LIST(X)                                                  \

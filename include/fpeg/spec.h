@@ -82,10 +82,10 @@ typedef struct {
  * messages written after loading (the optimizer's checks) can name the
  * place without reading the text again (see fpeg_spec_where). */
 typedef struct {
-    size_t parent;    /* index in nodes of the enclosing node; SIZE_MAX: root */
-    const char *key;  /* the mapping key it is written under; NULL for a list
-                       * item or the root */
-    size_t item;      /* index in the enclosing list */
+    size_t parent;   /* index in nodes of the enclosing node; SIZE_MAX: root */
+    const char *key; /* the mapping key it is written under; NULL for a list
+                      * item or the root */
+    size_t item;     /* index in the enclosing list */
     fpeg_spec_pos key_pos; /* where the key starts ({0, 0}: no key) */
     fpeg_spec_pos pos;     /* where the value starts */
 } fpeg_spec_node;
@@ -168,11 +168,11 @@ int fpeg_spec_where(const fpeg_spec *s, const char *path, fpeg_spec_pos *pos,
 /* Accessors: what the CLI reads of a spec. */
 fpeg_spec_kind fpeg_spec_get_kind(const fpeg_spec *s);
 fpeg_model fpeg_spec_model(const fpeg_spec *s);
-const char *fpeg_spec_path(const fpeg_spec *s);    /* as given */
-const char *fpeg_spec_text(const fpeg_spec *s);    /* NUL-terminated */
-const char *fpeg_spec_sha256(const fpeg_spec *s);  /* hex of the text */
-const char *fpeg_spec_title(const fpeg_spec *s);   /* NULL: not given */
-const char *fpeg_spec_output(const fpeg_spec *s);  /* NULL: not given */
+const char *fpeg_spec_path(const fpeg_spec *s);   /* as given */
+const char *fpeg_spec_text(const fpeg_spec *s);   /* NUL-terminated */
+const char *fpeg_spec_sha256(const fpeg_spec *s); /* hex of the text */
+const char *fpeg_spec_title(const fpeg_spec *s);  /* NULL: not given */
+const char *fpeg_spec_output(const fpeg_spec *s); /* NULL: not given */
 const fpeg_integrator *fpeg_spec_integrator(const fpeg_spec *s);
 
 /* Prints the plan of a sweep spec: its file, sha256, title, model, the

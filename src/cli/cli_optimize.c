@@ -359,7 +359,8 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return FPEG_EXIT_USAGE;
     }
-    out = fpeg_cli_output_path(out_opt, fpeg_spec_output(s), spec_path, "_opt.h5");
+    out = fpeg_cli_output_path(out_opt, fpeg_spec_output(s), spec_path,
+                               "_opt.h5");
     if (!out) {
         fprintf(stderr, "fpeg: optimize: out of memory\n");
         fpeg_spec_destroy(s);
@@ -401,7 +402,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     fpeg_opt_options_default(&op);
     op.threads = threads;
     op.interrupt = &fpeg_cli_signal; /* polled at every evaluation */
-    fpeg_cli_signals_catch(&sigs); /* a second signal kills */
+    fpeg_cli_signals_catch(&sigs);   /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
     fpeg_cli_signals_restore(&sigs);
     if (rc != FPEG_OK) {

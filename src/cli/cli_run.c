@@ -231,8 +231,8 @@ int fpeg_cli_run(int argc, char **argv)
         int fd = dup(tmp.fd);
         trace_ctx t = {fd >= 0 ? fdopen(fd, "w") : NULL};
         if (!t.f) {
-            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n",
-                    tmp.tmp, strerror(errno));
+            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", tmp.tmp,
+                    strerror(errno));
             if (fd >= 0)
                 close(fd);
             fpeg_fileio_tmp_discard(&tmp);
@@ -249,8 +249,8 @@ int fpeg_cli_run(int argc, char **argv)
         fpeg_run_case_traced(model, &in, &p, &r, trace_row, &t);
         fprintf(t.f, "# status: %s\n", fpeg_status_str(r.status));
         if (fclose(t.f) != 0) {
-            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n",
-                    tmp.tmp, strerror(errno));
+            fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", tmp.tmp,
+                    strerror(errno));
             fpeg_fileio_tmp_discard(&tmp);
             return FPEG_EXIT_FAIL;
         }

@@ -451,7 +451,8 @@ int fpeg_cli_sweep(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return FPEG_EXIT_USAGE;
     }
-    char *out = fpeg_cli_output_path(o.out_opt, fpeg_spec_output(s), o.spec_path, ".h5");
+    char *out = fpeg_cli_output_path(o.out_opt, fpeg_spec_output(s),
+                                     o.spec_path, ".h5");
     if (!out) {
         fprintf(stderr, "fpeg: sweep: out of memory\n");
         fpeg_spec_destroy(s);
