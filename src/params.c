@@ -7,12 +7,16 @@
 #include "fpeg/params.h"
 
 #include "fail.h"
+#include "fpeg/error.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
-#define fpeg_fail(err, errlen, ...) fpeg_failf(err, errlen, -1, __VA_ARGS__)
+#define fpeg_fail(err, errlen, ...)                                            \
+    fpeg_failf(err, errlen, FPEG_EINVAL, __VA_ARGS__)
+/* The checks below return -1 as well: one code, invalid input. */
+_Static_assert(FPEG_EINVAL == -1, "-1 is FPEG_EINVAL");
 
 /* MODEL.md's clearance when neither it nor compression_ratio is given. */
 #define FPEG_DEFAULT_CLEARANCE 0.0027

@@ -349,9 +349,13 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
     }
     if (m == 0)
         return 0;
-    fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab, m,
-                   threads);
-    int rc = fpeg_journal_append(w->journal, w->idx, w->slab, m, err, errlen);
+    int rc = fpeg_run_batch(w->spec->model, &w->spec->integ, w->params,
+                            w->slab, m, threads);
+    if (rc != FPEG_OK) /* nothing journaled: a resume runs these again */
+        return fpeg_sweep_fail(err, errlen, rc,
+                               "cannot run a slab of %zu cases: %s", m,
+                               fpeg_strerror(rc));
+    rc = fpeg_journal_append(w->journal, w->idx, w->slab, m, err, errlen);
     if (rc != 0)
         return rc;
     for (size_t k = 0; k < m; k++) {

@@ -4,6 +4,7 @@
 #include "fpeg/params.h"
 
 #include "fail.h"
+#include "fpeg/error.h"
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -11,7 +12,7 @@
 #include <string.h>
 
 #define fpeg_unit_fail(err, errlen, ...)                                       \
-    fpeg_failf(err, errlen, -1, __VA_ARGS__)
+    fpeg_failf(err, errlen, FPEG_EINVAL, __VA_ARGS__)
 
 typedef struct {
     fpeg_dim dim;

@@ -98,13 +98,15 @@ const char *fpeg_param_suggest(const char *word);
 void fpeg_params_default(fpeg_params *p);
 
 /* Checks a case and fills the derived fields (clearance or compression ratio,
- * x0, dp_comb and q_comb).  Returns 0, or -1 with a message that names the
- * parameter and the rule in err (errlen bytes).  Never aborts. */
+ * x0, dp_comb and q_comb).  Returns FPEG_OK, or FPEG_EINVAL (fpeg/error.h)
+ * with a message that names the parameter and the rule in err (errlen
+ * bytes).  Never aborts. */
 int fpeg_params_resolve(fpeg_params *p, char *err, size_t errlen);
 
 /* Parses "35mm", "35 mm", "1.2bar", "25degC", "395 N s/m", "0.5" into SI for
- * a quantity of dimension dim.  A bare number is taken as SI.  Returns 0, or
- * -1 with a message in err.  *value is untouched on error. */
+ * a quantity of dimension dim.  A bare number is taken as SI.  Returns
+ * FPEG_OK, or FPEG_EINVAL with a message in err.  *value is untouched on
+ * error. */
 int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,
                     size_t errlen);
 
