@@ -35,22 +35,6 @@ int fpeg_fileio_pwrite_all(int fd, const void *buf, size_t n, uint64_t off)
     return 0;
 }
 
-int fpeg_fileio_write_all(int fd, const void *buf, size_t n)
-{
-    const unsigned char *p = buf;
-    while (n > 0) {
-        ssize_t w = write(fd, p, n);
-        if (w < 0) {
-            if (errno == EINTR)
-                continue;
-            return -1;
-        }
-        p += w;
-        n -= (size_t)w;
-    }
-    return 0;
-}
-
 ssize_t fpeg_fileio_pread_all(int fd, void *buf, size_t n, uint64_t off)
 {
     unsigned char *p = buf;

@@ -53,8 +53,6 @@ int fpeg_fileio_open_regular(const char *path, int flags, const char *what,
 /* All of buf at offset off, riding out short writes and EINTR: 0, or -1 with
  * errno set. */
 int fpeg_fileio_pwrite_all(int fd, const void *buf, size_t n, uint64_t off);
-/* All of buf at the file position: 0, or -1 with errno set. */
-int fpeg_fileio_write_all(int fd, const void *buf, size_t n);
 /* Up to n bytes at off (short only at the end of the file); -1 on error. */
 ssize_t fpeg_fileio_pread_all(int fd, void *buf, size_t n, uint64_t off);
 

@@ -6,7 +6,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
-#include <glob.h>
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,14 +61,7 @@ static int is_link(const char *path)
 
 static int tmp_count(const char *path)
 {
-    char pat[1200];
-    glob_t g;
-    int n;
-    snprintf(pat, sizeof pat, "%s.tmp.*", path);
-    n = glob(pat, 0, NULL, &g) == 0 ? (int)g.gl_pathc : 0;
-    if (n)
-        globfree(&g);
-    return n;
+    return fpeg_test_tmp_files(path);
 }
 
 /* A victim file and a link to it at `link`. */
@@ -96,7 +89,7 @@ static void test_tmp_commit(void)
           err);
     CHECK(strcmp(t.tmp, guess) != 0, "the link's name was taken: %s", t.tmp);
     CHECK(fpeg_fileio_tmp_same(&t, t.fd), "identity of the fresh file");
-    CHECK(fpeg_fileio_write_all(t.fd, "new data\n", 9) == 0, "write");
+    CHECK(fpeg_fileio_pwrite_all(t.fd, "new data\n", 9, 0) == 0, "write");
     CHECK(fpeg_fileio_tmp_commit(&t, err, sizeof err) == FPEG_OK, "%s", err);
     CHECK(t.tmp == NULL && t.fd == -1, "released after commit");
     CHECK(holds(path, "new data\n"), "output written");

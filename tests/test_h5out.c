@@ -9,7 +9,6 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
-#include <glob.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -77,17 +76,9 @@ static int file_exists(const char *path)
     return stat(path, &st) == 0;
 }
 
-/* A temporary file "<path>.tmp*" left beside path. */
 static int tmp_left(const char *path)
 {
-    char pat[1200];
-    glob_t g;
-    int n;
-    snprintf(pat, sizeof pat, "%s.tmp*", path);
-    n = glob(pat, 0, NULL, &g) == 0 ? (int)g.gl_pathc : 0;
-    if (n)
-        globfree(&g);
-    return n;
+    return fpeg_test_tmp_files(path);
 }
 
 static void join(char *out, size_t len, const char *dir, const char *name)

@@ -1,5 +1,6 @@
 #include "testutil.h"
 
+#include <glob.h>
 #include <math.h>
 
 int fpeg_test_failures = 0;
@@ -18,4 +19,16 @@ int fpeg_test_finish(const char *name)
     printf("%s: %d checks, %d failed\n", name, fpeg_test_checks,
            fpeg_test_failures);
     return fpeg_test_failures ? 1 : 0;
+}
+
+int fpeg_test_tmp_files(const char *path)
+{
+    char pat[4200];
+    glob_t g;
+    int n;
+    snprintf(pat, sizeof pat, "%s.tmp*", path);
+    n = glob(pat, 0, NULL, &g) == 0 ? (int)g.gl_pathc : 0;
+    if (n)
+        globfree(&g);
+    return n;
 }

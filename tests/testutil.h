@@ -9,6 +9,8 @@ extern int fpeg_test_checks;
 
 /* Relative difference |a-b| / max(|b|, tiny). */
 double fpeg_test_rel(double a, double b);
+/* How many temporary files "<path>.tmp*" lie beside path. */
+int fpeg_test_tmp_files(const char *path);
 /* Prints the summary line and returns the exit status for main(). */
 int fpeg_test_finish(const char *name);
 
