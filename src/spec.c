@@ -485,6 +485,7 @@ void fpeg_spec_destroy(fpeg_spec *s)
     free(s->path);
     free(s->nodes);
     free(s->node_keys);
+    free(s->warnings);
     free(s);
 }
 
@@ -585,6 +586,26 @@ const char *fpeg_spec_title(const fpeg_spec *s)
 const char *fpeg_spec_output(const fpeg_spec *s)
 {
     return s->output;
+}
+
+const char *fpeg_spec_warnings(const fpeg_spec *s)
+{
+    return s && s->warnings ? s->warnings : "";
+}
+
+void fpeg_spec_warn_at(fpeg_spec *s, const char *file, size_t line, size_t col,
+                       const char *msg)
+{
+    char head[64];
+    size_t old = s->warnings ? strlen(s->warnings) : 0, n;
+    char *w;
+    snprintf(head, sizeof head, ":%zu:%zu: warning: ", line, col);
+    n = old + strlen(file) + strlen(head) + strlen(msg) + 2;
+    w = realloc(s->warnings, n);
+    if (!w)
+        return; /* a warning lost to a full memory is no error */
+    snprintf(w + old, n - old, "%s%s%s\n", file, head, msg);
+    s->warnings = w;
 }
 
 const fpeg_integrator *fpeg_spec_integrator(const fpeg_spec *s)

@@ -5,8 +5,11 @@
  *   30, 395, 1.2
  *
  * The first other line is the header: parameter names, each with an optional
- * unit in brackets.  Every later line is a case: one number per column, in the
- * column's unit or SI when none is given.  Cells are separated by commas;
+ * unit in brackets.  Every later line is a case: one value per column.  A
+ * value may carry its own unit ("30 mm", "1.2bar"), which is what it means;
+ * a bare number is in the column's unit, or SI when the header gives none
+ * (so "30mm" under "stroke", "30" under "stroke[mm]" and "3 cm" under
+ * "stroke[mm]" are all 30 mm).  Cells are separated by commas;
  * spaces around a cell are ignored, and a cell wrapped in double quotes is
  * unwrapped (no commas inside quotes).  Messages are "path:LINE:COL: ...",
  * 1-based, the column counted in characters. */
@@ -26,6 +29,7 @@ typedef struct {
     const char *path;
     char *err;
     size_t errlen;
+    fpeg_spec *warn; /* where warnings go; NULL: nowhere */
 } fpeg_csv_ctx;
 
 typedef struct {
@@ -124,6 +128,9 @@ typedef struct {
     int param;
     char unit[FPEG_CSV_CELL_MAX]; /* "" when SI */
     size_t col;
+    size_t suspect; /* bare cells implausible for the parameter */
+    size_t suspect_line, suspect_col;
+    char suspect_msg[256]; /* the first one's warning */
 } fpeg_csv_column;
 
 static int fpeg_csv_header(const fpeg_csv_ctx *c, size_t line,
@@ -146,6 +153,7 @@ static int fpeg_csv_header(const fpeg_csv_ctx *c, size_t line,
                                  "empty column name in the header: each column "
                                  "needs a parameter name");
         cols[k].unit[0] = '\0';
+        cols[k].suspect = 0;
         cols[k].col = cell->col;
         open = strchr(buf, '[');
         name_end = open ? open : buf + strlen(buf);
@@ -217,11 +225,13 @@ static int fpeg_csv_header(const fpeg_csv_ctx *c, size_t line,
 }
 
 static int fpeg_csv_number(const fpeg_csv_ctx *c, size_t line,
-                           const fpeg_csv_cell *cell,
-                           const fpeg_csv_column *col, double *out)
+                           const fpeg_csv_cell *cell, fpeg_csv_column *col,
+                           double *out)
 {
     char buf[FPEG_CSV_CELL_MAX], msg[256];
-    const char *name = fpeg_param_info_get((fpeg_param_id)col->param)->name;
+    const fpeg_param_info *info =
+        fpeg_param_info_get((fpeg_param_id)col->param);
+    const char *name = info->name;
     char *end;
     double v;
     if (cell->n == 0)
@@ -230,34 +240,75 @@ static int fpeg_csv_number(const fpeg_csv_ctx *c, size_t line,
     if (fpeg_csv_copy(c, line, cell, buf))
         return -1;
     v = strtod(buf, &end);
-    if (end == buf || *end != '\0')
+    if (end == buf)
         return fpeg_csv_fail(c, line, cell->col,
                              "'%s' is not a number (column '%s'%s%s%s)", buf,
                              name, col->unit[0] ? ", in " : "", col->unit,
                              col->unit[0] ? "" : ", in SI");
+    if (*end != '\0') {
+        /* The cell's own unit ("30mm"): it overrides the column's.  Text
+         * that is no unit of any quantity ("3O") is a malformed number. */
+        int d, known = 0;
+        double ignored;
+        for (d = 0; d < FPEG_DIM_COUNT && !known; d++)
+            known = fpeg_unit_parse(buf, (fpeg_dim)d, &ignored, NULL, 0) == 0;
+        if (!known)
+            return fpeg_csv_fail(c, line, cell->col,
+                                 "'%s' is not a number (column '%s'%s%s%s)",
+                                 buf, name, col->unit[0] ? ", in " : "",
+                                 col->unit, col->unit[0] ? "" : ", in SI");
+        if (fpeg_unit_parse(buf, info->dim, &v, msg, sizeof msg))
+            return fpeg_csv_fail(c, line, cell->col, "%s: %s", name, msg);
+        *out = v;
+        return 0;
+    }
     if (!isfinite(v))
         return fpeg_csv_fail(c, line, cell->col,
                              "'%s' is not a finite number (column '%s')", buf,
                              name);
     if (col->unit[0]) {
         char with_unit[2 * FPEG_CSV_CELL_MAX + 2];
-        const fpeg_param_info *info =
-            fpeg_param_info_get((fpeg_param_id)col->param);
         snprintf(with_unit, sizeof with_unit, "%s %s", buf, col->unit);
         if (fpeg_unit_parse(with_unit, info->dim, &v, msg, sizeof msg))
             return fpeg_csv_fail(c, line, cell->col, "%s: %s", name, msg);
+    } else if (c->warn &&
+               fpeg_unit_plausible(buf, info->dim, name, msg, sizeof msg) &&
+               col->suspect++ == 0) {
+        snprintf(col->suspect_msg, sizeof col->suspect_msg, "%s", msg);
+        col->suspect_line = line;
+        col->suspect_col = cell->col;
     }
     *out = v;
     return 0;
+}
+
+/* One warning per column with implausible bare cells, at the first. */
+static void fpeg_csv_warn(const fpeg_csv_ctx *c, const fpeg_csv_column *col)
+{
+    char msg[600];
+    const char *name = fpeg_param_info_get((fpeg_param_id)col->param)->name;
+    if (!c->warn || col->suspect == 0)
+        return;
+    if (col->suspect > 1)
+        snprintf(msg, sizeof msg,
+                 "%s (and %zu more bare value%s in column '%s'; a header "
+                 "'%s [UNIT]' gives the column a unit)",
+                 col->suspect_msg, col->suspect - 1,
+                 col->suspect == 2 ? "" : "s", name, name);
+    else
+        snprintf(msg, sizeof msg, "%s", col->suspect_msg);
+    fpeg_spec_warn_at(c->warn, c->path, col->suspect_line, col->suspect_col,
+                      msg);
 }
 
 int fpeg_spec_csv_parse(const char *text, size_t len, const char *path,
                         const unsigned char taken[FPEG_PARAM_COUNT],
                         size_t max_rows, int *ncols,
                         int param[FPEG_PARAM_COUNT], size_t *nrows,
-                        double **values, char *err, size_t errlen)
+                        double **values, char *err, size_t errlen,
+                        fpeg_spec *warn)
 {
-    fpeg_csv_ctx c = {path ? path : "<cases>", err, errlen};
+    fpeg_csv_ctx c = {path ? path : "<cases>", err, errlen, warn};
     fpeg_csv_column cols[FPEG_PARAM_COUNT];
     fpeg_csv_cell cells[FPEG_PARAM_COUNT + 1];
     const char *p = text, *end = text + len;
@@ -349,8 +400,10 @@ int fpeg_spec_csv_parse(const char *text, size_t len, const char *path,
     if (rows == 0)
         return fpeg_csv_fail(&c, header_line, 1,
                              "no cases: the header is not followed by any row");
-    for (size_t k = 0; k < ncol; k++)
+    for (size_t k = 0; k < ncol; k++) {
         param[k] = cols[k].param;
+        fpeg_csv_warn(&c, &cols[k]);
+    }
     *ncols = (int)ncol;
     *nrows = rows;
     *values = vals;

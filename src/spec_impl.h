@@ -89,7 +89,9 @@ yaml_node_t *fpeg_sy_find(const fpeg_spec_ctx *c, yaml_node_t *n,
                           const char *name, yaml_node_t **key);
 size_t fpeg_sy_mapping_size(const yaml_node_t *n);
 
-/* Values: a quantity of dimension dim into SI, a whole number in [lo, hi],
+/* Values: a quantity of dimension dim into SI (a bare number implausible
+ * for the quantity named `what` gets a warning, fpeg_unit_plausible), a
+ * whole number in [lo, hi],
  * a seed, a boolean, a non-empty string (copied). */
 int fpeg_sy_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
                      const char *what, double *out);
@@ -128,6 +130,10 @@ int fpeg_sy_index(fpeg_spec_ctx *c, yaml_node_t *root);
 
 /* ------------------------------------------------ spec.c, sections */
 
+/* Appends "FILE:LINE:COL: warning: msg" to s's warnings
+ * (fpeg_spec_warnings); out of memory drops it. */
+void fpeg_spec_warn_at(fpeg_spec *s, const char *file, size_t line, size_t col,
+                       const char *msg);
 /* Reads a whole regular file; 0, or -1 with the reason in why. */
 int fpeg_spec_read_file(const char *path, char **text, size_t *len, char *why,
                         size_t whylen);
@@ -140,13 +146,16 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v);
 
 /* A cases table read from CSV text.  `path` names the file in messages
  * ("path:LINE:COL: ..."); a column naming a parameter with taken[id] set is an
- * error (it is fixed or varied elsewhere in the spec).  On success returns 0
+ * error (it is fixed or varied elsewhere in the spec).  Bare cells that are
+ * implausible for their parameter give one warning per column into warn
+ * (when not NULL).  On success returns 0
  * and a malloc'ed table in *values (nrows x ncols, SI) that the caller frees;
  * -1 with a message in err otherwise. */
 int fpeg_spec_csv_parse(const char *text, size_t len, const char *path,
                         const unsigned char taken[FPEG_PARAM_COUNT],
                         size_t max_rows, int *ncols,
                         int param[FPEG_PARAM_COUNT], size_t *nrows,
-                        double **values, char *err, size_t errlen);
+                        double **values, char *err, size_t errlen,
+                        fpeg_spec *warn);
 
 #endif

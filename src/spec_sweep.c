@@ -334,7 +334,7 @@ int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v)
     fpeg_sha256_hex(text, len, s->cases_sha256);
     rc = fpeg_spec_csv_parse(text, len, s->cases_path, s->fixed,
                              FPEG_SPEC_MAX_ROWS, &s->nvary, s->vary_param,
-                             &s->ncases, &s->vary_values, c->err, c->errlen);
+                             &s->ncases, &s->vary_values, c->err, c->errlen, s);
     free(text);
     return rc;
 }

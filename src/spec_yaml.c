@@ -267,6 +267,9 @@ int fpeg_sy_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
                             what, fpeg_dim_si_unit(dim));
     if (fpeg_unit_parse(t, dim, out, msg, sizeof msg))
         return fpeg_sy_fail(c, n, "%s: %s", what, msg);
+    if (c->s && fpeg_unit_plausible(t, dim, what, msg, sizeof msg))
+        fpeg_spec_warn_at(c->s, c->path, n->start_mark.line + 1,
+                          n->start_mark.column + 1, msg);
     return 0;
 }
 

@@ -366,3 +366,66 @@ const char *fpeg_display_format(char *buf, size_t len, fpeg_dim dim,
         snprintf(buf, len, "%.6g%s%s", v, unit[0] ? " " : "", unit);
     return buf;
 }
+
+/* Bare numbers that are implausible for their quantity, and the unit the
+ * user most likely meant (issue 13, 2.2): a bare number is SI, so a stroke
+ * of "30" is 30 m.  A row applies to every quantity of its dimension (name
+ * NULL) or to one name; a value v (v != 0) is suspect when |v| > above, or
+ * when |v| < below; the first matching row wins.  The ranges are wide: a
+ * warning must only fire on values no engine of this kind has. */
+typedef struct {
+    fpeg_dim dim;
+    const char *name; /* NULL: every quantity of dim */
+    double below, above;
+    const char *meant; /* the unit the number was probably written in */
+} fpeg_unit_plausible_row;
+
+static const fpeg_unit_plausible_row fpeg_unit_plausible_table[] = {
+    {FPEG_DIM_LENGTH, NULL, 0.0, 1.0, "mm"},                  /* > 1 m */
+    {FPEG_DIM_PRESSURE, NULL, 100.0, INFINITY, "bar"},        /* < 100 Pa */
+    {FPEG_DIM_PRESSURE, NULL, 1000.0, INFINITY, "kPa"},       /* < 1 kPa */
+    {FPEG_DIM_TEMPERATURE, NULL, 150.0, INFINITY, "degC"},    /* < 150 K */
+    {FPEG_DIM_MASS, NULL, 0.0, 500.0, "g"},                   /* > 500 kg */
+    {FPEG_DIM_SPECIFIC_ENERGY, NULL, 1e4, INFINITY, "MJ/kg"}, /* < 10 kJ/kg */
+    {FPEG_DIM_NONE, "eta_comb", 0.0, 1.0, "%"},               /* a fraction */
+    {FPEG_DIM_NONE, "efficiency", 0.0, 1.0, "%"},
+};
+
+int fpeg_unit_plausible(const char *text, fpeg_dim dim, const char *name,
+                        char *msg, size_t msglen)
+{
+    const char *s = text;
+    char *end;
+    double v;
+    size_t i;
+    if (msg && msglen > 0)
+        msg[0] = '\0';
+    if (!text)
+        return 0;
+    while (fpeg_is_space(*s))
+        s++;
+    v = strtod(s, &end);
+    if (end == s || !isfinite(v) || v == 0.0)
+        return 0;
+    while (fpeg_is_space(*end))
+        end++;
+    if (*end)
+        return 0; /* a unit was written: that is what the user meant */
+    for (i = 0; i < sizeof fpeg_unit_plausible_table /
+                        sizeof fpeg_unit_plausible_table[0];
+         i++) {
+        const fpeg_unit_plausible_row *r = &fpeg_unit_plausible_table[i];
+        const char *si;
+        if (r->dim != dim || (r->name && (!name || strcmp(r->name, name))))
+            continue;
+        if (!(fabs(v) > r->above || fabs(v) < r->below))
+            continue;
+        si = dim == FPEG_DIM_NONE ? "" : fpeg_dim_si_unit(dim);
+        if (msg && msglen > 0)
+            snprintf(msg, msglen, "%s = %g%s%s; did you mean %g %s?",
+                     name ? name : "value", v, si[0] ? " " : "", si, v,
+                     r->meant);
+        return 1;
+    }
+    return 0;
+}

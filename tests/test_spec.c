@@ -420,7 +420,7 @@ static void test_cases(void)
         char err[512];
         int rc =
             fpeg_spec_csv_parse(txt, strlen(txt), "x.csv", taken, 10, &ncols,
-                                param, &nrows, &v, err, sizeof err);
+                                param, &nrows, &v, err, sizeof err, NULL);
         CHECK(rc == 0, "%s", err);
         if (rc == 0) {
             CHECK(ncols == 2 && nrows == 2 && param[0] == FPEG_PARAM_MASS &&
@@ -432,11 +432,11 @@ static void test_cases(void)
             free(v);
         }
         rc = fpeg_spec_csv_parse(txt, strlen(txt), "x.csv", taken, 1, &ncols,
-                                 param, &nrows, &v, err, sizeof err);
+                                 param, &nrows, &v, err, sizeof err, NULL);
         CHECK(rc == -1 && strncmp(err, "x.csv:5:1: more than 1 cases", 28) == 0,
               "row limit: %s", err);
         rc = fpeg_spec_csv_parse("", 0, "e.csv", taken, 10, &ncols, param,
-                                 &nrows, &v, err, sizeof err);
+                                 &nrows, &v, err, sizeof err, NULL);
         CHECK(rc == -1 && strncmp(err, "e.csv:1:1: no header", 20) == 0,
               "empty file: %s", err);
     }

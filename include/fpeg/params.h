@@ -110,6 +110,14 @@ int fpeg_params_resolve(fpeg_params *p, char *err, size_t errlen);
 int fpeg_unit_parse(const char *text, fpeg_dim dim, double *value, char *err,
                     size_t errlen);
 
+/* A bare number (text without a unit, so SI) that is implausible for a
+ * quantity of dimension dim named name (may be NULL), such as a stroke of
+ * "30" (30 m): returns 1 with "stroke = 30 m; did you mean 30 mm?" in msg,
+ * else 0 (a value with a unit, or a plausible one).  A warning, never an
+ * error: the value is still what the text says. */
+int fpeg_unit_plausible(const char *text, fpeg_dim dim, const char *name,
+                        char *msg, size_t msglen);
+
 /* The unit an engineer reads a quantity in (mm, bar, degC, MJ/kg, % for
  * eta_comb): display = SI * scale + offset.  Returns NULL (scale 1, offset
  * 0) when the SI unit is already the display unit.  name may be NULL. */

@@ -129,6 +129,10 @@ typedef struct {
     size_t nnodes;
     fpeg_spec_node *nodes;
     char *node_keys;
+
+    /* "FILE:LINE:COLUMN: warning: ...\n" lines (see fpeg_spec_warnings);
+     * NULL when there are none. */
+    char *warnings;
 } fpeg_spec;
 
 /* Reads and checks a spec file.  `expect` is a mask of FPEG_SPEC_EXPECT_*
@@ -174,6 +178,11 @@ const char *fpeg_spec_sha256(const fpeg_spec *s); /* hex of the text */
 const char *fpeg_spec_title(const fpeg_spec *s);  /* NULL: not given */
 const char *fpeg_spec_output(const fpeg_spec *s); /* NULL: not given */
 const fpeg_integrator *fpeg_spec_integrator(const fpeg_spec *s);
+/* What loading found suspect but not wrong, one "FILE:LINE:COLUMN: warning:
+ * ..." line each, newline-terminated ("" when none): a bare number that is
+ * implausible for its quantity (a stroke of 30, i.e. 30 m), in the spec or
+ * its cases file.  The spec is still valid; the CLI prints them to stderr. */
+const char *fpeg_spec_warnings(const fpeg_spec *s);
 
 /* Prints the plan of a sweep spec: its file, sha256, title, model, the
  * dimensions (axes with their values; design or cases with the varied
