@@ -282,7 +282,7 @@ def kill_spec(name, extra=""):
                 "  stroke: {from: 31 mm, to: 36 mm, num: 40}\n"
                 "integrator: {steps_per_cycle: 2048}\n")
     t = time.time()
-    p = fpeg(["sweep", cal, "-o", os.path.join(TMP, "cal.h5"), "-j", "2",
+    p = fpeg(["sweep", cal, "-o", os.path.join(TMP, "cal.h5"), "-T", "2",
               "--force"])
     dt = max(time.time() - t, 0.05)
     check(p.returncode == 0, "calibration: %s" % p.stderr)
@@ -316,7 +316,7 @@ def start_and_kill(spec, out, ncases, sig, after, during=None):
     """Starts a sweep; once journaled records exist and `after` s have passed
     or a quarter of the cases is done (the machine may be faster than the
     calibration said), calls during() and signals."""
-    proc = subprocess.Popen([BIN, "sweep", spec, "-o", out, "-j", "2"],
+    proc = subprocess.Popen([BIN, "sweep", spec, "-o", out, "-T", "2"],
                             cwd=TMP, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     t = time.time()
@@ -344,7 +344,7 @@ def test_interrupt_and_resume():
     spec = kill_spec("kill.yaml")
     ref = os.path.join(TMP, "ref.h5")
     t = time.time()
-    p = fpeg(["sweep", spec, "-o", ref, "-j", "2", "-q"])
+    p = fpeg(["sweep", spec, "-o", ref, "-T", "2", "-q"])
     check(p.returncode == 0, "reference run: %s" % p.stderr)
     print("reference run %.1f s" % (time.time() - t), flush=True)
     with h5py.File(ref, "r") as f:
@@ -372,7 +372,7 @@ def test_interrupt_and_resume():
         p = fpeg(["sweep", spec, "-o", out, "-q"])
         check(p.returncode == 2 and "--resume" in p.stderr,
               "fresh run over a journal: rc %d %r" % (p.returncode, p.stderr))
-        p = subprocess.run([BIN] + cmd[1:] + ["-j", "2"], cwd=TMP,
+        p = subprocess.run([BIN] + cmd[1:] + ["-T", "2"], cwd=TMP,
                            capture_output=True, text=True, timeout=120)
         check(p.returncode == 0, "resume: rc %d: %s" % (p.returncode, p.stderr))
         check(re.search(r"resuming .*: %d of %d cases done" % (done, total),
@@ -422,7 +422,7 @@ def test_interrupt_and_resume():
     check(os.path.exists(out + ".partial"), "OUT.h5.partial after kill -9")
     with open(out + ".partial", "ab") as f:
         f.write(b"\x07" * 100)  # a torn record: part of one
-    p = fpeg(["sweep", spec, "-o", out, "--resume", "-j", "2"])
+    p = fpeg(["sweep", spec, "-o", out, "--resume", "-T", "2"])
     check(p.returncode == 0, "resume after kill -9: rc %d %s" % (p.returncode, p.stderr))
     check("ignored 100 bytes of a torn or damaged journal tail" in p.stderr,
           "torn record noted: %r" % p.stderr)

@@ -35,14 +35,18 @@ void fpeg_cli_signals_restore(const fpeg_cli_signals *s);
 int fpeg_cli_signal_status(int sig);
 
 /* Applies "NAME=VALUE" (value may carry units) to p.  Returns 0 or -1 with a
- * message naming the parameter. */
+ * message naming the parameter.  A bare VALUE implausible for its quantity
+ * (stroke=30, 30 m) gets a warning on stderr, and is still applied. */
 int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
                  size_t errlen);
 /* Prints a double as JSON (null for NaN/inf). */
 void fpeg_cli_json_number(FILE *f, double v);
-/* Prints one result as a JSON object (keys: model, status, outputs). */
+/* Prints s as a JSON string, quoted and escaped. */
+void fpeg_cli_json_string(FILE *f, const char *s);
+/* Prints one result as a JSON object (keys: model, status, outputs, and
+ * "message" last when message is not NULL). */
 void fpeg_cli_json_result(FILE *f, fpeg_model m, const fpeg_result *r,
-                          const char *indent);
+                          const char *indent, const char *message);
 /* A thread count 1..4096; 0 or -1 (not a number). */
 int fpeg_cli_parse_threads(const char *s, int *out);
 int fpeg_cli_file_exists(const char *path);
@@ -55,7 +59,14 @@ void fpeg_cli_append_shell_word(char *buf, size_t len, const char *word);
  * directory.  Returns malloc'ed text (NULL when out of memory). */
 char *fpeg_cli_output_path(const char *opt, const char *spec_output,
                            const char *spec_path, const char *suffix);
-/* Human table: name, value, unit. */
-void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r);
+/* Human table: name, value, unit, long name.  Values in the display units
+ * (mm, bar, degC, kW from 1 kW, % for efficiency; 6 significant digits), or
+ * in SI with all 17 when si is set. */
+void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r, int si);
+/* Why a case whose status is not ok ended so, with the numbers its result
+ * holds and what to try, as one line into buf ("" for ok). */
+const char *fpeg_cli_explain(char *buf, size_t len, fpeg_model m,
+                             const fpeg_integrator *in, const fpeg_params *p,
+                             const fpeg_result *r);
 
 #endif

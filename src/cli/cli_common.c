@@ -91,6 +91,8 @@ int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
         snprintf(err, errlen, "%s: %s", name, uerr);
         return -1;
     }
+    if (fpeg_unit_plausible(eq + 1, info->dim, info->name, uerr, sizeof uerr))
+        fprintf(stderr, "fpeg: warning: --set %s: %s\n", assignment, uerr);
     *fpeg_param_ref(p, (fpeg_param_id)id) = v;
     return 0;
 }
@@ -103,8 +105,26 @@ void fpeg_cli_json_number(FILE *f, double v)
         fputs("null", f);
 }
 
+/* Prints s as a JSON string. */
+void fpeg_cli_json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\')
+            fprintf(f, "\\%c", c);
+        else if (c == '\n')
+            fputs("\\n", f);
+        else if (c < 0x20)
+            fprintf(f, "\\u%04x", c);
+        else
+            fputc(c, f);
+    }
+    fputc('"', f);
+}
+
 void fpeg_cli_json_result(FILE *f, fpeg_model m, const fpeg_result *r,
-                          const char *indent)
+                          const char *indent, const char *message)
 {
     fprintf(f, "{\n%s  \"model\": \"%s\",\n%s  \"status\": \"%s\"", indent,
             fpeg_model_str(m), indent, fpeg_status_str(r->status));
@@ -115,10 +135,33 @@ void fpeg_cli_json_result(FILE *f, fpeg_model m, const fpeg_result *r,
                 fpeg_output_info_get((fpeg_output_id)i)->name);
         fpeg_cli_json_number(f, r->v[i]);
     }
+    if (message) {
+        fprintf(f, ",\n%s  \"message\": ", indent);
+        fpeg_cli_json_string(f, message);
+    }
     fprintf(f, "\n%s}", indent);
 }
 
-void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r)
+/* The table's unit for an output: the display unit of params.h, and those
+ * of optimize and fpeg-plot beyond it (kW from 1 kW, % for efficiency). */
+static const char *table_unit(const fpeg_output_info *o, double si,
+                              double *scale, double *offset)
+{
+    const char *u = fpeg_display_unit(o->dim, o->name, scale, offset);
+    if (u)
+        return u;
+    if (o->dim == FPEG_DIM_POWER && fabs(si) >= 1e3) {
+        *scale = 1e-3;
+        return "kW";
+    }
+    if (o->dim == FPEG_DIM_NONE && strcmp(o->name, "efficiency") == 0) {
+        *scale = 100.0;
+        return "%";
+    }
+    return o->dim == FPEG_DIM_NONE ? "" : fpeg_dim_si_unit(o->dim);
+}
+
+void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r, int si)
 {
     fprintf(f, "%-12s %s\n", "model", fpeg_model_str(m));
     fprintf(f, "%-12s %s\n", "status", fpeg_status_str(r->status));
@@ -126,13 +169,24 @@ void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r)
         if (!fpeg_output_defined(m, (fpeg_output_id)i))
             continue;
         const fpeg_output_info *o = fpeg_output_info_get((fpeg_output_id)i);
-        const char *unit = fpeg_dim_si_unit(o->dim);
-        if (isnan(r->v[i]))
-            fprintf(f, "%-12s %-16s %-6s %s\n", o->name, "nan",
-                    strcmp(unit, "1") ? unit : "", o->long_name);
-        else
-            fprintf(f, "%-12s %-16.10g %-6s %s\n", o->name, r->v[i],
-                    strcmp(unit, "1") ? unit : "", o->long_name);
+        double v = r->v[i], sc = 1.0, off = 0.0;
+        const char *unit;
+        char num[40];
+        if (si) {
+            unit = fpeg_dim_si_unit(o->dim);
+            if (!strcmp(unit, "1"))
+                unit = "";
+            snprintf(num, sizeof num, "%.17g", v);
+        } else {
+            unit = table_unit(o, v, &sc, &off);
+            /* counts are whole numbers, not six digits */
+            snprintf(num, sizeof num, i == FPEG_OUT_cycles ? "%.0f" : "%.6g",
+                     v * sc + off);
+        }
+        if (isnan(v))
+            snprintf(num, sizeof num, "nan");
+        fprintf(f, "%-12s %-*s %-6s %s\n", o->name, si ? 24 : 12, num, unit,
+                o->long_name);
     }
 }
 

@@ -22,8 +22,7 @@ static void optimize_usage(FILE *f)
 {
     fprintf(
         f,
-        "Usage: fpeg optimize SPEC [-o OUT.h5] [--threads N] [--json] "
-        "[--force]\n"
+        "Usage: fpeg optimize SPEC [-o OUT.h5] [-T N] [--json] [--force]\n"
         "Search the box of an optimize spec (sweeps/optimize_*.yaml) for the "
         "design\n"
         "that maximises (or minimises) one output under bounds on others.\n"
@@ -32,10 +31,10 @@ static void optimize_usage(FILE *f)
         "'output:', else\n"
         "                       the spec's name with _opt.h5, in the current "
         "directory)\n"
-        "      --threads N      OpenMP threads (default: all, or "
+        "  -T, --threads N      OpenMP threads (default: all, or "
         "OMP_NUM_THREADS);\n"
         "                       the answer does not depend on it\n"
-        "      --json           print one JSON object (SI units, NaN as null)\n"
+        "  -j, --json           print one JSON object (SI units, NaN as null)\n"
         "  -f, --force          overwrite an existing OUT.h5\n"
         "  -v, --verbose        also list every start and what NLopt returned\n"
         "  -h, --help           display this help and exit\n"
@@ -61,23 +60,6 @@ static void optimize_usage(FILE *f)
         "written).\n");
 }
 
-static void json_string(FILE *f, const char *s)
-{
-    fputc('"', f);
-    for (; *s; s++) {
-        unsigned char c = (unsigned char)*s;
-        if (c == '"' || c == '\\')
-            fprintf(f, "\\%c", c);
-        else if (c == '\n')
-            fputs("\\n", f);
-        else if (c < 0x20)
-            fprintf(f, "\\u%04x", c);
-        else
-            fputc(c, f);
-    }
-    fputc('"', f);
-}
-
 static const char *var_name(const fpeg_opt_result *r, int j)
 {
     return fpeg_param_info_get((fpeg_param_id)r->opt.var_param[j])->name;
@@ -94,27 +76,28 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
     const fpeg_spec_opt *o = &r->opt;
     int j, first = 1;
     fprintf(f, "{\n  \"objective\": ");
-    json_string(f, fpeg_output_info_get((fpeg_output_id)o->objective)->name);
+    fpeg_cli_json_string(
+        f, fpeg_output_info_get((fpeg_output_id)o->objective)->name);
     fprintf(f, ",\n  \"sense\": \"%s\",\n  \"algorithm\": ",
             o->sense > 0 ? "maximize" : "minimize");
-    json_string(f, o->algorithm);
+    fpeg_cli_json_string(f, o->algorithm);
     fprintf(f, ",\n  \"plan\": ");
-    json_string(f, r->plan);
+    fpeg_cli_json_string(f, r->plan);
     fprintf(f, ",\n  \"feasible\": %s", r->found ? "true" : "false");
     if (r->found) {
         fprintf(f, ",\n  \"best\": {");
         for (j = 0; j < o->nvars; j++) {
             fprintf(f, "%s\n    ", j ? "," : "");
-            json_string(f, var_name(r, j));
+            fpeg_cli_json_string(f, var_name(r, j));
             fputs(": ", f);
             fpeg_cli_json_number(f, r->best_x[j]);
         }
         fprintf(f, "\n  },\n  \"objective_value\": ");
         fpeg_cli_json_number(f, r->best.v[o->objective]);
         fprintf(f, ",\n  \"outputs\": ");
-        fpeg_cli_json_result(f, r->model, &r->best, "  ");
+        fpeg_cli_json_result(f, r->model, &r->best, "  ", NULL);
         fprintf(f, ",\n  \"refined\": ");
-        fpeg_cli_json_result(f, r->model, &r->refined, "  ");
+        fpeg_cli_json_result(f, r->model, &r->refined, "  ", NULL);
         fprintf(f,
                 ",\n  \"steps_per_cycle\": %d,\n  \"refined_steps_per_cycle\": "
                 "%d,\n  \"refine_rel\": ",
@@ -124,7 +107,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
         for (j = 0; j < o->ncons; j++)
             if (fpeg_opt_active(r, j, &r->best, active_rtol)) {
                 fputs(first ? "" : ", ", f);
-                json_string(f, con_name(r, j));
+                fpeg_cli_json_string(f, con_name(r, j));
                 first = 0;
             }
         fputs("]", f);
@@ -133,7 +116,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
     } else {
         fprintf(f, ",\n  \"best\": null,\n  \"outputs\": null,\n  \"refined\": "
                    "null,\n  \"active_constraints\": [],\n  \"failure\": ");
-        json_string(f, r->failure);
+        fpeg_cli_json_string(f, r->failure);
     }
     fprintf(f,
             ",\n  \"evaluations\": %zu,\n  \"starts\": %d,\n  "
@@ -142,7 +125,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
     fpeg_cli_json_number(f, r->wall_s);
     fprintf(f, ",\n  \"output\": ");
     if (out)
-        json_string(f, out);
+        fpeg_cli_json_string(f, out);
     else
         fputs("null", f);
     fputs("\n}\n", f);
@@ -272,8 +255,8 @@ int fpeg_cli_optimize(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, 'o'},
-        {"threads", required_argument, NULL, 1},
-        {"json", no_argument, NULL, 2},
+        {"threads", required_argument, NULL, 'T'},
+        {"json", no_argument, NULL, 'j'},
         {"force", no_argument, NULL, 'f'},
         {"verbose", no_argument, NULL, 'v'},
         {"help", no_argument, NULL, 'h'},
@@ -292,7 +275,7 @@ int fpeg_cli_optimize(int argc, char **argv)
 
     optind = 1;
     opterr = 0;
-    while ((c = getopt_long(argc, argv, ":o:fvh", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, ":o:T:jfvh", opts, NULL)) != -1) {
         switch (c) {
         case 'o':
             if (!optarg[0]) {
@@ -301,7 +284,7 @@ int fpeg_cli_optimize(int argc, char **argv)
             }
             out_opt = optarg;
             break;
-        case 1:
+        case 'T':
             if (fpeg_cli_parse_threads(optarg, &threads)) {
                 fprintf(stderr,
                         "fpeg: optimize: --threads: '%s' is not a whole "
@@ -310,7 +293,7 @@ int fpeg_cli_optimize(int argc, char **argv)
                 return FPEG_EXIT_USAGE;
             }
             break;
-        case 2:
+        case 'j':
             json = 1;
             break;
         case 'f':
@@ -354,6 +337,7 @@ int fpeg_cli_optimize(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return FPEG_EXIT_USAGE;
     }
+    fputs(fpeg_spec_warnings(s), stderr);
     if (fpeg_opt_check(s, err, sizeof err)) {
         fprintf(stderr, "%s\n", err);
         fpeg_spec_destroy(s);

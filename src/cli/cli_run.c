@@ -18,7 +18,8 @@ static void run_usage(FILE *f)
         f,
         "Usage: fpeg run [--model linear|ideal|otto|realgas] [--set "
         "NAME=VALUE]...\n"
-        "                [--steps-per-cycle N] [--json] [--trace FILE.csv]\n"
+        "                [--steps-per-cycle N] [--json] [--si] [--trace "
+        "FILE.csv]\n"
         "Simulate one free-piston engine generator case to its limit cycle.\n"
         "\n"
         "  -m, --model NAME         model (default otto)\n"
@@ -36,7 +37,12 @@ static void run_usage(FILE *f)
         "      --gamma-model nasa|constant  realgas: cp(T) of air, or constant "
         "gamma\n"
         "  -j, --json               print one JSON object (SI units, NaN as "
-        "null)\n"
+        "null;\n"
+        "                           \"message\" says why when status is not "
+        "ok)\n"
+        "      --si                 print the table in SI units, all digits "
+        "(default:\n"
+        "                           mm, bar, kW, %%, 6 significant digits)\n"
         "  -t, --trace FILE.csv     write t,x,v,p_l,p_r of the whole run\n"
         "  -h, --help               display this help and exit\n"
         "\n"
@@ -96,11 +102,12 @@ int fpeg_cli_run(int argc, char **argv)
         {"gamma-model", required_argument, NULL, 6},
         {"no-split", no_argument, NULL, 7},
         {"paper-sign", no_argument, NULL, 8},
+        {"si", no_argument, NULL, 9},
         {NULL, 0, NULL, 0}};
     fpeg_model model = FPEG_MODEL_OTTO;
     fpeg_params p;
     fpeg_integrator in;
-    int json = 0;
+    int json = 0, si = 0;
     const char *trace = NULL;
     char err[512];
     fpeg_params_default(&p);
@@ -193,6 +200,9 @@ int fpeg_cli_run(int argc, char **argv)
         case 8:
             in.paper_sign = 1;
             break;
+        case 9:
+            si = 1;
+            break;
         case ':':
             fprintf(stderr, "fpeg: run: option '%s' requires an argument\n",
                     argv[optind - 1]);
@@ -261,11 +271,15 @@ int fpeg_cli_run(int argc, char **argv)
     } else {
         fpeg_run_case(model, &in, &p, &r);
     }
+    char why[512];
+    fpeg_cli_explain(why, sizeof why, model, &in, &resolved, &r);
     if (json) {
-        fpeg_cli_json_result(stdout, model, &r, "");
+        fpeg_cli_json_result(stdout, model, &r, "", why[0] ? why : NULL);
         fputc('\n', stdout);
     } else {
-        fpeg_cli_print_result(stdout, model, &r);
+        fpeg_cli_print_result(stdout, model, &r, si);
+        if (why[0])
+            printf("note: %s: %s\n", fpeg_status_str(r.status), why);
     }
     return FPEG_EXIT_OK;
 }

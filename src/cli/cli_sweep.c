@@ -29,9 +29,9 @@ static void sweep_usage(FILE *f)
 {
     fprintf(
         f,
-        "Usage: fpeg sweep SPEC [-o OUT.h5] [--threads N] [--resume] [--force] "
+        "Usage: fpeg sweep SPEC [-o OUT.h5] [-T N] [--resume] [--force] "
         "[--quiet]\n"
-        "       fpeg sweep check SPEC [-o OUT.h5] [--threads N]\n"
+        "       fpeg sweep check SPEC [-o OUT.h5] [-T N]\n"
         "Run every case of a sweep spec (sweeps/*.yaml: axes, design or "
         "cases)\n"
         "through the lane engine and write them to one HDF5 (netCDF-4) file.\n"
@@ -40,11 +40,13 @@ static void sweep_usage(FILE *f)
         "else\n"
         "                       the spec's name with .h5, in the current "
         "directory)\n"
-        "  -j, --threads N      OpenMP threads (default: all, or "
-        "OMP_NUM_THREADS)\n"
+        "  -T, --threads N      OpenMP threads (default: all, or "
+        "OMP_NUM_THREADS);\n"
+        "                       -j N, its old spelling, still works (with a "
+        "warning)\n"
         "      --resume         continue an interrupted run from "
         "OUT.h5.partial\n"
-        "      --force          overwrite an existing OUT.h5 (or start over)\n"
+        "  -f, --force          overwrite an existing OUT.h5 (or start over)\n"
         "  -q, --quiet          no progress display\n"
         "  -h, --help           display this help and exit\n"
         "\n"
@@ -369,9 +371,9 @@ int fpeg_cli_sweep(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, 'o'},
-        {"threads", required_argument, NULL, 'j'},
+        {"threads", required_argument, NULL, 'T'},
         {"resume", no_argument, NULL, 1},
-        {"force", no_argument, NULL, 2},
+        {"force", no_argument, NULL, 'f'},
         {"quiet", no_argument, NULL, 'q'},
         {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0}};
@@ -380,7 +382,7 @@ int fpeg_cli_sweep(int argc, char **argv)
     optind = 1;
     opterr = 0;
     int c;
-    while ((c = getopt_long(argc, argv, ":o:j:qh", opts, NULL)) != -1) {
+    while ((c = getopt_long(argc, argv, ":o:T:j:fqh", opts, NULL)) != -1) {
         switch (c) {
         case 'o':
             if (!optarg[0]) {
@@ -390,6 +392,13 @@ int fpeg_cli_sweep(int argc, char **argv)
             o.out_opt = optarg;
             break;
         case 'j':
+            /* -j meant --threads here before -j meant --json in run and
+             * optimize (issue 13, 2.11); old scripts keep working. */
+            fprintf(stderr, "fpeg: sweep: warning: -j N is the old spelling "
+                            "of --threads N; use -T N (-j is --json in "
+                            "'fpeg run' and 'fpeg optimize')\n");
+            /* fall through */
+        case 'T':
             if (fpeg_cli_parse_threads(optarg, &o.threads)) {
                 fprintf(stderr,
                         "fpeg: sweep: --threads: '%s' is not a whole number "
@@ -401,7 +410,7 @@ int fpeg_cli_sweep(int argc, char **argv)
         case 1:
             o.resume = 1;
             break;
-        case 2:
+        case 'f':
             o.force = 1;
             break;
         case 'q':
@@ -451,6 +460,7 @@ int fpeg_cli_sweep(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return FPEG_EXIT_USAGE;
     }
+    fputs(fpeg_spec_warnings(s), stderr);
     char *out = fpeg_cli_output_path(o.out_opt, fpeg_spec_output(s),
                                      o.spec_path, ".h5");
     if (!out) {
