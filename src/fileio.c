@@ -111,12 +111,12 @@ int fpeg_fileio_tmp_open(fpeg_fileio_tmp *t, const char *path, char *err,
     }
     memcpy(t->path, path, n + 1);
     /* O_EXCL never opens an existing name, a symbolic link included; a name
-     * someone else holds is skipped.  Mode 0644 under the umask, as an
-     * ordinary create. */
+     * someone else holds is skipped.  Mode 0666 under the umask, as
+     * fopen and H5Fcreate give. */
     for (unsigned k = 0; k < FPEG_FILEIO_TRIES && t->fd < 0; k++) {
         snprintf(t->tmp, cap, "%s.tmp.%ld.%u", path, (long)getpid(), k);
         t->fd = open(t->tmp, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC,
-                     0644);
+                     0666);
         e = errno;
         if (t->fd < 0 && e != EEXIST)
             break;

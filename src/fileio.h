@@ -30,7 +30,8 @@ typedef struct {
     ino_t ino;
 } fpeg_fileio_tmp;
 
-/* Creates a fresh temporary file for path (mode 0644 under the umask). */
+/* Creates a fresh temporary file for path (mode 0666 under the umask,
+ * as fopen and H5Fcreate give). */
 int fpeg_fileio_tmp_open(fpeg_fileio_tmp *t, const char *path, char *err,
                          size_t errlen);
 /* 1 if fd (e.g. what HDF5 opened by t->tmp's name) is the file t created. */
