@@ -57,7 +57,12 @@ static int fpeg_opt_h5_root(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r,
     rc |= o->max_evals <= INT_MAX
               ? fpeg_h5u_attr_int(u, f, "max_evals", (int)o->max_evals)
               : fpeg_h5u_attr_double(u, f, "max_evals", (double)o->max_evals);
-    rc |= fpeg_h5u_attr_int(u, f, "starts", o->starts);
+    /* starts: the local searches that ran (what the program prints, and the
+     * distinct non-negative values of `start`); starts_requested: the
+     * spec's `starts:` (auto adds the spec's start point, and a small
+     * budget may allow fewer). */
+    rc |= fpeg_h5u_attr_int(u, f, "starts", r->nstarts);
+    rc |= fpeg_h5u_attr_int(u, f, "starts_requested", o->starts);
     rc |= fpeg_h5u_attr_str(u, f, "seed", seed);
     rc |= fpeg_h5u_attr_double(u, f, "xtol_rel", o->xtol_rel);
     rc |= fpeg_h5u_attr_double(u, f, "ftol_rel", o->ftol_rel);

@@ -8,6 +8,7 @@ the answer, and SIGINT / max_time stopping cleanly with the best so far.
 import glob
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -110,6 +111,24 @@ def prototype():
     check(len(ds.attrs.get("spec_sha256", "")) == 64, "h5: spec_sha256")
     start = ds["start"].values
     check(start[0] == -1 and (np.diff(start) >= 0).all(), "h5: starts in order")
+    # One start count everywhere (issue 13, 2.10): the spec asks for 8
+    # sample starts, auto adds the spec's start: 9 local searches, in the
+    # JSON, the plan, the `starts` attribute and the ids of `start` (the
+    # sample's -1 is not a start).
+    check(d["starts"] == 9 and "+ 9 LN_COBYLA starts" in d["plan"],
+          "starts: json %r, plan %r" % (d["starts"], d["plan"]))
+    check(int(ds.attrs["starts"]) == d["starts"] and int(ds.attrs["starts_requested"]) == 8,
+          "h5: starts %r, starts_requested %r" % (ds.attrs.get("starts"),
+                                                  ds.attrs.get("starts_requested")))
+    check(len(set(start[start >= 0].tolist())) == d["starts"],
+          "h5: %d distinct start ids" % len(set(start[start >= 0].tolist())))
+    summ = subprocess.run([os.environ.get("FPEG_PYTHON", "/usr/bin/python3"),
+                           os.path.join(SRC, "postproc", "fpeg-plot"), "summary", out],
+                          capture_output=True, text=True, timeout=120)
+    check(summ.returncode == 0 and
+          re.search(r"^starts:\s+9 \(after a %d-point global sample\)$"
+                    % int((start < 0).sum()), summ.stdout, re.M),
+          "fpeg-plot summary starts: %s %s" % (summ.stdout, summ.stderr))
     feas = ds["feasible"].values.astype(bool)
     obj = ds["objective"].values
     check(abs(obj[feas].max() - o["power"]) == 0.0, "h5: best is the best feasible row")
@@ -261,7 +280,23 @@ def stops():
         check("max_time" in p.stderr, "max_time: stderr %r" % p.stderr)
 
 
+def short_options():
+    """-j is --json, -T --threads, -f --force (issue 13, 2.11)."""
+    spec = write("short.yaml", SMALL % ("3 mm", "auto", 120))
+    out = os.path.join(TMP, "short_opt.h5")
+    p = fpeg(spec, "-o", out, "-j", "-T", "1", "-f")
+    check(p.returncode == 0, "short options: exit %d %s" % (p.returncode, p.stderr))
+    if p.returncode == 0:
+        d = json.loads(p.stdout)
+        q = fpeg(spec, "-o", out, "--json", "--threads", "2", "--force")
+        check(q.returncode == 0 and json.loads(q.stdout)["best"] == d["best"],
+              "short options: -j -T 1 -f differs from --json --threads 2 --force")
+    p = fpeg(spec, "-o", out, "-T", "0")
+    check(p.returncode == 2 and "--threads" in p.stderr, "-T 0: %d %s" % (p.returncode, p.stderr))
+
+
 def main():
+    short_options()
     prototype()
     exits()
     stops()

@@ -162,6 +162,24 @@ def summarise_grid(ds, path, kind):
     return out
 
 
+def _starts(opt):
+    """'9 (and a 1000-point global sample)': the local searches, as `fpeg
+    optimize` counts them.  Files that record starts_requested carry that
+    count in `starts`; older ones hold the spec's value there, so the count
+    is that of the distinct start ids (the sample's -1 is not a start)."""
+    ids = np.asarray(opt.evals["start"]).astype(int) if "start" in opt.evals else None
+    if "starts_requested" in opt.attrs and "starts" in opt.attrs:
+        n = int(opt.attrs["starts"])
+    elif ids is not None:
+        n = len(set(ids[ids >= 0].tolist()))
+    else:
+        return None
+    sample = int(np.count_nonzero(ids < 0)) if ids is not None else 0
+    if sample:
+        return "%d (after a %d-point global sample)" % (n, sample)
+    return "%d" % n
+
+
 def summarise_opt(path):
     from . import opt as optmod
 
@@ -173,8 +191,9 @@ def summarise_opt(path):
     n = opt.count
     out.append(_row("evaluations", "%d" % n))
     if n:
-        if "start" in opt.evals:
-            out.append(_row("starts", "%d" % len(set(np.asarray(opt.evals["start"]).tolist()))))
+        starts = _starts(opt)
+        if starts is not None:
+            out.append(_row("starts", starts))
         feas = optmod.feasible_mask(opt, n)
         out.append(_row("feasible", "%d" % int(np.count_nonzero(feas))))
         obj = optmod.objective_values(opt)
