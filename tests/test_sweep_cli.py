@@ -666,8 +666,82 @@ def test_design():
     check("dimensions:\n\tcase = %d ;\n" % n in p.stdout, "ncdump case dimension")
 
 
+def test_cases_example():
+    """sweeps/cases.yaml over sweeps/cases_example.csv (issue 13, 2.9): header
+    units, per-cell units (which win) and SI cells; a cell in the wrong
+    dimension is an error at its FILE:LINE:COLUMN; implausible bare numbers
+    warn (once per column) at theirs, and the sweep still runs."""
+    section("cases: sweeps/cases.yaml")
+    spec = os.path.join(SRC, "sweeps", "cases.yaml")
+    out = os.path.join(TMP, "cases_example.h5")
+    p = fpeg(["sweep", spec, "-o", out, "-q", "-f"])
+    check(p.returncode == 0 and p.stderr == "", "cases.yaml: %d %s" % (p.returncode, p.stderr))
+    if not os.path.exists(out):
+        return
+    with xr.open_dataset(out, engine="h5netcdf") as ds:
+        ds.load()
+    mm = 1e-3
+    want = {"stroke": [35 * mm, 30 * mm, 3.2e-2, 38 * mm, 33 * mm, 36 * mm],
+            "bore": [52.5 * mm, 52.5 * mm, 50 * mm, 55 * mm, 48 * mm, 52.5 * mm],
+            "mass": [5.0, 4.5, 5.0, 6.0, 4.5, 5.0],
+            "load": [395.0, 500.0, 450.0, 600.0, 350.0, 395.0],
+            "p_intake": [1.01325e5, 1.2e5, 1.1e5, 1.0e5, 95e3, 1.3e5]}
+    for name, w in want.items():
+        got = ds[name].values
+        check(ds[name].dims == ("case",) and np.allclose(got, w, rtol=1e-12, atol=0),
+              "cases_example %s: %r, want %r" % (name, got.tolist(), w))
+    check((ds["status"].values == 0).all(), "cases_example statuses %r" % ds["status"].values)
+    # The row with "3.2 cm" under "stroke [mm]" is the case `fpeg run` gives.
+    r = fpeg(["run", "--json", "--set", "stroke=3.2cm", "--set", "bore=50mm",
+              "--set", "mass=5", "--set", "load=450", "--set", "p_intake=1.1bar",
+              "--set", "eta_comb=0.5"])
+    js = json.loads(r.stdout)
+    for name in ("f", "power", "amplitude", "gap"):
+        check(same_bits(np.float64(ds[name].values[2]), np.float64(js[name])),
+              "cases_example row 2 %s: %r vs run %r" % (name, ds[name].values[2], js[name]))
+
+    # A cell whose unit is of another dimension: an error at the cell.
+    write("unit_cell.csv", "load, stroke [mm]\n200, 30\n300, 3 bar\n")
+    bad = write("unit_cell.yaml", "model: otto\ncases: unit_cell.csv\n")
+    p = fpeg(["sweep", "check", bad])
+    check(p.returncode == 2 and "unit_cell.csv:3:6: stroke: unit 'bar' is a pressure, "
+          "but a length is needed" in p.stderr, "unit cell: %d %s" % (p.returncode, p.stderr))
+    # Bare numbers that are implausible: one warning per column, exit 0.
+    write("bare.csv", "stroke, load, p_intake [bar]\n30, 395, 1.2\n0.031, 400, 1.2\n"
+          "32, 410, 1.3\n")
+    warn = write("bare.yaml", "model: otto\nparameters:\n  T_intake: 25\n"
+                 "  eta_comb: 50 %\ncases: bare.csv\n")
+    p = fpeg(["sweep", "check", warn])
+    lines = [l for l in p.stderr.splitlines() if "warning:" in l]
+    check(p.returncode == 0 and len(lines) == 2, "warnings: %d %s" % (p.returncode, p.stderr))
+    check("bare.yaml:3:13: warning: T_intake = 25 K; did you mean 25 degC?" in p.stderr,
+          "spec warning: %s" % p.stderr)
+    check("bare.csv:2:1: warning: stroke = 30 m; did you mean 30 mm? (and 1 more bare "
+          "value in column 'stroke'" in p.stderr, "csv warning: %s" % p.stderr)
+
+
+def test_short_options():
+    """-T is --threads, -f --force; -j N, the old --threads, still works with
+    a warning (issue 13, 2.11)."""
+    section("short options")
+    spec = os.path.join(SRC, "sweeps", "cases.yaml")
+    a, b = os.path.join(TMP, "short_a.h5"), os.path.join(TMP, "short_b.h5")
+    p = fpeg(["sweep", spec, "-o", a, "-T", "1", "-f", "-q"])
+    check(p.returncode == 0 and p.stderr == "", "-T 1 -f: %d %s" % (p.returncode, p.stderr))
+    p = fpeg(["sweep", spec, "-o", a, "-T", "2", "-q"])
+    check(p.returncode == 2 and "--force" in p.stderr, "no -f: %d %s" % (p.returncode, p.stderr))
+    p = fpeg(["sweep", spec, "-o", b, "-j", "2", "--force", "-q"])
+    check(p.returncode == 0 and "use -T N" in p.stderr, "-j 2: %d %s" % (p.returncode, p.stderr))
+    if os.path.exists(a) and os.path.exists(b):
+        compare_files("-T 1 vs -j 2", a, b, expect_same_attrs=False)
+    p = fpeg(["sweep", "check", spec, "-T", "0"])
+    check(p.returncode == 2 and "--threads" in p.stderr, "-T 0: %d %s" % (p.returncode, p.stderr))
+
+
 def main():
     check(os.path.exists(BIN), "FPEG_BIN %s exists" % BIN)
+    test_cases_example()
+    test_short_options()
     tiny = test_cells_equal_fpeg_run()
     if tiny:
         test_xarray(tiny)
