@@ -349,8 +349,8 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
     }
     if (m == 0)
         return 0;
-    int rc = fpeg_run_batch(w->spec->model, &w->spec->integ, w->params,
-                            w->slab, m, threads);
+    int rc = fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab,
+                            m, threads);
     if (rc != FPEG_OK) /* nothing journaled: a resume runs these again */
         return fpeg_sweep_fail(err, errlen, rc,
                                "cannot run a slab of %zu cases: %s", m,
@@ -539,4 +539,71 @@ double fpeg_sweep_estimate(const fpeg_spec *s, size_t nsample, size_t *used)
     free(p);
     free(r);
     return dt;
+}
+
+/* Case k of the measuring sample: a golden-ratio sequence over [0, n), so
+ * that every prefix of the sample is spread over the whole case list (the
+ * cheap corner of a grid is not the whole of it). */
+static size_t fpeg_sweep_sample_case(size_t k, size_t n)
+{
+    const double phi = 0.61803398874989484820; /* (sqrt(5) - 1) / 2 */
+    double u = fmod(0.5 + (double)k * phi, 1.0);
+    size_t i = (size_t)(u * (double)n);
+    return i < n ? i : n - 1;
+}
+
+int fpeg_sweep_measure(const fpeg_spec *s, int threads, size_t max_cases,
+                       double max_seconds, fpeg_sweep_rate *out)
+{
+    size_t n = fpeg_spec_case_count(s), m, warm, done = 0, batch;
+    fpeg_params *p;
+    fpeg_result *r;
+    double spent = 0.0;
+    int rc = FPEG_OK;
+    memset(out, 0, sizeof *out);
+    threads = fpeg_sweep_threads(threads);
+    out->threads = threads;
+    m = n < max_cases ? n : max_cases;
+    if (m == 0)
+        return FPEG_OK;
+    p = malloc(m * sizeof *p);
+    r = malloc(m * sizeof *r);
+    if (!p || !r) {
+        free(p);
+        free(r);
+        return FPEG_ENOMEM;
+    }
+    if (m == n)
+        for (size_t k = 0; k < m; k++)
+            fpeg_spec_case_params(s, k, &p[k]);
+    else
+        for (size_t k = 0; k < m; k++)
+            fpeg_spec_case_params(s, fpeg_sweep_sample_case(k, n), &p[k]);
+    /* Thread start-up and first touches of the lane sets are not the
+     * sweep's steady rate: a small batch first, not timed, when the sample
+     * is large enough to spare it. */
+    warm = (size_t)threads * FPEG_LANES;
+    if (m >= 4 * warm) {
+        rc = fpeg_run_batch(s->model, &s->integ, p, r, warm, threads);
+        done = warm;
+    }
+    /* Then batches of at least two lane sets per thread, doubling, until
+     * the sample or the time is used up (at least one batch is timed). */
+    batch = 2 * (size_t)threads * FPEG_LANES;
+    while (rc == FPEG_OK && done < m &&
+           (out->cases == 0 || spent < max_seconds)) {
+        size_t b = batch < m - done ? batch : m - done;
+        double t0 = fpeg_sweep_clock();
+        rc =
+            fpeg_run_batch(s->model, &s->integ, p + done, r + done, b, threads);
+        spent += fpeg_sweep_clock() - t0;
+        out->cases += b;
+        done += b;
+        batch *= 2;
+    }
+    out->seconds = spent;
+    out->rate = spent > 0 ? (double)out->cases / spent : NAN;
+    free(p);
+    free(r);
+    return rc;
 }

@@ -445,6 +445,21 @@ static void test_planning(void)
     CHECK(used == 3 && isfinite(per) && per > 0, "estimate %g on %zu", per,
           used);
     CHECK(fpeg_sweep_threads(3) == 3 && fpeg_sweep_threads(0) >= 1, "threads");
+    {
+        /* The measured throughput: every case of a small spec, on the
+         * threads asked for; a cap on the cases; at least one batch even
+         * with no time to spend. */
+        fpeg_sweep_rate rate;
+        CHECK(fpeg_sweep_measure(s, 2, 2048, 1.0, &rate) == FPEG_OK &&
+                  rate.cases == 12 && rate.threads == 2 && rate.seconds > 0 &&
+                  rate.rate > 0 &&
+                  fabs(rate.rate * rate.seconds - 12.0) < 1e-9 * 12.0,
+              "measure: %zu cases in %g s on %d threads", rate.cases,
+              rate.seconds, rate.threads);
+        CHECK(fpeg_sweep_measure(s, 1, 5, 0.0, &rate) == FPEG_OK &&
+                  rate.cases == 5 && rate.threads == 1 && rate.rate > 0,
+              "measure, 5 cases: %zu on %d", rate.cases, rate.threads);
+    }
     fpeg_spec_destroy(s);
 
     static const char all_bad[] = "model: otto\n"

@@ -720,6 +720,40 @@ def test_cases_example():
           "value in column 'stroke'" in p.stderr, "csv warning: %s" % p.stderr)
 
 
+ESTIMATE = re.compile(r"^estimate +(\S+)(?: s)? on (\d+) threads? \(measured (all )?([\d,]+) "
+                      r"cases? in (\S+) s on (\d+) threads?: ([\d,.e+-]+) cases/s\)$", re.M)
+
+
+def test_check_estimate():
+    """`sweep check` estimates from a measured parallel throughput (issue 11,
+    3): the line says what was measured, on the threads asked for, and its
+    numbers agree with each other (no assertion on the speed itself)."""
+    section("sweep check estimate")
+    fig3 = os.path.join(SRC, "sweeps", "fig3.yaml")
+    for threads in ("1", "2"):
+        p = fpeg(["sweep", "check", fig3, "-T", threads])
+        m = ESTIMATE.search(p.stdout)
+        if not check(p.returncode == 0 and m, "estimate line (-T %s): %s" % (threads, p.stdout)):
+            continue
+        total, th, whole, cases, secs, th2, rate = m.groups()
+        n = int(re.search(r"^cases\s+(\d+)$", p.stdout, re.M).group(1))
+        cases, rate = int(cases.replace(",", "")), float(rate.replace(",", ""))
+        check(th == threads and th2 == threads, "threads %s/%s, asked %s" % (th, th2, threads))
+        # a sample spread over the list: at most 2048 cases, fewer than fig3's
+        check(0 < cases <= min(n, 2048) and whole is None, "sample of %d of %d" % (cases, n))
+        check(abs(rate - cases / float(secs)) <= 0.01 * rate + 1,
+              "rate %g vs %d cases in %s s" % (rate, cases, secs))
+        # "12.3" seconds, or "4:05" / "1:02:03" on a slow machine
+        total = sum(float(x) * 60 ** k for k, x in enumerate(reversed(total.split(":"))))
+        check(abs(total - n / rate) <= 0.05 + 0.1 * n / rate,
+              "estimate %s s vs %d cases at %g cases/s" % (total, n, rate))
+    # A spec with few cases is measured whole.
+    p = fpeg(["sweep", "check", os.path.join(SRC, "sweeps", "cases.yaml"), "-T", "2"])
+    m = ESTIMATE.search(p.stdout)
+    check(p.returncode == 0 and m and m.group(3) == "all " and m.group(4) == "6",
+          "cases.yaml estimate: %s" % p.stdout)
+
+
 def test_short_options():
     """-T is --threads, -f --force; -j N, the old --threads, still works with
     a warning (issue 13, 2.11)."""
@@ -742,6 +776,7 @@ def main():
     check(os.path.exists(BIN), "FPEG_BIN %s exists" % BIN)
     test_cases_example()
     test_short_options()
+    test_check_estimate()
     tiny = test_cells_equal_fpeg_run()
     if tiny:
         test_xarray(tiny)

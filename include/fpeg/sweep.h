@@ -103,6 +103,21 @@ int fpeg_sweep_any_valid(const fpeg_spec *s, char *msg, size_t msglen);
 /* Wall seconds per case on one thread, timed on nsample cases spread evenly
  * over the case list (all of them if fewer); *used gets the sample size. */
 double fpeg_sweep_estimate(const fpeg_spec *s, size_t nsample, size_t *used);
+/* What fpeg_sweep_measure measured. */
+typedef struct {
+    size_t cases;   /* cases timed */
+    double seconds; /* wall time they took */
+    int threads;    /* on this many threads */
+    double rate;    /* cases / seconds (NAN when nothing was timed) */
+} fpeg_sweep_rate;
+/* The parallel throughput a run of s would have: cases spread over the
+ * whole case list (all of them when there are at most max_cases) run
+ * through fpeg_run_batch on `threads` threads (<= 0: the OpenMP default) in
+ * doubling batches, after an untimed warm-up batch, until max_cases have
+ * run or max_seconds of timed work have passed, whichever comes first.
+ * FPEG_OK, FPEG_ENOMEM, or what fpeg_run_batch returned. */
+int fpeg_sweep_measure(const fpeg_spec *s, int threads, size_t max_cases,
+                       double max_seconds, fpeg_sweep_rate *out);
 /* ISO 8601 UTC ("2024-05-01T12:00:00Z") of the current time into buf
  * (at least 32 bytes). */
 void fpeg_sweep_utc_now(char *buf, size_t len);

@@ -20,8 +20,10 @@
 /* Seconds of work a slab should take: the run answers SIGINT within about
  * this long (plus an fsync). */
 #define FPEG_SLAB_SECONDS 1.0
-/* Cases timed by 'fpeg sweep check' for its estimate. */
-#define FPEG_CHECK_SAMPLE 64
+/* 'fpeg sweep check' measures the run's throughput on at most this many
+ * cases, or this many seconds of them, whichever comes first. */
+#define FPEG_CHECK_SAMPLE  2048
+#define FPEG_CHECK_SECONDS 1.0
 /* Seconds between progress lines when stderr is not a terminal. */
 #define FPEG_LOG_INTERVAL 5.0
 
@@ -52,7 +54,11 @@ static void sweep_usage(FILE *f)
         "\n"
         "'check' validates the spec, prints the plan (dimensions, case count,\n"
         "cases that fail parameter validation, output, a time estimate from\n"
-        "timing %d sampled cases) and runs nothing.\n"
+        "the measured throughput of up to %d cases spread over the case "
+        "list,\n"
+        "or about a second of them, on the threads the run will use) and "
+        "writes\n"
+        "nothing.\n"
         "\n"
         "Results are journaled to OUT.h5.partial after every slab of cases; "
         "the\n"
@@ -96,6 +102,26 @@ static void fmt_duration(double s, char *buf, size_t len)
         snprintf(buf, len, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
 }
 
+/* "2,048", "5,000", "0.42": whole numbers from 100 up with thousands
+ * separators, smaller ones to 3 significant digits. */
+static void fmt_count(double v, char *buf, size_t len)
+{
+    char digits[32];
+    size_t nd, k, at = 0;
+    if (!isfinite(v) || v < 100.0) {
+        snprintf(buf, len, "%.3g", v);
+        return;
+    }
+    snprintf(digits, sizeof digits, "%.0f", v);
+    nd = strlen(digits);
+    for (k = 0; k < nd && at + 2 < len; k++) {
+        if (k && (nd - k) % 3 == 0)
+            buf[at++] = ',';
+        buf[at++] = digits[k];
+    }
+    buf[at] = '\0';
+}
+
 static int sweep_check(const fpeg_spec *s, const char *out, int threads)
 {
     size_t n = fpeg_spec_case_count(s);
@@ -115,13 +141,23 @@ static int sweep_check(const fpeg_spec *s, const char *out, int threads)
            fpeg_cli_file_exists(out)
                ? " (exists: the sweep needs --force or --resume)"
                : "");
-    size_t used = 0;
-    double per = fpeg_sweep_estimate(s, FPEG_CHECK_SAMPLE, &used);
-    char total[32];
-    fmt_duration(per * (double)n / threads, total, sizeof total);
-    printf("estimate    %s on %d thread%s (%.3g ms per case on one thread, "
-           "timed on %zu cases)\n",
-           total, threads, threads == 1 ? "" : "s", per * 1e3, used);
+    fpeg_sweep_rate rate;
+    int rc = fpeg_sweep_measure(s, threads, FPEG_CHECK_SAMPLE,
+                                FPEG_CHECK_SECONDS, &rate);
+    if (rc != FPEG_OK) {
+        fprintf(stderr, "fpeg: sweep: check: cannot time the sample: %s\n",
+                fpeg_strerror(rc));
+        return fpeg_cli_exit_status(rc);
+    }
+    char total[32], cases[32], per_s[32];
+    fmt_duration(rate.cases ? (double)n / rate.rate : 0.0, total, sizeof total);
+    fmt_count((double)rate.cases, cases, sizeof cases);
+    fmt_count(rate.rate, per_s, sizeof per_s);
+    printf("estimate    %s on %d thread%s (measured %s%s case%s in %.3g s on "
+           "%d thread%s: %s cases/s)\n",
+           total, rate.threads, rate.threads == 1 ? "" : "s",
+           rate.cases == n ? "all " : "", cases, rate.cases == 1 ? "" : "s",
+           rate.seconds, rate.threads, rate.threads == 1 ? "" : "s", per_s);
     fflush(stdout);
     if (bad == n) {
         fprintf(stderr, "fpeg: sweep: all %zu cases are invalid; case 0: %s\n",
