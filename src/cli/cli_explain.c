@@ -49,8 +49,18 @@ const char *fpeg_cli_explain(char *buf, size_t len, fpeg_model m,
         const char *head =
             isfinite(xl) && (!isfinite(xr) || -xl > xr) ? "left" : "right";
         suggest(s1, sizeof s1, FPEG_PARAM_ETA_COMB, 0.5 * p->eta_comb);
-        suggest(s2, sizeof s2, FPEG_PARAM_LOAD, 2.0 * p->load);
-        if (m == FPEG_MODEL_LINEAR) {
+        double def_load = fpeg_param_info_get(FPEG_PARAM_LOAD)->def;
+        suggest(s2, sizeof s2, FPEG_PARAM_LOAD,
+                2.0 * p->load > def_load ? 2.0 * p->load : def_load);
+        if (m != FPEG_MODEL_LINEAR && v[FPEG_OUT_gap] < -p->stroke) {
+            snprintf(buf, len,
+                     "the rod went through the %s head (gap %s): the "
+                     "integration diverged; try --steps-per-cycle %d, or "
+                     "check the values",
+                     head,
+                     show(a, sizeof a, FPEG_DIM_LENGTH, NULL, v[FPEG_OUT_gap]),
+                     in->steps_per_cycle * 4);
+        } else if (m == FPEG_MODEL_LINEAR) {
             snprintf(buf, len,
                      "the steady amplitude reaches the heads: gap %s < "
                      "min_clearance %s; more load (%s) or a longer stroke",
@@ -106,13 +116,23 @@ const char *fpeg_cli_explain(char *buf, size_t len, fpeg_model m,
                  in->steps_per_cycle * 4);
         break;
     case FPEG_STATUS_OUT_OF_RANGE:
+        if (p->T_intake < FPEG_AIR_T_MIN) {
+            snprintf(buf, len,
+                     "the gas temperature left the range of the NASA air "
+                     "polynomials (%g-%g K): T_intake = %g K is below it; a "
+                     "warmer intake, or --gamma-model constant",
+                     FPEG_AIR_T_MIN, FPEG_AIR_T_MAX, p->T_intake);
+            break;
+        }
         suggest(s1, sizeof s1, FPEG_PARAM_ETA_COMB, 0.5 * p->eta_comb);
         snprintf(buf, len,
                  "the gas temperature left the range of the NASA air "
-                 "polynomials (%g-%g K) after %s; less fuel (%s), or "
-                 "--gamma-model constant",
+                 "polynomials (%g-%g K) at t = %s: q_comb = %s per firing "
+                 "heats the charge beyond it; less fuel (%s, or a larger "
+                 "afr), or --gamma-model constant",
                  FPEG_AIR_T_MIN, FPEG_AIR_T_MAX,
                  show(a, sizeof a, FPEG_DIM_TIME, NULL, v[FPEG_OUT_t_conv]),
+                 show(b, sizeof b, FPEG_DIM_ENERGY, NULL, v[FPEG_OUT_q_comb]),
                  s1);
         break;
     case FPEG_STATUS_INVALID:
