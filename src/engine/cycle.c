@@ -6,9 +6,12 @@
  * and the limit cycle accelerated.  For the gas models the state at a right
  * turning point is determined by x alone (v = 0, the right cylinder fires,
  * the left is scavenged), so the limit cycle is the fixed point of a
- * one-dimensional return map P: x_r -> x_r'.  Steffensen's method (Aitken's
- * delta-squared process on successive iterates; Henrici, Elements of
- * Numerical Analysis, 1964, section 4.5) converges to it quadratically. */
+ * one-dimensional return map P: x_r -> x_r', found by the secant method on
+ * P(z) - z (with plain iterates it is Steffensen's method, Aitken's
+ * delta-squared process; Henrici, Elements of Numerical Analysis, 1964,
+ * section 4.5). */
+#define _DEFAULT_SOURCE
+
 #include <math.h>
 #include <string.h>
 
@@ -32,6 +35,8 @@ static fpeg_status fire(fpeg_lanes *L, int l, double *y, int side)
     double pfired = burn > 0 ? pr : pl;
     if (pfired > c->pmax)
         c->pmax = pfired;
+    if (pfired > c->pk[burn > 0])
+        c->pk[burn > 0] = pfired;
     return FPEG_STATUS_OK;
 }
 
@@ -58,6 +63,7 @@ fpeg_status fpeg_cycle_restart(fpeg_lanes *L, int l, double x)
     c->stable = 0;
     c->steps_half = 0;
     c->vmax = 0.0;
+    c->vk[0] = c->vk[1] = 0.0;
     L->tlast[l] = y[Y_t];
     double a = L->k1[Y_v][l];
     c->dir = a < 0.0 ? -1 : +1;
@@ -65,6 +71,20 @@ fpeg_status fpeg_cycle_restart(fpeg_lanes *L, int l, double x)
     if (a == 0.0)
         return FPEG_STATUS_STALLED;
     return FPEG_STATUS_OK;
+}
+
+/* The outputs that follow from a cycle's primitives (f, the turning points,
+ * the energies): one place, for measured and interpolated cycles alike. */
+static void derive_outputs(fpeg_result *r, double ls, double q_comb,
+                           double period)
+{
+    double f = r->v[FPEG_OUT_f];
+    double xr = r->v[FPEG_OUT_x_tdc_r], xl = r->v[FPEG_OUT_x_tdc_l];
+    r->v[FPEG_OUT_amplitude] = 0.5 * (xr - xl);
+    r->v[FPEG_OUT_cr_eff] = ls / (ls - xr);
+    r->v[FPEG_OUT_gap] = ls - fmax(xr, -xl);
+    r->v[FPEG_OUT_power] = r->e_load / period;
+    r->v[FPEG_OUT_efficiency] = r->v[FPEG_OUT_power] / (2.0 * f * q_comb);
 }
 
 /* The common outputs of the cycle that just ended at a right turning point
@@ -75,15 +95,9 @@ static void cycle_outputs(fpeg_lanes *L, int l, const double *y, double xr,
     fpeg_lane_ctl *c = &L->ctl[l];
     const double *y1 = c->y_start;
     double period = ttp - c->t_start;
-    double ls = L->ls[l];
-    double xl = c->x_left;
-    double f = 1.0 / period;
-    r->v[FPEG_OUT_f] = f;
+    r->v[FPEG_OUT_f] = 1.0 / period;
     r->v[FPEG_OUT_x_tdc_r] = xr;
-    r->v[FPEG_OUT_x_tdc_l] = xl;
-    r->v[FPEG_OUT_amplitude] = 0.5 * (xr - xl);
-    r->v[FPEG_OUT_cr_eff] = ls / (ls - xr);
-    r->v[FPEG_OUT_gap] = ls - fmax(xr, -xl);
+    r->v[FPEG_OUT_x_tdc_l] = c->x_left;
     r->v[FPEG_OUT_p_max] = c->pmax;
     r->v[FPEG_OUT_v_max] = c->vmax;
     r->e_load = y[Y_el] - y1[Y_el];
@@ -91,8 +105,7 @@ static void cycle_outputs(fpeg_lanes *L, int l, const double *y, double xr,
     r->w_gas = y[Y_wg] - y1[Y_wg];
     r->q_added = c->q_added;
     r->u_scav = c->u_scav;
-    r->v[FPEG_OUT_power] = r->e_load / period;
-    r->v[FPEG_OUT_efficiency] = r->v[FPEG_OUT_power] / (2.0 * f * c->p.q_comb);
+    derive_outputs(r, L->ls[l], c->p.q_comb, period);
     r->v[FPEG_OUT_cycles] = c->cycles;
     r->v[FPEG_OUT_t_conv] = ttp;
     if (L->type->cycle_outputs)
@@ -127,44 +140,108 @@ static void fix_step(fpeg_lanes *L, int l, double xr, double xl,
     c->h_fixed =
         fpeg_lane_damping_cap(&c->p, s_cycle / (fpeg_lanes_steps(L) * mult));
     L->h[l] = c->h_fixed;
-    c->nz = 0;
 }
 
-/* Steffensen on the return map: records the iterate xr and, once the
- * iteration converges geometrically, restarts the lane at Aitken's
- * extrapolation.  Returns 1 when it restarted (or ended the case: *st). */
-static int accelerate(fpeg_lanes *L, int l, double *y, double xr, double xl,
-                      fpeg_status *st)
+/* The limit cycle of a one-dimensional return map P: x_r -> x_r' is the
+ * root of F(z) = P(z) - z.  Every cycle that starts at z samples F(z); the
+ * secant through the last two samples (superlinear, order 1.618; with three
+ * iterates of a plain iteration it is Aitken's delta-squared, i.e.
+ * Steffensen's method) gives the next start.  The secant's slope estimates
+ * the map's contraction r = P'(z) = 1 + F'(z); the jump is taken only for a
+ * contraction (|r| < FPEG_SECANT_MAX_R: an unstable fixed point is never
+ * sought) that lands inside the cylinder, else the iteration continues
+ * plainly from P(z).  Returns 1 when it restarted the lane (*st: a status
+ * that ends the case, or OK). */
+#define FPEG_SECANT_MAX_R 0.95
+/* The first jump (one sample, slope from the damping ratio) is taken only
+ * for a defect below this fraction of the turning point. */
+#define FPEG_SECANT_FIRST 0.1
+static int secant(fpeg_lanes *L, int l, double *y, double z, double fz,
+                  double xl, fpeg_status *st)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
-    double ls = L->ls[l], tol = L->in.rtol;
+    double ls = L->ls[l];
+    double zp = c->zp, fp = c->fp;
+    int have = c->have_sample;
     *st = FPEG_STATUS_OK;
-    if (c->nz == 4) {
-        memmove(c->z, c->z + 1, 3 * sizeof c->z[0]);
-        c->nz = 3;
+    c->zp = z;
+    c->fp = fz;
+    c->have_sample = 1;
+    double r;
+    if (!have) {
+        /* One sample: the contraction of a linear oscillator with this
+         * damping ratio over one period stands in for the slope, once the
+         * defect is small (far out, a transient is no linear decay). */
+        double zeta = c->d.zeta;
+        if (!(zeta < 1.0) || !(fabs(fz) <= FPEG_SECANT_FIRST * fabs(z)))
+            return 0;
+        r = exp(-2.0 * M_PI * zeta / sqrt(1.0 - zeta * zeta));
+    } else if (z == zp || fz == fp) {
+        return 0;
+    } else {
+        r = 1.0 + (fz - fp) / (z - zp);
     }
-    c->z[c->nz++] = xr;
-    if (c->nz < 4)
+    double slope = r - 1.0;
+    if (!(fabs(r) < FPEG_SECANT_MAX_R))
         return 0;
-    /* Aitken's extrapolation is safe only once the iteration converges
-     * geometrically: two successive contraction ratios must agree (far from
-     * the cycle the map is strongly curved and a jump could land
-     * anywhere). */
-    double z1 = c->z[1], z2 = c->z[2], z3 = c->z[3];
-    double d10 = z1 - c->z[0], d21 = z2 - z1, d32 = z3 - z2;
-    double r1 = d10 != 0.0 ? d21 / d10 : 0.0;
-    double r2 = d21 != 0.0 ? d32 / d21 : 0.0;
-    double den = d32 - d21;
-    if (!(den != 0.0 && fabs(d32) > 10.0 * tol * ls && fabs(r2) < 0.95 &&
-          fabs(r1 - r2) <= 0.1 * fabs(r2)))
-        return 0;
-    double zs = z3 - d32 * d32 / den;
-    if (!(isfinite(zs) && zs < ls - c->p.min_clearance && zs > -ls && zs > xl))
+    double zs = z - fz / slope, pz = z + fz;
+    /* inside the cylinder, and within a factor 2 of the natural iterate
+     * (a trust region: the secant of a strongly curved map can overshoot
+     * into a collapse) */
+    if (!(isfinite(zs) && zs < ls - c->p.min_clearance && zs > -ls && zs > xl &&
+          zs > 0.5 * pz && zs < 2.0 * pz))
         return 0;
     fpeg_lane_put(L, l, y);
     *st = fpeg_cycle_restart(L, l, zs);
-    c->z[0] = zs;
-    c->nz = 1;
+    return 1;
+}
+
+/* The limit cycle's outputs from the last two cycles, when both ran on the
+ * final step: every output is a smooth function of the cycle's start z, so
+ * the secant's root z* = z - F(z) / slope carries them by linear
+ * interpolation, with an error of the order of |F(z) F(zp)| (the product
+ * of the two defects) times the outputs' curvature in z.  Near a head the
+ * outputs vary on the scale of the gap, not the stroke, so the product is
+ * held below rtol gap^2, for a contracting map.  1 when *r was replaced. */
+static int interpolate(const fpeg_lane_ctl *c, double z, double fz,
+                       double ls, double tol, fpeg_result *r)
+{
+    if (!(c->have_sample && c->prev_fixed) || z == c->zp || fz == c->fp)
+        return 0;
+    double slope = (fz - c->fp) / (z - c->zp);
+    if (!(fabs(1.0 + slope) < FPEG_SECANT_MAX_R))
+        return 0;
+    double scale = fmin(ls, r->v[FPEG_OUT_gap]);
+    if (!(fabs(fz * c->fp) <= tol * scale * scale))
+        return 0;
+    /* z* = z + w (z - zp).  Only outputs smooth in z are carried: p_max and
+     * v_max are maxima of the two halves of a nearly symmetric cycle, with a
+     * kink where the larger half changes side, so each half's peak is
+     * carried and the larger taken; the gap follows from the carried
+     * turning points.  A model's own outputs keep the last cycle's values
+     * (their error is that of z, |F(z)| / (1 - r), times their
+     * sensitivity). */
+    double w = -fz / slope / (z - c->zp);
+    const fpeg_result *p = &c->res_p;
+    double pk[2], vk[2];
+    for (int s = 0; s < 2; s++) {
+        pk[s] = c->pk[s] + w * (c->pk[s] - c->pk_p[s]);
+        vk[s] = c->vk[s] + w * (c->vk[s] - c->vk_p[s]);
+    }
+    r->v[FPEG_OUT_p_max] = fmax(pk[0], pk[1]);
+    r->v[FPEG_OUT_v_max] = fmax(vk[0], vk[1]);
+    static const int carried[] = {FPEG_OUT_f, FPEG_OUT_x_tdc_r,
+                                  FPEG_OUT_x_tdc_l};
+    for (size_t i = 0; i < sizeof carried / sizeof *carried; i++) {
+        int k = carried[i];
+        r->v[k] += w * (r->v[k] - p->v[k]);
+    }
+    r->w_gas += w * (r->w_gas - p->w_gas);
+    r->e_load += w * (r->e_load - p->e_load);
+    r->e_visc += w * (r->e_visc - p->e_visc);
+    r->q_added += w * (r->q_added - p->q_added);
+    r->u_scav += w * (r->u_scav - p->u_scav);
+    derive_outputs(r, ls, c->p.q_comb, 1.0 / r->v[FPEG_OUT_f]);
     return 1;
 }
 
@@ -185,12 +262,27 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
     double xl = c->x_left;
     double tol = L->in.rtol;
     double amp = 0.5 * (xr - xl);
-    if (c->segment >= 2 && rel_close(period, c->prev_period, period, tol) &&
-        rel_close(xr, c->prev_xr, ls, tol) &&
-        rel_close(xl, c->prev_xl, ls, tol))
+    /* With the return map accelerated, a cycle on the final step whose end
+     * repeats its start within rtol is the limit cycle (the state at a right
+     * turning point is a function of x alone, so period and left turning
+     * point repeat too).  Otherwise (no acceleration, or no such map) the
+     * period and both turning points must agree over consecutive cycles. */
+    int use_map = L->in.accelerate && L->in.split && !closed &&
+                  !(fpeg_lanes_flags(L) & FPEG_MT_NO_RETURN_MAP);
+    double z = c->y_start[Y_x], fz = xr - z;
+    if (use_map) {
+        if (c->fixed_cycle && fabs(fz) <= tol * ls)
+            c->stable = FPEG_STABLE_CYCLES;
+        else if (c->fixed_cycle && interpolate(c, z, fz, ls, tol, &r))
+            c->stable = FPEG_STABLE_CYCLES;
+    } else if (c->segment >= 2 &&
+               rel_close(period, c->prev_period, period, tol) &&
+               rel_close(xr, c->prev_xr, ls, tol) &&
+               rel_close(xl, c->prev_xl, ls, tol)) {
         c->stable++;
-    else
+    } else {
         c->stable = 0;
+    }
     c->prev_period = period;
     c->prev_xr = xr;
     c->prev_xl = xl;
@@ -220,10 +312,15 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
     c->tmax = 0.0;
     c->q_added = c->u_scav = 0.0;
     fpeg_status st = FPEG_STATUS_OK;
-    int restarted = 0;
-    if (L->in.accelerate && L->in.split && !closed && c->segment >= 1 &&
-        !(fpeg_lanes_flags(L) & FPEG_MT_NO_RETURN_MAP))
-        restarted = accelerate(L, l, y, xr, xl, &st);
+    c->prev_fixed = c->fixed_cycle;
+    c->res_p = r;
+    for (int s = 0; s < 2; s++) {
+        c->pk_p[s] = c->pk[s];
+        c->vk_p[s] = c->vk[s];
+        c->pk[s] = c->vk[s] = 0.0;
+    }
+    c->fixed_cycle = 1;
+    int restarted = use_map && secant(L, l, y, z, fz, xl, &st);
     if (!restarted) {
         c->s_start = L->s[l];
         c->t_start = ttp;

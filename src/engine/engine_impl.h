@@ -63,9 +63,18 @@ typedef struct {
      * speed, peak gas temperature (models with a temperature), heat added,
      * internal energy dropped at scavenging */
     double pmax, vmax, tmax, q_added, u_scav;
+    /* the peaks of each half: fired pressure by side, speed by direction
+     * ([1] right / moving right); pmax and vmax are their maxima */
+    double pk[2], vk[2];
     double prev_period, prev_xr, prev_xl; /* previous cycle */
-    double z[4];                          /* Steffensen iterates */
-    int nz;
+    /* The return map's last sample: a cycle that started at zp ended at
+     * zp + fp (have_sample: one is recorded; fixed_cycle: the cycle now
+     * running started with the step already fixed). */
+    double zp, fp;
+    int have_sample, fixed_cycle;
+    int prev_fixed;     /* the sample's cycle ran on the fixed step */
+    fpeg_result res_p;  /* that cycle's outputs */
+    double pk_p[2], vk_p[2]; /* and its peaks of each half */
     fpeg_result res;
 } fpeg_lane_ctl;
 

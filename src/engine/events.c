@@ -100,8 +100,11 @@ void fpeg_event_speed_peak(fpeg_lanes *L, int l)
     double th = hermite_root(y0[Y_v], a0, L->y[Y_v][l], a1, 1);
     L->kern->sub(L, l, y0, k0, th * h, ys);
     double sp = fabs(ys[Y_v]);
-    if (sp > L->ctl[l].vmax)
-        L->ctl[l].vmax = sp;
+    fpeg_lane_ctl *c = &L->ctl[l];
+    if (sp > c->vmax)
+        c->vmax = sp;
+    if (sp > c->vk[c->dir > 0])
+        c->vk[c->dir > 0] = sp;
 }
 
 double fpeg_event_turning_theta(const fpeg_lanes *L, int l)

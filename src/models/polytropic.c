@@ -35,8 +35,9 @@ FPEG_KERNEL(poly, poly_st, POLY_STATE, poly_rhs)
 
 /* In physical time (time_transform off, a diagnostic setting) a fixed step
  * resolves the pressure spike at TDC poorly and the integrated pressures
- * lose accuracy there, while the closed form p(x) is exact given x: that
- * variant evaluates p = (V0/V)^gamma (p0 + c) with exp and log. */
+ * lose accuracy there, while the closed form p(x) is exact given x; the
+ * same holds for heavily damped engines (below).  That variant evaluates
+ * p = (V0/V)^gamma (p0 + c) with exp and log. */
 #define POLYC_STATE(X) FPEG_ROD_STATE(X)
 FPEG_STATE(polyc_st, POLYC_STATE)
 
@@ -68,10 +69,22 @@ const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS] = {
     [POLY_V_CLOSED] = FPEG_KERNEL_ENTRY(polyc),
 };
 
+/* Above this damping ratio most of a cycle is a slow creep into the
+ * turning point, where the integrated pressures carry their error into the
+ * turning point itself (7.5e-5 in power at zeta 1.17 against 8e-6 with the
+ * closed form, bench/RESULTS.md): such engines keep the closed form. */
+#define POLY_STATE_MAX_ZETA 0.9
+
 int fpeg_poly_variant(const fpeg_params *p, const fpeg_integrator *in)
 {
-    (void)p;
-    return in->time_transform ? POLY_V_STATE : POLY_V_CLOSED;
+    if (!in->time_transform)
+        return POLY_V_CLOSED;
+    fpeg_params q = *p;
+    fpeg_derived d;
+    if (fpeg_params_resolve(&q, NULL, 0) != 0)
+        return POLY_V_STATE; /* invalid: ends at load either way */
+    fpeg_derived_compute(&q, &d);
+    return d.zeta > POLY_STATE_MAX_ZETA ? POLY_V_CLOSED : POLY_V_STATE;
 }
 
 fpeg_status fpeg_poly_load(fpeg_lanes *L, int l)

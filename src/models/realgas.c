@@ -17,8 +17,9 @@
 
 /* Coefficient rows: m_g R / A, and the constant cv (0 for cv(T)). */
 enum { RG_BGAS, RG_CVC };
-/* Lane scalars: the trapped mass per cylinder [kg]. */
-enum { RG_MG };
+/* Lane scalars: the trapped mass per cylinder [kg], the scavenging energy
+ * booked at the start of the current cycle [J]. */
+enum { RG_MG, RG_DU_START };
 enum { RG_NASA, RG_CONSTANT };
 
 #define RG_STATE(X) FPEG_ROD_STATE(X) X(gm) X(gl) X(gr)
@@ -112,30 +113,43 @@ static fpeg_status rg_start(fpeg_lanes *L, int l, double *y)
     return FPEG_STATUS_OK;
 }
 
+/* At a turning point in state y, the cylinder on `side` fires: tb is its
+ * temperature on the fresh-charge isentrope (it is there up to integration
+ * error), tf the other cylinder's after scavenging, and *du the internal
+ * energy the scavenging removes plus the (integration-error sized) change
+ * of the fired one's when it is set back onto the exact isentrope. */
+static int rg_scavenge(const fpeg_lanes *L, int l, const double *y, int side,
+                       double *tb, double *tf, double *du)
+{
+    double x = y[Y_x], ls = L->ls[l], mg = L->ctl[l].md[RG_MG];
+    double lt = side > 0 ? ls - x : ls + x; /* fired cylinder's length */
+    double lo = side > 0 ? ls + x : ls - x; /* the other one's */
+    if (isentrope_temp(L, l, lt, tb) || isentrope_temp(L, l, lo, tf))
+        return -1;
+    double to = side > 0 ? y[Y_gl] : y[Y_gr];
+    double tnow = side > 0 ? y[Y_gr] : y[Y_gl];
+    *du = mg * (air_u(L, l, to) - air_u(L, l, *tf)) +
+          mg * (air_u(L, l, tnow) - air_u(L, l, *tb));
+    return 0;
+}
+
 static fpeg_status rg_fire(fpeg_lanes *L, int l, double *y, int side,
                            int burn)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
-    double x = y[Y_x], ls = L->ls[l], mg = c->md[RG_MG];
-    double lt = side > 0 ? ls - x : ls + x; /* fired cylinder's length */
-    double lo = side > 0 ? ls + x : ls - x; /* the other one's */
-    double q = c->p.q_comb;
-    double tf, tb, to = side > 0 ? y[Y_gl] : y[Y_gr];
+    double mg = c->md[RG_MG], q = c->p.q_comb;
+    double tb, tf, du;
     (void)burn;
-    /* The compressed cylinder is on the fresh-charge isentrope. */
-    if (isentrope_temp(L, l, lt, &tb) || isentrope_temp(L, l, lo, &tf))
+    if (rg_scavenge(L, l, y, side, &tb, &tf, &du))
         return FPEG_STATUS_OUT_OF_RANGE;
     double tp;
     if (constant_cv(L, l))
         tp = tb + q / (mg * L->mp[RG_CVC][l]);
     else if (fpeg_air_solve_u(tb, q / mg, &tp))
         return FPEG_STATUS_OUT_OF_RANGE;
-    /* energy released at scavenging of the other cylinder, and the
-     * (integration-error sized) change of the fired one's energy when it is
-     * set back onto the exact isentrope */
-    double tnow = side > 0 ? y[Y_gr] : y[Y_gl];
-    c->u_scav += mg * (air_u(L, l, to) - air_u(L, l, tf)) +
-                 mg * (air_u(L, l, tnow) - air_u(L, l, tb));
+    c->u_scav += du;
+    if (side > 0)
+        c->md[RG_DU_START] = du; /* booked at the start of a cycle */
     c->q_added += q;
     if (side > 0) {
         y[Y_gr] = tp;
@@ -157,10 +171,17 @@ static void rg_pressures(const fpeg_lanes *L, int l, const double *y,
     *pr = L->mp[RG_BGAS][l] * y[Y_gr] / (ls - x);
 }
 
+/* A cycle's scavenging energy counts the left cylinder's exhaust at the
+ * turning point that ends it (the gas of this cycle), not at the one that
+ * started it: so a cycle started from a restart (Steffensen/secant), whose
+ * cylinders were set onto the isentrope, books its own exhaust too. */
 static void rg_cycle_outputs(const fpeg_lanes *L, int l, const double *y,
                              double period, fpeg_result *r)
 {
     const fpeg_lane_ctl *c = &L->ctl[l];
+    double tb, tf, du;
+    if (rg_scavenge(L, l, y, +1, &tb, &tf, &du) == 0)
+        r->u_scav += du - c->md[RG_DU_START];
     r->v[FPEG_OUT_T_max] = c->tmax;
     r->v[FPEG_OUT_gamma_eff] = (y[Y_gm] - c->y_start[Y_gm]) / period;
 }
