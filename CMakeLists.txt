@@ -12,22 +12,15 @@ set(CMAKE_C_EXTENSIONS OFF)
 option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FPEG_WERROR "Treat warnings as errors" OFF)
 
-find_package(OpenMP REQUIRED COMPONENTS C)
-find_package(PkgConfig REQUIRED)
-# HDF5: Debian ships a serial and an MPI flavour side by side, and installing
-# libhdf5-openmpi-dev points the generic hdf5.pc (and h5cc) at the MPI one.
-# The serial build names its flavour explicitly: hdf5-serial.pc, and the
-# high-level library from the same directory.
-pkg_check_modules(HDF5S REQUIRED IMPORTED_TARGET hdf5-serial)
-find_library(FPEG_HDF5_HL NAMES hdf5_hl HINTS ${HDF5S_LIBRARY_DIRS}
-             NO_DEFAULT_PATH REQUIRED)
+include(GNUInstallDirs)
+# OpenMP, HDF5 (serial + HL), NLopt, libyaml, GSL: the same file serves the
+# installed fpegConfig.cmake.
+set(FPEG_DEPS_REQUIRED REQUIRED)
+include(${CMAKE_SOURCE_DIR}/src/cmake/fpegDependencies.cmake)
 set(HDF5_INCLUDE_DIRS ${HDF5S_INCLUDE_DIRS})
 set(HDF5_C_LIBRARIES PkgConfig::HDF5S)
-set(HDF5_HL_LIBRARIES ${FPEG_HDF5_HL})
+set(HDF5_HL_LIBRARIES fpeg::hdf5_hl)
 set(HDF5_DEFINITIONS "")
-pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
-pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
-pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 
 # Git description for provenance (fpeg_git_describe()).
 execute_process(COMMAND git describe --always --dirty --tags
@@ -57,24 +50,100 @@ if(FPEG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-file(GLOB FPEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
-add_library(fpeg_lib STATIC ${FPEG_LIB_SOURCES})
-set_target_properties(fpeg_lib PROPERTIES OUTPUT_NAME fpeg)
-target_include_directories(fpeg_lib PUBLIC ${CMAKE_SOURCE_DIR}/include
+# The library: every .c under src/ but the command line (src/cli/), compiled
+# once, position-independent, into the static libfpeg.a (tests, benchmarks
+# and the fpeg program link it) and the shared libfpeg.so.
+file(GLOB_RECURSE FPEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
+list(FILTER FPEG_LIB_SOURCES EXCLUDE REGEX "^${CMAKE_SOURCE_DIR}/src/cli/")
+set(FPEG_LIB_DEPS OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES}
+    PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m mvec)
+set(FPEG_PUBLIC_INCLUDE $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+add_library(fpeg_obj OBJECT ${FPEG_LIB_SOURCES})
+set_target_properties(fpeg_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(fpeg_obj PUBLIC ${FPEG_PUBLIC_INCLUDE}
                            PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(fpeg_lib PRIVATE
+target_compile_definitions(fpeg_obj PRIVATE
   FPEG_VERSION_STRING="${PROJECT_VERSION}"
   FPEG_GIT_DESCRIBE_STRING="${FPEG_GIT_DESCRIBE}"
   ${HDF5_DEFINITIONS})
-target_compile_options(fpeg_lib PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
-target_link_libraries(fpeg_lib PUBLIC OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES}
-  ${HDF5_C_LIBRARIES} PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m)
+# -fno-semantic-interposition: calls inside libfpeg.so stay direct (and
+# inlinable), as in the static library.
+target_compile_options(fpeg_obj PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT}
+                       -fno-semantic-interposition)
+target_link_libraries(fpeg_obj PRIVATE ${FPEG_LIB_DEPS})
 
+add_library(fpeg_lib STATIC $<TARGET_OBJECTS:fpeg_obj>)
+target_include_directories(fpeg_lib PUBLIC ${FPEG_PUBLIC_INCLUDE})
+target_link_libraries(fpeg_lib PUBLIC ${FPEG_LIB_DEPS})
+
+# Soname: libfpeg.so.MAJOR from 1.0 on; before 1.0 every minor version may
+# change the ABI, so libfpeg.so.0.MINOR.
+if(PROJECT_VERSION_MAJOR EQUAL 0)
+  set(FPEG_SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+else()
+  set(FPEG_SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
+add_library(fpeg_shared SHARED $<TARGET_OBJECTS:fpeg_obj>)
+target_include_directories(fpeg_shared PUBLIC ${FPEG_PUBLIC_INCLUDE})
+target_link_libraries(fpeg_shared PRIVATE ${FPEG_LIB_DEPS})
+target_link_options(fpeg_shared PRIVATE -Wl,--no-undefined)
+set_target_properties(fpeg_lib PROPERTIES OUTPUT_NAME fpeg EXPORT_NAME fpeg_static)
+set_target_properties(fpeg_shared PROPERTIES OUTPUT_NAME fpeg EXPORT_NAME fpeg
+  VERSION ${PROJECT_VERSION} SOVERSION ${FPEG_SOVERSION})
+
+# The program links the static library: an installed fpeg needs no
+# libfpeg.so at run time (and no RPATH), and runs the same code as the tests.
 file(GLOB FPEG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(fpeg ${FPEG_CLI_SOURCES})
 target_include_directories(fpeg PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_compile_options(fpeg PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
 target_link_libraries(fpeg PRIVATE fpeg_lib)
+
+# Installation: cmake --install build --prefix P
+#   bin/fpeg, bin/fpeg-plot (-> share/fpeg/postproc/fpeg-plot, beside its
+#   package fpegplot/), lib/libfpeg.so.* and libfpeg.a, include/fpeg/*.h,
+#   lib/pkgconfig/fpeg.pc, lib/cmake/fpeg/ (find_package(fpeg)).
+set(FPEG_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/fpeg)
+install(TARGETS fpeg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS fpeg_shared fpeg_lib EXPORT fpegTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/fpeg
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+install(EXPORT fpegTargets NAMESPACE fpeg:: DESTINATION ${FPEG_CMAKEDIR})
+include(CMakePackageConfigHelpers)
+configure_file(${CMAKE_SOURCE_DIR}/src/cmake/fpegConfig.cmake.in
+               ${CMAKE_BINARY_DIR}/fpegConfig.cmake @ONLY)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/fpegConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/fpegConfig.cmake
+              ${CMAKE_BINARY_DIR}/fpegConfigVersion.cmake
+              ${CMAKE_SOURCE_DIR}/src/cmake/fpegDependencies.cmake
+        DESTINATION ${FPEG_CMAKEDIR})
+
+file(RELATIVE_PATH FPEG_PC_PREFIX_REL "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+string(REGEX REPLACE "/$" "" FPEG_PC_PREFIX_REL "${FPEG_PC_PREFIX_REL}")
+list(GET HDF5S_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+configure_file(${CMAKE_SOURCE_DIR}/src/cmake/fpeg.pc.in
+               ${CMAKE_BINARY_DIR}/fpeg.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/fpeg.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+set(FPEG_PLOTDIR ${CMAKE_INSTALL_DATADIR}/fpeg/postproc)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/postproc/fpeg-plot DESTINATION ${FPEG_PLOTDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/postproc/fpegplot DESTINATION ${FPEG_PLOTDIR}
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+file(RELATIVE_PATH FPEG_PLOT_LINK "/${CMAKE_INSTALL_BINDIR}"
+     "/${FPEG_PLOTDIR}/fpeg-plot")
+install(CODE "
+  set(_link \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/fpeg-plot\")
+  message(STATUS \"Installing: \${_link} -> ${FPEG_PLOT_LINK}\")
+  file(REMOVE \"\${_link}\")
+  file(CREATE_LINK \"${FPEG_PLOT_LINK}\" \"\${_link}\" SYMBOLIC)
+  list(APPEND CMAKE_INSTALL_MANIFEST_FILES \"\${_link}\")")
 
 enable_testing()
 add_subdirectory(tests)

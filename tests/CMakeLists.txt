@@ -14,7 +14,7 @@ target_link_libraries(fpeg_testutil PUBLIC fpeg_lib)
 
 function(fpeg_test_env name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
+    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_BUILD_DIR=${CMAKE_BINARY_DIR};FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
     TIMEOUT 600)
 endfunction()
 
