@@ -17,6 +17,8 @@
 
 #include <hdf5_hl.h>
 
+#include "fpeg/buildinfo.h"
+
 void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen)
 {
     u->file = file ? file : "(null)";
@@ -283,6 +285,11 @@ int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
     if (m && m->end_time)
         rc |= fpeg_h5u_attr_str(u, f, "end_time", m->end_time);
     rc |= fpeg_h5u_attr_str(u, f, "fpeg_version", fpeg_version());
+    fpeg_buildinfo bi; /* host, cpu_isa, compiler, library versions */
+    fpeg_buildinfo_get(&bi);
+#define FPEG_X(field, meaning) rc |= fpeg_h5u_attr_str(u, f, #field, bi.field);
+    FPEG_BUILDINFO_LIST(FPEG_X)
+#undef FPEG_X
     return rc ? -1 : 0;
 }
 
