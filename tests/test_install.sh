@@ -3,7 +3,7 @@
 # a C program calling fpeg_run_case built with find_package(fpeg) (shared and
 # static targets) and with pkg-config (shared, and --static against
 # libfpeg.a), each run and compared with the installed `fpeg run --json`;
-# the soname; the installed fpeg and fpeg-plot.
+# the soname; the installed fpeg, fpeg-plot and man pages.
 set -u
 BUILD=${FPEG_BUILD_DIR:?}
 SRC=${FPEG_SOURCE_DIR:?}
@@ -104,6 +104,16 @@ pkg-config --print-requires-private fpeg | grep -q "^hdf5-serial" && ok \
 plot_help=$(cd "$TMP" && "$P/bin/fpeg-plot" --help 2>&1) && ok || bad "fpeg-plot --help: $plot_help"
 grep -q "usage: fpeg-plot" <<<"$plot_help" && ok || bad "fpeg-plot --help prints no usage"
 [ -f "$P/share/fpeg/postproc/fpegplot/cli.py" ] && ok || bad "fpegplot package not installed"
+
+# 4. Man pages, readable by man from the prefix.
+for page in man1/fpeg.1 man1/fpeg-run.1 man1/fpeg-sweep.1 man1/fpeg-optimize.1 man5/fpeg-spec.5; do
+    if [ -f "$P/share/man/$page" ]; then
+        MANWIDTH=80 man -l "$P/share/man/$page" 2>/dev/null | grep -q "^NAME" && ok \
+            || bad "man -l $P/share/man/$page renders nothing"
+    else
+        bad "man page $page not installed"
+    fi
+done
 
 echo "test_install: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The man pages in docs/man/: each renders without a warning (groff -man -ww,
+# man -l, and mandoc -T lint where installed), and none can drift from the
+# program: every option `fpeg CMD --help` prints appears in fpeg-CMD(1),
+# every command of `fpeg --help` in fpeg(1), every parameter of the
+# `fpeg run --help` table in fpeg-run(1) and fpeg-spec(5), every model name
+# in fpeg-run(1), every top-level and optimize key src/spec.c accepts in
+# fpeg-spec(5).
+set -u
+BIN=${FPEG_BIN:?}
+SRC=${FPEG_SOURCE_DIR:?}
+MAN=$SRC/docs/man
+fail=0 pass=0
+ok() { pass=$((pass+1)); }
+bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+
+pages=(fpeg.1 fpeg-run.1 fpeg-sweep.1 fpeg-optimize.1 fpeg-spec.5)
+for p in "${pages[@]}"; do
+    f=$MAN/$p
+    if [ ! -f "$f" ]; then bad "$p missing"; continue; fi
+    w=$(groff -man -ww -z "$f" 2>&1) && [ -z "$w" ] && ok || bad "groff -man -ww $p: $w"
+    out=$(MANWIDTH=80 man --warnings -l "$f" 2>&1 >/dev/null) && [ -z "$out" ] && ok \
+        || bad "man -l $p: $out"
+    txt=$(MANWIDTH=80 man -l "$f" 2>/dev/null)
+    grep -q "^NAME" <<<"$txt" && grep -q "^SEE ALSO" <<<"$txt" && ok \
+        || bad "man -l $p renders no NAME / SEE ALSO section"
+    if command -v mandoc >/dev/null; then
+        w=$(mandoc -T lint -W warning "$f" 2>&1) && [ -z "$w" ] && ok || bad "mandoc -T lint $p: $w"
+    fi
+done
+
+# plain PAGE: the page's source with roff escapes for -, fonts and spacing removed
+plain() { sed -e 's/\\-/-/g' -e 's/\\f[BIRP]//g' -e 's/\\&//g' "$MAN/$1"; }
+# has PAGE WORD...: each WORD occurs in PAGE, not inside a longer name
+has() {
+    local page=$1; shift
+    local text; text=$(plain "$page")
+    for w in "$@"; do
+        grep -qE -- "(^|[^A-Za-z0-9_-])$(sed 's/[.+*]/\\&/g' <<<"$w")([^A-Za-z0-9_-]|$)" <<<"$text" \
+            && ok || bad "$page does not mention '$w'"
+    done
+}
+# options CMD...: every -x and --long option in `fpeg CMD... --help`
+options() {
+    "$BIN" "$@" --help | grep -oE -- '(^|[ ,[|])--?[A-Za-z][A-Za-z0-9-]*' \
+        | sed -E 's/^[ ,[|]//' | sort -u
+}
+
+for cmd in run sweep optimize; do
+    opts=$(options "$cmd")
+    [ "$(wc -l <<<"$opts")" -ge 5 ] && ok || bad "fpeg $cmd --help: too few options found: $opts"
+    # shellcheck disable=SC2086
+    has "fpeg-$cmd.1" $opts
+done
+has fpeg.1 $(options)
+cmds=$("$BIN" --help | sed -n '/^Commands:/,/^$/p' | awk 'NF>1 && $1!="Commands:"{print $1}' | sort -u)
+[ -n "$cmds" ] && ok || bad "fpeg --help lists no commands"
+has fpeg.1 $cmds check
+params=$("$BIN" run --help | sed -n '/^Parameters/,/^$/p' | sed 1d | awk 'NF>1 {print $1}')
+[ "$(wc -l <<<"$params")" -ge 15 ] && ok || bad "fpeg run --help: too few parameters: $params"
+has fpeg-run.1 $params
+has fpeg-spec.5 $params
+has fpeg-run.1 linear ideal otto realgas
+
+# The keys src/spec.c accepts (its `keys[]` tables: the top level, integrator,
+# axes, design, ranges, variables, constraints, optimize), and the kinds.
+keys=$(awk '/const r?keys\[\] = \{/ {on = 1} on {print} /\};/ {on = 0}' "$SRC/src/spec.c" \
+       | grep -oE '"[a-z_]+"' | tr -d '"' | sort -u)
+[ "$(wc -l <<<"$keys")" -ge 30 ] && ok || bad "too few spec keys found in src/spec.c: $keys"
+has fpeg-spec.5 $keys lhs sobol random log linear nasa constant
+
+echo "test_man: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
