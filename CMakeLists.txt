@@ -105,7 +105,8 @@ target_link_libraries(fpeg PRIVATE fpeg_lib)
 #   bin/fpeg, bin/fpeg-plot (-> share/fpeg/postproc/fpeg-plot, beside its
 #   package fpegplot/), lib/libfpeg.so.* and libfpeg.a, include/fpeg/*.h,
 #   lib/pkgconfig/fpeg.pc, lib/cmake/fpeg/ (find_package(fpeg)),
-#   share/man/man1/fpeg*.1 and man5/fpeg-spec.5 (docs/man/).
+#   share/man/man1/fpeg*.1 and man5/fpeg-spec.5 (docs/man/),
+#   share/bash-completion/completions/fpeg (src/cli/fpeg.bash-completion).
 set(FPEG_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/fpeg)
 install(TARGETS fpeg RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS fpeg_shared fpeg_lib EXPORT fpegTargets
@@ -137,6 +138,9 @@ file(GLOB FPEG_MAN1 CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/man/*.1)
 file(GLOB FPEG_MAN5 CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/docs/man/*.5)
 install(FILES ${FPEG_MAN1} DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 install(FILES ${FPEG_MAN5} DESTINATION ${CMAKE_INSTALL_MANDIR}/man5)
+
+install(FILES ${CMAKE_SOURCE_DIR}/src/cli/fpeg.bash-completion
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions RENAME fpeg)
 
 set(FPEG_PLOTDIR ${CMAKE_INSTALL_DATADIR}/fpeg/postproc)
 install(PROGRAMS ${CMAKE_SOURCE_DIR}/postproc/fpeg-plot DESTINATION ${FPEG_PLOTDIR})

@@ -3,7 +3,7 @@
 # a C program calling fpeg_run_case built with find_package(fpeg) (shared and
 # static targets) and with pkg-config (shared, and --static against
 # libfpeg.a), each run and compared with the installed `fpeg run --json`;
-# the soname; the installed fpeg, fpeg-plot and man pages.
+# the soname; the installed fpeg, fpeg-plot, man pages and completion.
 set -u
 BUILD=${FPEG_BUILD_DIR:?}
 SRC=${FPEG_SOURCE_DIR:?}
@@ -114,6 +114,17 @@ for page in man1/fpeg.1 man1/fpeg-run.1 man1/fpeg-sweep.1 man1/fpeg-optimize.1 m
         bad "man page $page not installed"
     fi
 done
+
+# 5. The bash completion, where bash-completion looks for it.
+bc=$P/share/bash-completion/completions/fpeg
+if [ -f "$bc" ] && [ -r /usr/share/bash-completion/bash_completion ]; then
+    got=$(bash -c '. /usr/share/bash-completion/bash_completion; . "$1"
+        COMP_WORDS=(fpeg ru); COMP_CWORD=1; COMP_LINE="fpeg ru"; COMP_POINT=7
+        _fpeg; echo "${COMPREPLY[*]}"' _ "$bc" 2>/dev/null)
+    [ "$got" = run ] && ok || bad "installed completion: 'fpeg ru' gives '$got'"
+else
+    bad "bash completion not installed at $bc (or bash-completion missing)"
+fi
 
 echo "test_install: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

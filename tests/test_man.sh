@@ -11,6 +11,7 @@ BIN=${FPEG_BIN:?}
 SRC=${FPEG_SOURCE_DIR:?}
 MAN=$SRC/docs/man
 fail=0 pass=0
+. "$SRC/tests/cli_help.sh"
 ok() { pass=$((pass+1)); }
 bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
 
@@ -40,27 +41,21 @@ has() {
             && ok || bad "$page does not mention '$w'"
     done
 }
-# options CMD...: every -x and --long option in `fpeg CMD... --help`
-options() {
-    "$BIN" "$@" --help | grep -oE -- '(^|[ ,[|])--?[A-Za-z][A-Za-z0-9-]*' \
-        | sed -E 's/^[ ,[|]//' | sort -u
-}
-
 for cmd in run sweep optimize; do
-    opts=$(options "$cmd")
+    opts=$(help_options "$cmd")
     [ "$(wc -l <<<"$opts")" -ge 5 ] && ok || bad "fpeg $cmd --help: too few options found: $opts"
     # shellcheck disable=SC2086
     has "fpeg-$cmd.1" $opts
 done
-has fpeg.1 $(options)
-cmds=$("$BIN" --help | sed -n '/^Commands:/,/^$/p' | awk 'NF>1 && $1!="Commands:"{print $1}' | sort -u)
+has fpeg.1 $(help_options)
+cmds=$(help_commands)
 [ -n "$cmds" ] && ok || bad "fpeg --help lists no commands"
 has fpeg.1 $cmds check
-params=$("$BIN" run --help | sed -n '/^Parameters/,/^$/p' | sed 1d | awk 'NF>1 {print $1}')
+params=$(help_params)
 [ "$(wc -l <<<"$params")" -ge 15 ] && ok || bad "fpeg run --help: too few parameters: $params"
 has fpeg-run.1 $params
 has fpeg-spec.5 $params
-has fpeg-run.1 linear ideal otto realgas
+has fpeg-run.1 $(help_models)
 
 # The keys src/spec.c accepts (its `keys[]` tables: the top level, integrator,
 # axes, design, ranges, variables, constraints, optimize), and the kinds.
