@@ -53,8 +53,9 @@ endif()
 # The library: every .c under src/ but the command line (src/cli/), compiled
 # once, position-independent, into the static libfpeg.a (tests, benchmarks
 # and the fpeg program link it) and the shared libfpeg.so.
-file(GLOB_RECURSE FPEG_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
-list(FILTER FPEG_LIB_SOURCES EXCLUDE REGEX "^${CMAKE_SOURCE_DIR}/src/cli/")
+file(GLOB_RECURSE FPEG_LIB_SOURCES CONFIGURE_DEPENDS
+     RELATIVE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src/*.c)
+list(FILTER FPEG_LIB_SOURCES EXCLUDE REGEX "^src/cli/")
 set(FPEG_LIB_DEPS OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES}
     PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m mvec)
 set(FPEG_PUBLIC_INCLUDE $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
@@ -153,7 +154,8 @@ install(CODE "
   message(STATUS \"Installing: \${_link} -> ${FPEG_PLOT_LINK}\")
   file(REMOVE \"\${_link}\")
   file(CREATE_LINK \"${FPEG_PLOT_LINK}\" \"\${_link}\" SYMBOLIC)
-  list(APPEND CMAKE_INSTALL_MANIFEST_FILES \"\${_link}\")")
+  list(APPEND CMAKE_INSTALL_MANIFEST_FILES
+       \"\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_BINDIR}/fpeg-plot\")")
 
 enable_testing()
 add_subdirectory(tests)
