@@ -50,9 +50,10 @@ if(FPEG_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The library: every .c under src/ but the command line (src/cli/), compiled
-# once, position-independent, into the static libfpeg.a (tests, benchmarks
-# and the fpeg program link it) and the shared libfpeg.so.
+# The library: every .c under src/ (src/engine/, src/models/, ...) but the
+# command line (src/cli/), compiled once, position-independent, into the
+# static libfpeg.a (tests, benchmarks and the fpeg program link it) and the
+# shared libfpeg.so.
 file(GLOB_RECURSE FPEG_LIB_SOURCES CONFIGURE_DEPENDS
      RELATIVE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src/*.c)
 list(FILTER FPEG_LIB_SOURCES EXCLUDE REGEX "^src/cli/")

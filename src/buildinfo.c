@@ -15,7 +15,8 @@
 const char *fpeg_cpu_isa(void)
 {
     /* The same tests, in the same order, as the resolver of the engine's
-     * target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"). */
+     * target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default") of
+     * src/engine/kernel.h. */
 #if defined(__x86_64__) && defined(__GNUC__)
     __builtin_cpu_init();
     if (__builtin_cpu_supports("x86-64-v4"))
