@@ -472,9 +472,10 @@ class MapFigure(Scratch):
         self.assertEqual(ax.get_xlabel(), "intake pressure [bar]")
         self.assertEqual(ax.get_ylabel(), "distance from mid-stroke to each head [mm]")
         self.assertEqual(cbar.ax.get_ylabel(), "linearised natural frequency [Hz]")
-        # the axes span the grid in display units
-        np.testing.assert_allclose(ax.get_xlim(), (1.2, 2.0), rtol=1e-12)
-        np.testing.assert_allclose(ax.get_ylim(), (30.0, 36.0), rtol=1e-12)
+        # the axes span the grid's cells in display units: half a grid step
+        # beyond the first and last values, so edge cells show whole
+        np.testing.assert_allclose(ax.get_xlim(), (1.1, 2.1), rtol=1e-12)
+        np.testing.assert_allclose(ax.get_ylim(), (29.0, 37.0), rtol=1e-12)
         self.assertIn("mass = 5 kg", ax.get_title())
 
     def test_selected_slice_is_the_one_drawn(self):
@@ -682,7 +683,8 @@ class TraceData(Scratch):
         self.assertEqual(ax.get_xlabel(), "time [ms]")
         self.assertEqual(ax.get_ylabel(), "displacement x [mm]")
         labels = [t.get_text() for t in ax.get_legend().get_texts()]
-        self.assertEqual(len(labels), 2)
+        self.assertEqual(len(labels), 3)
+        self.assertEqual(labels[2], "head, x = \u00b1stroke")  # stroke, no min_clearance
         f = float(re.search(r"f = ([\d.]+) Hz", labels[0]).group(1))
         self.assertAlmostEqual(f, 16.0, delta=0.05)
         self.assertIn("jia2016.csv", labels[1])
@@ -694,7 +696,7 @@ class TraceData(Scratch):
         self.assertEqual(ax.get_xlabel(), "displacement x [mm]")
         self.assertEqual(ax.get_ylabel(), "velocity v [m/s]")
         self.assertEqual([t.get_text() for t in ax.get_legend().get_texts()],
-                         ["otto", "realgas"])
+                         ["otto", "realgas", "head, x = \u00b1stroke"])
         # the last two cycles of the 16 Hz trace: 2 / 16 s of 0.5 s
         n = len(ax.get_lines()[0].get_xdata())
         self.assertAlmostEqual(n / 1000.0, 2 / 16.0 / 0.5, delta=0.01)

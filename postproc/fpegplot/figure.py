@@ -2,6 +2,7 @@
 path rules (default name, format, never over an input)."""
 
 import os
+import warnings
 
 import matplotlib
 
@@ -32,6 +33,22 @@ STATUS_MARKER = {
 
 def status_style(name):
     return STATUS_STYLE.get(name, UNKNOWN_STYLE)
+
+
+def wrap_items(items, width):
+    """'a, b, c' broken into lines of at most `width` characters between
+    items only (an item is never split)."""
+    lines, cur = [], ""
+    for item in items:
+        add = item if not cur else cur + ", " + item
+        if cur and len(add) > width:
+            lines.append(cur + ",")
+            cur = item
+        else:
+            cur = add
+    if cur:
+        lines.append(cur)
+    return "\n".join(lines)
 
 
 def new_figure():
@@ -98,7 +115,10 @@ def default_base(path, command, var=None):
 
 
 def save(fig, out, fmt):
-    fig.tight_layout()
+    if not getattr(fig, "fpeg_layout_done", False):  # a figure laid out by hand
+        with warnings.catch_warnings():  # a layout it cannot improve is no error
+            warnings.simplefilter("ignore")
+            fig.tight_layout()
     try:
         fig.savefig(out, format=fmt, dpi=DPI)
     except OSError as exc:

@@ -121,9 +121,57 @@ def status_table(ds, var="status"):
     return {int(v): n for v, n in zip(values, names)}
 
 
+def spec_parameters(ds):
+    """[(name, SI value or None, text)] of the `parameters:` section of the
+    spec stored in a file's `spec` attribute, in the order written; [] when
+    the file has no spec or it cannot be read (python3-yaml missing)."""
+    text = attr_str(ds, "spec")
+    if not text:
+        return []
+    try:
+        import yaml
+        doc = yaml.safe_load(text)
+    except Exception:  # no yaml module, or text this reader does not take
+        return []
+    params = doc.get("parameters") if isinstance(doc, dict) else None
+    if not isinstance(params, dict):
+        return []
+    out = []
+    for name, value in params.items():
+        name = str(name)
+        si = None
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            si = float(value)
+        elif isinstance(value, str) and units.known_unit(name):
+            try:
+                si = units.parse_value(value, units.known_unit(name), name, name)
+            except PlotError:
+                si = None
+        out.append((name, si, str(value)))
+    return out
+
+
+def params_line(line):
+    """{name: float} of a trace's '# params: k=v ...' line."""
+    out = {}
+    for word in (line or "").split():
+        key, eq, value = word.partition("=")
+        if eq:
+            try:
+                out[key] = float(value)
+            except ValueError:
+                pass
+    return out
+
+
 def status_codes(da):
     """Status as an int array (-1 where the file holds a fill value / NaN)."""
-    arr = np.asarray(da.values)
+    return status_codes_array(np.asarray(da.values))
+
+
+def status_codes_array(arr):
+    """status_codes of a plain array."""
+    arr = np.asarray(arr)
     if arr.dtype.kind == "f":
         out = np.full(arr.shape, -1, dtype=int)
         good = np.isfinite(arr)
@@ -343,7 +391,7 @@ def read_csv(path, required=("t", "x"), aliases=None):
             continue
         if line.startswith("#"):
             body = line.lstrip("#").strip()
-            if ":" in body and header is None:
+            if ":" in body:  # before the header, and fpeg's "# status:" after the data
                 key, _, value = body.partition(":")
                 meta.setdefault(key.strip().lower(), value.strip())
             continue

@@ -8,6 +8,7 @@ import math
 import warnings
 
 import numpy as np
+import matplotlib.colors as mcolors
 from matplotlib.collections import PolyCollection
 from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
@@ -240,13 +241,14 @@ def _label_format(levels):
     return "%.3g"
 
 
-def _status_legend(codes, table, noun):
-    """[(code, name, count)] for every status other than ok that occurs."""
+def _status_legend(codes, table, noun, include_ok=False):
+    """[(code, name, count)] for every status that occurs (ok only when
+    include_ok)."""
     out = []
     if codes is None:
         return out
     for code in sorted(set(int(c) for c in np.unique(codes))):
-        if code == 0:
+        if code == 0 and not include_ok:
             continue
         n = int(np.count_nonzero(codes == code))
         name = files.status_name(table, code) if code >= 0 else "no status"
@@ -299,14 +301,53 @@ def _no_data(ax, var):
             ha="center", va="center", fontsize=12, color="0.3")
 
 
-def _title(ax, long_name, var, model, fixed):
-    first = "%s (%s)" % (long_name, var)
-    second = ", ".join(([("model %s" % model)] if model else []) + fixed)
-    ax.set_title(first + ("\n" + second if second else ""), fontsize=11)
+def _fixed_parameters(ds, shown):
+    """'name = value' for each parameter the spec fixed (its `parameters:`
+    section), in display units, leaving out those the map shows."""
+    out = []
+    for name, si, text in files.spec_parameters(ds):
+        if name in shown:
+            continue
+        if si is None:
+            out.append("%s = %s" % (name, text))
+        else:
+            disp = units.display_for(units.known_unit(name), name, [si])
+            out.append("%s = %s" % (name, disp.fmt(si)))
+    return out
+
+
+def _title(ax, long_name, var, model, fixed, spec_fixed):
+    """Line 1: what is mapped and where it comes from (a closed form, or the
+    model that simulated it); then the fixed parameters: the slice of the
+    other axes and every parameter the spec set, wrapped."""
+    if var in units.CLOSED_FORM:
+        source = "closed form (MODEL.md)"
+    elif var == "status":
+        source = "model %s" % model if model else ""
+    else:
+        source = "simulated, model %s" % model if model else ""
+    first = "%s (%s)%s" % (long_name, var, ": " + source if source else "")
+    items = list(fixed) + list(spec_fixed)
+    if not items:
+        items = ["all other parameters at the prototype (MODEL.md defaults)"]
+    ax.set_title(first + "\n" + figure.wrap_items(items, 95), fontsize=10)
+
+
+def _cell_fill(ax, cf, xe, ye, Zm):
+    """Each cell in the colour of its contour band, under the contour fill:
+    contourf stops at the outermost cell centres, so without this a half cell
+    stays white along the plot's edges and beside every masked (failed) cell,
+    a staircase at the collision boundary."""
+    colors = cf.to_rgba(np.asarray(cf.layers))
+    cmap = mcolors.ListedColormap(colors)
+    norm = mcolors.BoundaryNorm(np.asarray(cf.levels), len(colors))
+    return ax.pcolormesh(xe, ye, Zm, cmap=cmap, norm=norm, shading="flat",
+                         edgecolors="none", antialiased=False, zorder=0.9)
 
 
 def _draw_grid2d(fig, ax, s, var, vdisp, vlabel, xdisp, ydisp, table):
     X, Y = xdisp(s.xv), ydisp(s.yv)
+    xe, ye = _edges(X), _edges(Y)
     Z = vdisp(s.z)
     finite = np.isfinite(Z)
     cbar = None
@@ -316,6 +357,7 @@ def _draw_grid2d(fig, ax, s, var, vdisp, vlabel, xdisp, ydisp, table):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             cf = ax.contourf(X, Y, Zm, levels=levels, cmap="viridis", zorder=1)
+            _cell_fill(ax, cf, xe, ye, Zm)
             cbar = fig.colorbar(cf, ax=ax, pad=0.02)
             if len(levels) > 2 and np.count_nonzero(finite) >= 4:
                 lines = levels if len(levels) <= 8 else levels[::2]
@@ -333,10 +375,88 @@ def _draw_grid2d(fig, ax, s, var, vdisp, vlabel, xdisp, ydisp, table):
                 color="k", alpha=0.4, zorder=2)
     handles = []
     if s.status is not None:
-        handles = _shade_cells(ax, s.status, _edges(X), _edges(Y), table)
-    ax.set_xlim(float(np.min(X)), float(np.max(X)))
-    ax.set_ylim(float(np.min(Y)), float(np.max(Y)))
+        handles = _shade_cells(ax, s.status, xe, ye, table)
+    _cell_limits(ax, xe, ye)
     return cbar, handles
+
+
+def _cell_limits(ax, xe, ye):
+    """Axes limits at the outer cell edges, so edge cells show whole."""
+    ax.set_xlim(float(np.min(xe)), float(np.max(xe)))
+    ax.set_ylim(float(np.min(ye)), float(np.max(ye)))
+
+
+OK_COLOR = "#b7dfa5"  # a pale green: ok cells of a status map
+
+
+def _status_color(name):
+    return OK_COLOR if name == "ok" else figure.status_style(name)[0]
+
+
+def _draw_status(fig, ax, s, xdisp, ydisp, table):
+    """A categorical map of the case status: one colour per status present,
+    named in the legend with its count (the status is a code, so no
+    contours and no colour bar)."""
+    noun = "cell" if s.kind == "grid" and s.y is not None else "case"
+    present = _status_legend(s.status, table, noun, include_ok=True)
+    handles = []
+    for code, name, n in present:
+        color, hatch = figure.status_style(name)
+        handles.append(Patch(facecolor=_status_color(name),
+                             edgecolor="0.3" if name == "ok" else "0.15",
+                             hatch=None if name == "ok" else hatch,
+                             label="%s (%d %s%s)" % (name, n, noun,
+                                                     "" if n == 1 else "s")))
+    X = xdisp(s.xv)
+    if s.kind == "grid" and s.y is not None:
+        Y = ydisp(s.yv)
+        xe, ye = _edges(X), _edges(Y)
+        codes = [c for c, _, _ in present]
+        index = np.full(s.status.shape, -1)
+        for k, c in enumerate(codes):
+            index[s.status == c] = k
+        cmap = mcolors.ListedColormap([_status_color(nm) for _, nm, _ in present])
+        norm = mcolors.BoundaryNorm(np.arange(len(codes) + 1) - 0.5, len(codes))
+        ax.pcolormesh(xe, ye, np.ma.masked_less(index, 0), cmap=cmap, norm=norm,
+                      shading="flat", edgecolors="none", antialiased=False,
+                      zorder=1)
+        for code, name, n in present:  # hatch the failures as the other maps do
+            if code == 0:
+                continue
+            color, hatch = figure.status_style(name)
+            jj, ii = np.nonzero(s.status == code)
+            verts = [[(xe[i], ye[j]), (xe[i + 1], ye[j]), (xe[i + 1], ye[j + 1]),
+                      (xe[i], ye[j + 1])] for j, i in zip(jj, ii)]
+            ax.add_collection(PolyCollection(verts, facecolors=[(0, 0, 0, 0)],
+                                             edgecolors=["0.15"], linewidths=0.0,
+                                             hatch=hatch, zorder=2))
+        _cell_limits(ax, xe, ye)
+    elif s.y is None:  # 1-D: bands along x
+        xe = _edges(X) if s.kind == "grid" else None
+        for code, name, n in present:
+            m = s.status == code
+            if xe is not None:
+                verts = [[(xe[i], 0), (xe[i + 1], 0), (xe[i + 1], 1), (xe[i], 1)]
+                         for i in np.nonzero(m)[0]]
+                ax.add_collection(PolyCollection(
+                    verts, facecolors=[_status_color(name)], edgecolors="none",
+                    transform=ax.get_xaxis_transform(), zorder=1))
+            else:
+                ax.scatter(X[m], np.full(np.count_nonzero(m), 0.5), marker="|",
+                           s=200, color=_status_color(name),
+                           transform=ax.get_xaxis_transform(), zorder=3)
+        if xe is not None:
+            ax.set_xlim(float(np.min(xe)), float(np.max(xe)))
+        ax.set_yticks([])
+    else:  # a case list: points coloured by status
+        Y = ydisp(s.yv)
+        for code, name, n in present:
+            m = s.status == code
+            ax.scatter(X[m], Y[m], marker="o" if name == "ok"
+                       else figure.STATUS_MARKER.get(name, "o"), s=28,
+                       color=_status_color(name), edgecolors="k", linewidths=0.3,
+                       zorder=3)
+    return handles
 
 
 def _draw_line(ax, s, var, vdisp, vlabel, xdisp, table):
@@ -423,6 +543,14 @@ def _draw_cases2d(fig, ax, s, var, vdisp, vlabel, xdisp, ydisp, table):
     return cbar, handles
 
 
+def _axes(ds, s):
+    """Names the sweep varies (grid axes or varied parameters): never listed
+    as fixed."""
+    if s.kind == "cases":
+        return [p for p in _case_variables(ds) if p not in units.OUTPUTS]
+    return [str(d) for d in ds.dims]
+
+
 def build_map(source, var="f_n", x=None, y=None, select=None, report=None):
     """Builds the map of `var` from a file path (or an open xarray Dataset).
     Returns (fig, ax, cbar); cbar is None for line plots and maps without
@@ -461,7 +589,11 @@ def build_map(source, var="f_n", x=None, y=None, select=None, report=None):
         ax.set_ylabel(units.label(files.long_name_of(ds, s.y), ydisp))
 
     cbar = None
-    if s.y is None:
+    if var == "status":
+        if s.status is None:
+            s.status = files.status_codes_array(s.z)
+        handles = _draw_status(fig, ax, s, xdisp, ydisp, table)
+    elif s.y is None:
         handles = _draw_line(ax, s, var, vdisp, vlabel, xdisp, table)
         ax.set_ylabel(vlabel)
     elif s.kind == "cases":
@@ -470,8 +602,15 @@ def build_map(source, var="f_n", x=None, y=None, select=None, report=None):
     else:
         cbar, handles = _draw_grid2d(fig, ax, s, var, vdisp, vlabel, xdisp, ydisp,
                                      table)
-    _title(ax, files.long_name_of(ds, var), var, model, s.fixed)
-    if s.y is None:
+    _title(ax, files.long_name_of(ds, var), var, model, s.fixed,
+           _fixed_parameters(ds, [a for a in (s.x, s.y) if a] + _axes(ds, s)))
+    if var == "status":
+        if handles:
+            ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+                      borderaxespad=0.0, fontsize=8, framealpha=0.95,
+                      title="case status", title_fontsize=8)
+        handles = []
+    elif s.y is None:
         line_handles, _ = ax.get_legend_handles_labels()
         handles = line_handles + handles
     if handles:
@@ -483,7 +622,8 @@ def build_map(source, var="f_n", x=None, y=None, select=None, report=None):
                 var, " (the linear model defines no pressure)"
                 if model == "linear" and var in ("p_max", "T_max", "gamma_eff") else ""))
         noun = "cell" if s.kind == "grid" and s.y is not None else "case"
-        for code, name, n in _status_legend(s.status, table, noun):
+        for code, name, n in _status_legend(s.status, table, noun,
+                                            include_ok=var == "status"):
             report.append("%s: %d %s%s" % (name, n, noun, "" if n == 1 else "s"))
     return fig, ax, cbar
 

@@ -120,95 +120,157 @@ def design_lines(opt, design):
     return lines
 
 
+def _box_lines(opt, design):
+    """The best design for the panel beside the plot: the variables, the
+    objective and the constrained outputs (everything else is on stdout)."""
+    keep = [v for v in opt.variables if v in design]
+    if opt.objective_name in design and opt.objective_name not in keep:
+        keep.append(opt.objective_name)
+    for k in opt.evals:
+        name = k[len("constraint_"):] if k.startswith("constraint_") else None
+        if name and name in design and name not in keep:
+            keep.append(name)
+    if not keep:
+        keep = list(design)
+    return design_lines(opt, {k: design[k] for k in keep})
+
+
+def _segments(starts):
+    """[(start id, first row, end row)] of runs of equal start ids."""
+    out, i, n = [], 0, len(starts)
+    while i < n:
+        j = i
+        while j < n and starts[j] == starts[i]:
+            j += 1
+        out.append((int(starts[i]), i, j))
+        i = j
+    return out
+
+
 def build_opt(path):
-    """(fig, ax) of the history; prints nothing."""
+    """(fig, ax, opt) of the history; prints nothing.
+
+    x is the evaluation's row in the file: the global sample first (start
+    -1, grey, on a shaded band), then each local start in its own band and
+    colour, labelled at the top.  One step line is the best feasible value
+    so far over the whole run.  Failed evaluations (no objective) are ticks
+    along the bottom, outside the y range of the data.  The legend and the
+    best design sit in a panel to the right of the plot."""
     opt = load(path)
     obj = objective_values(opt)
-    fig, ax = figure.new_figure()
+    fig = figure.Figure(figsize=(figure.WIDTH_IN, figure.HEIGHT_IN), dpi=figure.DPI)
+    grid = fig.add_gridspec(1, 2, width_ratios=(2.7, 1.0), wspace=0.03,
+                            left=0.075, right=0.995, bottom=0.085, top=0.9)
+    fig.fpeg_layout_done = True
+    ax = fig.add_subplot(grid[0, 0])
+    side = fig.add_subplot(grid[0, 1])
+    side.axis("off")
+    ax.grid(True, linestyle=":", linewidth=0.6, alpha=0.6)
+    ax.set_axisbelow(True)
     oname = opt.objective_name
     ounit = objective_unit(opt)
     long_name = opt.long_name(oname) if oname != "objective" else "objective"
+    handles = []
     if obj is not None and obj.size:
         n = obj.size
-        order = (np.asarray(opt.evals["eval_index"], dtype=float)
-                 if "eval_index" in opt.evals and len(opt.evals["eval_index"]) == n
-                 else np.arange(n, dtype=float))
+        order = np.arange(n, dtype=float)
         disp = units.display_for(ounit, oname, obj)
         y = disp(obj)
         feas = feasible_mask(opt, n)
         starts = (np.asarray(opt.evals["start"]).astype(int)
                   if "start" in opt.evals and len(opt.evals["start"]) == n
                   else np.zeros(n, int))
-        ids = sorted(set(starts.tolist()))
-        cmap = figure_cmap(len(ids))
-        handles = []
-        for k, sid in enumerate(ids):
-            color = cmap(k)
+        local_ids = sorted(set(starts.tolist()) - {-1})
+        cmap = figure_cmap(len(local_ids))
+        color_of = {sid: cmap(k) for k, sid in enumerate(local_ids)}
+        color_of[-1] = (0.45, 0.45, 0.45, 1.0)
+        for sid, i0, i1 in _segments(starts):
+            if sid == -1:
+                ax.axvspan(i0 - 0.5, i1 - 0.5, color="0.92", zorder=0, lw=0)
+            elif i0 > 0:
+                ax.axvline(i0 - 0.5, color="0.75", lw=0.6, zorder=0)
+        for sid, i0, i1 in _segments(starts):
+            label = "Sobol sample" if sid == -1 else "start %d" % sid
+            if (i1 - i0) >= 0.035 * n:  # room for a label over its band
+                ax.text(0.5 * (i0 + i1 - 1), 1.01, label if sid == -1 else str(sid),
+                        transform=ax.get_xaxis_transform(), ha="center",
+                        va="bottom", fontsize=7, color=color_of[sid])
+        first_local = True
+        for sid in sorted(color_of):
             m = starts == sid
+            if not m.any():
+                continue
+            color = color_of[sid]
             good = m & feas & np.isfinite(y)
             bad = m & ~feas & np.isfinite(y)
-            ax.scatter(order[good], y[good], s=18, color=color, edgecolors="k",
-                       linewidths=0.3, zorder=3)
-            ax.scatter(order[bad], y[bad], s=26, marker="x", color=color,
-                       linewidths=1.0, zorder=3)
-            if len(ids) <= 10:
+            ax.scatter(order[good], y[good], s=14 if sid == -1 else 16,
+                       color=color, edgecolors="k", linewidths=0.25, zorder=3)
+            ax.scatter(order[bad], y[bad], s=14, marker="x", color=color,
+                       linewidths=0.8, alpha=0.55, zorder=2)
+            if sid == -1:
                 handles.append(Line2D([], [], marker="o", ls="none", color=color,
-                                      mec="k", mew=0.3, label="start %d" % sid))
-        if len(ids) > 10:
-            handles.append(Line2D([], [], marker="o", ls="none", color=cmap(0),
-                                  label="%d starts (colour = start)" % len(ids)))
+                                      mec="k", mew=0.25,
+                                      label="global sample (%d)" % int(m.sum())))
+            elif len(local_ids) <= 9:
+                handles.append(Line2D([], [], marker="o", ls="none", color=color,
+                                      mec="k", mew=0.25,
+                                      label="start %d (%d)" % (sid, int(m.sum()))))
+            elif first_local:
+                handles.append(Line2D([], [], marker="o", ls="none", color=color,
+                                      label="%d local starts (colour = start)"
+                                      % len(local_ids)))
+            first_local = False
         n_bad = int(np.count_nonzero(~feas & np.isfinite(y)))
         if n_bad:
             handles.append(Line2D([], [], marker="x", ls="none", color="0.3",
                                   label="infeasible (%d)" % n_bad))
         failed = ~np.isfinite(y)
         if failed.any():
-            ax.scatter(order[failed], np.full(int(failed.sum()), 0.02), marker="|",
-                       s=60, color="C3", transform=ax.get_xaxis_transform(), zorder=6)
+            ax.scatter(order[failed], np.full(int(failed.sum()), 0.015), marker="|",
+                       s=40, color="C3", transform=ax.get_xaxis_transform(),
+                       zorder=6, clip_on=False)
             handles.append(Line2D([], [], marker="|", ls="none", color="C3",
-                                  markersize=10,
+                                  markersize=9,
                                   label="failed, no objective (%d)" % int(failed.sum())))
         run_best = best_so_far(y, feas, opt.sense)
         if np.isfinite(run_best).any():
-            line, = ax.step(order, run_best, where="post", color="k", lw=1.5, zorder=4,
-                            label="best feasible so far")
+            line, = ax.step(order, run_best, where="post", color="k", lw=1.6,
+                            zorder=4, label="best feasible so far")
             handles.insert(0, line)
         finite = y[np.isfinite(y)]
-        if finite.size:  # an empty band where the legend and the design box sit
+        if finite.size:  # the data only: failure ticks sit on the axis
             lo, hi = float(finite.min()), float(finite.max())
             span = (hi - lo) or (abs(hi) * 0.1) or 1.0
-            if opt.sense == "maximize":
-                ax.set_ylim(lo - 0.5 * span, hi + 0.08 * span)
-            else:
-                ax.set_ylim(lo - 0.08 * span, hi + 0.5 * span)
-        ax.set_ylabel("%s: %s [%s]" % ("objective", long_name, disp.unit))
-        ax.set_xlabel("evaluation")
-        ax.legend(handles=handles, loc="lower right" if opt.sense == "maximize"
-                  else "upper right", fontsize=8, framealpha=0.9)
+            ax.set_ylim(lo - 0.06 * span, hi + 0.06 * span)
+        ax.set_xlim(-0.5, n - 0.5)
+        ax.set_ylabel("%s [%s]" % (long_name, disp.unit))
+        ax.set_xlabel("evaluation (in file order: the global sample, then each start)")
     else:
         ax.text(0.5, 0.5, "no evaluations in this file", transform=ax.transAxes,
                 ha="center", va="center", color="0.3", fontsize=12)
+    if handles:
+        side.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, 1.0),
+                    borderaxespad=0.0, fontsize=7.5, framealpha=0.95)
     design, source = best_design(opt)
     if design:
-        text = "best design (%s)\n" % source + "\n".join(design_lines(opt, design))
-        ax.text(0.02, 0.02 if opt.sense == "maximize" else 0.98, text,
-                transform=ax.transAxes, ha="left",
-                va="bottom" if opt.sense == "maximize" else "top",
-                family="monospace", fontsize=8, zorder=5,
-                bbox=dict(boxstyle="round", facecolor="white", alpha=0.9,
-                          edgecolor="0.6"))
+        text = "best design (%s)\n" % source + "\n".join(_box_lines(opt, design))
+        side.text(0.0, 0.0, text, transform=side.transAxes, ha="left", va="bottom",
+                  family="monospace", fontsize=7.5,
+                  bbox=dict(boxstyle="round", facecolor="white", edgecolor="0.6"))
     model = opt.attrs.get("model")
     ax.set_title("Optimizer history: %s %s%s" % (opt.sense, oname,
                                                  ", model %s" % model if model else ""),
-                 fontsize=11)
+                 fontsize=11, pad=14)
     return fig, ax, opt
 
 
 def figure_cmap(n):
-    """Colour of the k-th start: tab10 for up to ten starts, else viridis."""
+    """Colour of the k-th start: tab10 without its grey (the global
+    sample's colour) for up to nine starts, else viridis."""
     import matplotlib
-    if n <= 10:
-        return matplotlib.colormaps["tab10"]
+    if n <= 9:
+        tab = matplotlib.colormaps["tab10"]
+        return lambda k: tab(k if k < 7 else k + 1)
     cm = matplotlib.colormaps["viridis"]
     return lambda k: cm(k / max(n - 1, 1))
 

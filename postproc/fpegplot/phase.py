@@ -6,7 +6,7 @@ import os
 
 import numpy as np
 
-from . import figure, files
+from . import figure, files, trace
 from .errors import PlotError
 
 DESCRIPTION = """\
@@ -58,23 +58,39 @@ def build_phase(paths, cycles=None):
     traces = [files.read_csv(p, required=("t", "x")) for p in paths]
     labels = [tr.label for tr in traces]
     fig, ax = figure.new_figure()
+    notes = []
     for i, tr in enumerate(traces):
         lab = labels[i]
         if labels.count(lab) > 1 and lab != os.path.basename(tr.path):
             lab = "%s (%s)" % (lab, os.path.basename(tr.path))
         v = _velocity(tr)
         keep = last_cycles(v, cycles)
+        status = trace.status_of(tr)
+        if status and status != "ok":
+            notes.append("%s: %s" % (lab, trace.status_line(status)))
+            lab = "%s: %s" % (lab, status)
         ax.plot(tr["x"][keep] * 1e3, v[keep], lw=1.2, color="C%d" % (i % 10),
                 label=lab)
+        if status and status != "ok":
+            trace.mark_status(ax, tr["x"][keep] * 1e3, v[keep], status)
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.axvline(0.0, color="0.5", lw=0.6)
+    if len({trace.heads(tr) for tr in traces}) == 1:
+        trace.draw_heads(ax, traces[0], vertical=True)
+    else:  # traces of different strokes: each its own heads, dotted
+        for i, tr in enumerate(traces):
+            ls, _ = trace.heads(tr)
+            if ls is not None:
+                for sign in (1, -1):
+                    ax.axvline(sign * ls * 1e3, color="C%d" % (i % 10), lw=1.2,
+                               ls=":", zorder=2)
     ax.set_xlabel("displacement x [mm]")
     ax.set_ylabel("velocity v [m/s]")
     title = "Phase portrait"
     if cycles:
         title += " (last %d cycle%s)" % (cycles, "" if cycles == 1 else "s")
-    ax.set_title(title, fontsize=11)
-    ax.legend(loc="upper right", fontsize=9, framealpha=0.9)
+    ax.set_title("\n".join([title] + notes), fontsize=10 if notes else 11)
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)
     return fig, ax
 
 

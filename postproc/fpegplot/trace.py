@@ -3,7 +3,6 @@
 
 import argparse
 import os
-import textwrap
 
 import numpy as np
 
@@ -60,14 +59,7 @@ def params_text(params, width=90):
     the raw line, shortened, when it is not in that form."""
     if not params:
         return ""
-    pairs = {}
-    for word in params.split():
-        key, eq, value = word.partition("=")
-        try:
-            if eq:
-                pairs[key] = float(value)
-        except ValueError:
-            pass
+    pairs = files.params_line(params)
     shown = []
     for key in KEY_PARAMS:
         if key == "eta_comb" and pairs.get(key) == 1.0:
@@ -77,8 +69,72 @@ def params_text(params, width=90):
             shown.append("%s = %s" % (key, disp.fmt(pairs[key])))
     if not shown:
         return params if len(params) <= width else params[:width - 3] + "..."
-    keep = [item.replace(" ", "\u00a0") for item in shown]  # break between items only
-    return "\n".join(textwrap.wrap(", ".join(keep), width))
+    return figure.wrap_items(shown, width)
+
+
+def heads(tr):
+    """(stroke, min_clearance) in m from the trace's '# params:' line; None
+    where the line does not give them."""
+    pairs = files.params_line(tr.meta.get("params"))
+    ls = pairs.get("stroke")
+    mc = pairs.get("min_clearance")
+    ok = lambda v: v is not None and np.isfinite(v) and v > 0  # noqa: E731
+    return (ls if ok(ls) else None), (mc if ok(mc) else None)
+
+
+STATUS_NOTE = {
+    "collision": "the rod reached a head: gap below min_clearance",
+    "stalled": "the oscillation died out",
+    "not_converged": "no limit cycle within max_cycles",
+    "nonfinite": "the state became NaN or infinite",
+    "invalid": "the case failed validation",
+    "out_of_range": "the state left the model's range",
+}
+
+
+def status_of(tr):
+    """The run's status from the trace's '# status:' line, or None."""
+    st = tr.meta.get("status")
+    return st.split()[0] if st else None
+
+
+def status_line(status):
+    """'status: collision (the rod reached a head ...)' for a title; '' for
+    ok or no status."""
+    if not status or status == "ok":
+        return ""
+    note = STATUS_NOTE.get(status)
+    return "status: %s%s" % (status, " (%s)" % note if note else "")
+
+
+def mark_status(ax, xs, ys, status):
+    """Marks where a run that did not finish ok stopped: its last point."""
+    if not status or status == "ok":
+        return None
+    color, _ = figure.status_style(status)
+    good = np.isfinite(xs) & np.isfinite(ys)
+    if not good.any():
+        return None
+    i = np.nonzero(good)[0][-1]
+    h, = ax.plot([xs[i]], [ys[i]], marker=figure.STATUS_MARKER.get(status, "o"),
+                 ms=10, color=color, mec="k", mew=0.6, ls="none", zorder=6,
+                 label="run ended: %s" % status)
+    return h
+
+
+def draw_heads(ax, tr, vertical=False):
+    """The cylinder heads at x = +/- stroke (solid) and the closest allowed
+    approach, +/- (stroke - min_clearance) (dashed), in mm."""
+    ls, mc = heads(tr)
+    if ls is None:
+        return
+    line = ax.axvline if vertical else ax.axhline
+    for sign in (1, -1):
+        line(sign * ls * 1e3, color="0.15", lw=1.6, zorder=2,
+             label="head, x = \u00b1stroke" if sign > 0 else None)
+        if mc is not None:
+            line(sign * (ls - mc) * 1e3, color="0.15", lw=0.8, ls="--", zorder=2,
+                 label="\u00b1(stroke \u2212 min_clearance)" if sign > 0 else None)
 
 
 def build_trace(path, compare=None):
@@ -99,14 +155,22 @@ def build_trace(path, compare=None):
                 label="measured, %s%s" % (os.path.basename(compare),
                                           frequency_text(meas)), **style)
     ax.axhline(0.0, color="0.5", lw=0.6)
+    draw_heads(ax, tr)
+    status = status_of(tr)
+    mark_status(ax, tr["t"] * scale, tr["x"] * 1e3, status)
+    ls, _ = heads(tr)
+    if ls is not None:  # the heads in view, with a margin
+        ax.set_ylim(-1.12 * ls * 1e3, 1.12 * ls * 1e3)
     ax.set_xlabel("time [%s]" % unit)
     ax.set_ylabel("displacement x [mm]")
     title = "Rod displacement" + (": model %s" % model if model else "")
+    if status_line(status):
+        title += "\n" + status_line(status)
     params = params_text(tr.meta.get("params"))
     if params:
         title += "\n" + params
     ax.set_title(title, fontsize=10)
-    ax.legend(loc="upper right", fontsize=9, framealpha=0.9)
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)
     return fig, ax
 
 

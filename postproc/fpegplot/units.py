@@ -58,6 +58,10 @@ OUTPUTS = {
     "gamma_eff": ("1", "cycle-mean effective ratio of heat capacities"),
 }
 
+# Outputs that are closed forms of the inputs (MODEL.md "What a simulated
+# case reports"): the same for every model, so no map of them is "model X".
+CLOSED_FORM = ("f_n", "f_air", "f_d", "zeta", "dp_comb", "q_comb")
+
 # Dimensionless quantities shown in percent.
 PERCENT = {"efficiency", "eta_comb"}
 
