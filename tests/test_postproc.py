@@ -839,5 +839,240 @@ axes:
         self.assertIn("collision (%d cell" % n_coll, legend)
 
 
+# ---------------------------------------------------------------------------
+# Issue 13's rough edges
+
+
+def render_rgb(fig):
+    """The figure as an (h, w, 3) uint8 array, drawn by Agg."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[:, :, :3].copy(), canvas.get_renderer()
+
+
+def white_pixels_inside(fig, ax, exclude=()):
+    """Pure-white pixels inside the axes' plot area, leaving out the
+    bounding boxes of `exclude` (legend, labels) and a 2-pixel frame."""
+    rgb, renderer = render_rgb(fig)
+    h = rgb.shape[0]
+    white = np.all(rgb >= 253, axis=2)
+    keep = np.zeros_like(white)
+    bb = ax.get_window_extent(renderer)
+    x0, x1 = int(math.ceil(bb.x0)) + 2, int(math.floor(bb.x1)) - 2
+    y0, y1 = h - int(math.floor(bb.y1)) + 2, h - int(math.ceil(bb.y0)) - 2
+    keep[y0:y1, x0:x1] = True
+    for artist in exclude:
+        eb = artist.get_window_extent(renderer)
+        keep[max(0, h - int(eb.y1) - 2):h - int(eb.y0) + 2,
+             max(0, int(eb.x0) - 2):int(eb.x1) + 2] = False
+    return int(np.count_nonzero(white & keep)), int(np.count_nonzero(keep))
+
+
+class RoughEdges(Scratch):
+    """Issue 13, section 2: items 3-7, 12."""
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        # a map whose spec fixed parameters (as fpeg writes them)
+        cls.fixed = os.path.join(cls.tmp, "fixed.h5")
+        make_grid_file(cls.fixed)
+        with h5py.File(cls.fixed, "a") as f:
+            f.attrs["spec"] = ("model: otto\nparameters:\n  eta_comb: 0.5\n"
+                               "  bore: 52.5 mm\naxes: {}\n")
+        cls.collided = os.path.join(cls.tmp, "collided.csv")
+        make_trace_csv(cls.collided)
+        with open(cls.collided) as fh:
+            text = fh.read().replace("# params: stroke=0.035 mass=5",
+                                     "# params: stroke=0.035 mass=5 "
+                                     "min_clearance=0.0005")
+        with open(cls.collided, "w") as fh:
+            fh.write(text + "# status: collision\n")
+
+    # item 3
+    def test_status_map_is_categorical_with_a_legend(self):
+        fig, ax, cbar = fmap.build_map(self.grid, var="status", select={"mass": "8kg"})
+        self.assertIsNone(cbar, "a status code has no colour scale")
+        self.assertEqual(ax.collections[0].__class__.__name__, "QuadMesh")
+        self.assertFalse([c for c in ax.collections if "Contour" in type(c).__name__],
+                         "no contours of an integer code")
+        codes = np.array([[grid_status(p, l, 8.0) for p in GRID_AXES[0][1]]
+                          for l in GRID_AXES[1][1]])
+        names = STATUS_MEANINGS.split()
+        want = ["%s (%d cell%s)" % (names[c], n, "" if n == 1 else "s")
+                for c, n in zip(*np.unique(codes, return_counts=True))]
+        legend = [t.get_text() for t in ax.get_legend().get_texts()]
+        self.assertEqual(legend, want)  # ok, not_converged, collision, stalled
+        # each cell is coloured by its status: one colour per status
+        mesh = ax.collections[0]
+        colors = mesh.to_rgba(mesh.get_array()).reshape(codes.shape + (4,))
+        for c in np.unique(codes):
+            cell = colors[codes == c]
+            self.assertTrue(np.all(cell == cell[0]), names[c])
+        self.assertEqual(len({tuple(colors[codes == c][0]) for c in np.unique(codes)}),
+                         len(np.unique(codes)))
+
+    def test_status_map_through_the_command(self):
+        rc, out, err = run_inproc("map", self.grid, "--var", "status",
+                                  "-o", self.out("status.png"))
+        self.assertEqual(rc, 0, err)
+        self.assertPng(self.out("status.png"))
+        self.assertIn("map: ok: ", out)  # the ok count is reported too
+        self.assertIn("map: collision: 4 cells", out)
+
+    # item 4
+    def test_fill_covers_every_cell_up_to_the_hatched_ones(self):
+        for var in ("power", "f_n"):
+            fig, ax, cbar = fmap.build_map(self.grid, var=var,
+                                           select={"mass": "5kg"})
+            excl = [ax.get_legend()] + [t for t in ax.texts]
+            white, area = white_pixels_inside(fig, ax, excl)
+            self.assertEqual(white, 0, "%s: %d of %d pixels in the plot are white"
+                             % (var, white, area))
+
+    def test_fill_matches_the_contour_bands(self):
+        fig, ax, cbar = fmap.build_map(self.grid, var="power", select={"mass": "5kg"})
+        mesh = [c for c in ax.collections if type(c).__name__ == "QuadMesh"][0]
+        data = np.ma.masked_invalid(
+            [[synthetic_power(p, l, 5.0) / 1e3 for p in GRID_AXES[0][1]]
+             for l in GRID_AXES[1][1]])
+        np.testing.assert_allclose(mesh.get_array().reshape(data.shape), data,
+                                   rtol=1e-12)
+        # the cells span the axes exactly
+        xe = mesh.get_coordinates()[0, :, 0]
+        np.testing.assert_allclose((xe[0], xe[-1]), ax.get_xlim(), rtol=1e-12)
+
+    # item 5
+    def test_opt_history_readable(self):
+        from fpegplot import opt as optmod
+        fig, ax, opt = optmod.build_opt(self.opt)
+        best = [l for l in ax.get_lines() if l.get_label() == "best feasible so far"]
+        self.assertEqual(len(best), 1, "one best-so-far line")
+        # the best-so-far line is one monotone step over every evaluation
+        yb = best[0].get_ydata()
+        self.assertEqual(len(yb), len(self.opt_data["objective"]))
+        self.assertTrue(np.all(np.diff(yb[np.isfinite(yb)]) >= 0))
+        # the text is beside the plot, not over the data
+        self.assertFalse([t for t in ax.texts if "best design" in t.get_text()])
+        side = [a for a in fig.axes if a is not ax]
+        texts = [t for a in side for t in a.texts if "best design" in t.get_text()]
+        self.assertEqual(len(texts), 1)
+        _, renderer = render_rgb(fig)
+        tb = texts[0].get_window_extent(renderer)
+        self.assertGreater(tb.x0, ax.get_window_extent(renderer).x1)
+        # the y range is the data's (failures are ticks on the axis)
+        y = self.opt_data["objective"] / 1e3
+        lo, hi = np.nanmin(y), np.nanmax(y)
+        ylo, yhi = ax.get_ylim()
+        self.assertGreater(ylo, lo - 0.1 * (hi - lo))
+        self.assertLess(yhi, hi + 0.1 * (hi - lo))
+        # each start is told apart in the legend
+        legend = [t.get_text() for a in side if a.get_legend()
+                  for t in a.get_legend().get_texts()]
+        for sid in range(3):
+            self.assertIn("start %d (12)" % sid, legend)
+
+    def test_opt_history_sample_and_starts_apart(self):
+        path = self.out("opt_sample.h5")
+        make_opt_file(path, starts=3, per_start=12)
+        with h5py.File(path, "a") as f:  # the first start is the global sample
+            st = f["eval/start"][()]
+            st[st == 0] = -1
+            f["eval/start"][...] = st
+        from fpegplot import opt as optmod
+        fig, ax, _ = optmod.build_opt(path)
+        side = [a for a in fig.axes if a is not ax][0]
+        legend = [t.get_text() for t in side.get_legend().get_texts()]
+        self.assertIn("global sample (12)", legend)
+        self.assertNotIn("start -1", " ".join(legend))
+        labels = [t.get_text() for t in ax.texts]
+        self.assertIn("Sobol sample", labels)
+
+    # item 6
+    def test_title_names_fixed_parameters_and_source(self):
+        _, ax, _ = fmap.build_map(self.fixed, var="f_n", select={"mass": "5kg"})
+        title = ax.get_title()
+        self.assertIn("eta_comb = 50 %", title)
+        self.assertIn("bore = 52.5 mm", title)
+        self.assertIn("mass = 5 kg", title)
+        self.assertIn("closed form", title)
+        self.assertNotIn("model otto", title)
+        _, ax, _ = fmap.build_map(self.fixed, var="power", select={"mass": "5kg"})
+        self.assertIn("model otto", ax.get_title())
+        self.assertIn("eta_comb = 50 %", ax.get_title())
+
+    # item 7
+    def test_trace_of_a_collided_run(self):
+        from fpegplot import phase, trace
+        fig, ax = trace.build_trace(self.collided)
+        self.assertIn("status: collision", ax.get_title())
+        ys = sorted(l.get_ydata()[0] for l in ax.get_lines()
+                    if len(set(l.get_ydata())) == 1 and l.get_ydata()[0] != 0.0
+                    and len(l.get_ydata()) == 2)
+        np.testing.assert_allclose(ys, [-35.0, -34.5, 34.5, 35.0], rtol=1e-12)
+        self.assertLess(ax.get_ylim()[0], -35.0)
+        self.assertGreater(ax.get_ylim()[1], 35.0)
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        self.assertIn("run ended: collision", labels)
+        fig, ax = phase.build_phase([self.collided, self.trace])
+        self.assertIn("collision", ax.get_title())
+        xs = sorted(l.get_xdata()[0] for l in ax.get_lines()
+                    if len(set(l.get_xdata())) == 1 and l.get_xdata()[0] != 0.0
+                    and len(l.get_xdata()) == 2)
+        # both traces have the same stroke: one set of heads
+        np.testing.assert_allclose(xs, [-35.0, -34.5, 34.5, 35.0], rtol=1e-12)
+
+    def test_trace_reads_status_after_the_data(self):
+        tr = files.read_trace(self.collided)
+        self.assertEqual(tr.meta.get("status"), "collision")
+        self.assertEqual(tr.meta.get("model"), "otto")
+
+    # item 12
+    def test_no_numpy_says_which_python(self):
+        # -S: no site directories, so Debian's numpy is out of reach
+        r = subprocess.run([PYTHON, "-S", TOOL, "summary", self.grid],
+                           capture_output=True, text=True, timeout=60)
+        self.assertEqual(r.returncode, 1)
+        self.assertNotIn("Traceback", r.stderr)
+        self.assertEqual(len(r.stderr.strip().splitlines()), 1, r.stderr)
+        self.assertIn("cannot import numpy", r.stderr)
+        self.assertIn("python3-numpy", r.stderr)
+        msg = cli.missing_module_message(ModuleNotFoundError("x", name="numpy"),
+                                         executable="/opt/other/bin/python3",
+                                         script="/src/postproc/fpeg-plot")
+        self.assertIn("run it with /usr/bin/python3 (/usr/bin/python3 "
+                      "/src/postproc/fpeg-plot ...)", msg)
+        self.assertIsNone(cli.missing_module_message(
+            ModuleNotFoundError("x", name="no_such_module")))
+
+    def test_no_numpy_under_the_path_python(self):
+        other = shutil.which("python3")
+        if not other or os.path.realpath(other) == os.path.realpath(PYTHON):
+            self.skipTest("python3 on PATH is %s" % other)
+        if subprocess.run([other, "-c", "import numpy"], capture_output=True).returncode == 0:
+            self.skipTest("%s imports numpy" % other)
+        r = subprocess.run([other, TOOL, "summary", self.grid], capture_output=True,
+                           text=True, timeout=60)
+        self.assertEqual(r.returncode, 1)
+        self.assertNotIn("Traceback", r.stderr)
+        self.assertIn("run it with /usr/bin/python3", r.stderr)
+
+    def test_broken_pipe_is_quiet(self):
+        p = subprocess.Popen([PYTHON, TOOL, "summary", self.grid],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        p.stdout.close()  # the reader is gone before anything is written
+        rc = p.wait(timeout=120)
+        err = p.stderr.read().decode()
+        p.stderr.close()
+        self.assertEqual(err, "")
+        self.assertEqual(rc, 141)  # as if killed by SIGPIPE, like cat
+        r = subprocess.run("'%s' '%s' summary '%s' | head -1" % (PYTHON, TOOL, self.grid),
+                           shell=True, capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 0)
+        self.assertEqual(r.stderr, "")
+        self.assertTrue(r.stdout.startswith("file:"), r.stdout)
+
+
 if __name__ == "__main__":
     unittest.main(verbosity=2)

@@ -75,8 +75,9 @@ def build_phase(paths, cycles=None):
             trace.mark_status(ax, tr["x"][keep] * 1e3, v[keep], status)
     ax.axhline(0.0, color="0.5", lw=0.6)
     ax.axvline(0.0, color="0.5", lw=0.6)
-    if len({trace.heads(tr) for tr in traces}) == 1:
-        trace.draw_heads(ax, traces[0], vertical=True)
+    if len({trace.heads(tr)[0] for tr in traces}) == 1:  # one stroke: one set
+        richest = max(traces, key=lambda tr: trace.heads(tr)[1] is not None)
+        trace.draw_heads(ax, richest, vertical=True)
     else:  # traces of different strokes: each its own heads, dotted
         for i, tr in enumerate(traces):
             ls, _ = trace.heads(tr)
