@@ -23,24 +23,21 @@ class LibraryNotFound(ImportError):
 
 
 def candidates():
-    """Paths to try, in order: the package directory (an installed copy
-    beside the package), lib directories above it (an installed prefix:
-    PREFIX/lib/python3/dist-packages/fpeg), the source tree's build/."""
-    out = []
-    out += sorted(glob.glob(os.path.join(_HERE, "libfpeg.so*")))
-    d = _HERE
-    for _ in range(5):
-        d = os.path.dirname(d)
-        for sub in ("", "lib", "lib64", os.path.join("lib", "x86_64-linux-gnu")):
-            out += sorted(glob.glob(os.path.join(d, sub, "libfpeg.so*")))
-    root = os.path.dirname(os.path.dirname(_HERE))  # postproc/fpeg -> repo
+    """Paths to try, in order: beside the package (a copy installed with
+    it), the lib directory of an installed prefix when the package sits in
+    PREFIX/lib/pythonX.Y/{site,dist}-packages/fpeg, and the source tree's
+    build/ when it runs from postproc/fpeg."""
+    out = sorted(glob.glob(os.path.join(_HERE, "libfpeg.so*")))
+    packages = os.path.dirname(_HERE)
+    pyver = os.path.dirname(packages)
+    if os.path.basename(packages) in ("site-packages", "dist-packages") and \
+            os.path.basename(pyver).startswith("python"):
+        libdir = os.path.dirname(pyver)
+        for sub in ("", "x86_64-linux-gnu", "aarch64-linux-gnu"):
+            out += sorted(glob.glob(os.path.join(libdir, sub, "libfpeg.so*")))
+    root = os.path.dirname(os.path.dirname(_HERE))  # postproc/fpeg -> the tree
     out.append(os.path.join(root, "build", "libfpeg.so"))
-    seen, uniq = set(), []
-    for p in out:
-        if p not in seen:
-            seen.add(p)
-            uniq.append(p)
-    return uniq
+    return out
 
 
 def _open():
@@ -53,11 +50,13 @@ def _open():
                                   % (ENV_VAR, explicit, exc)) from None
     tried = []
     for path in candidates():
-        if os.path.exists(path):
-            try:
-                return ctypes.CDLL(path), path
-            except OSError as exc:
-                tried.append("%s (%s)" % (path, exc))
+        if not os.path.exists(path):
+            tried.append(path)
+            continue
+        try:
+            return ctypes.CDLL(path), path
+        except OSError as exc:
+            tried.append("%s (%s)" % (path, exc))
     system = ctypes.util.find_library("fpeg")
     for name in ([system] if system else []) + ["libfpeg.so.0", "libfpeg.so"]:
         try:
@@ -66,7 +65,7 @@ def _open():
             tried.append(name)
     raise LibraryNotFound(
         "cannot find libfpeg.so: set %s=/path/to/libfpeg.so, or build it "
-        "(cmake --build build) in the source tree; looked for %s"
+        "(cmake --build build) in the source tree; looked at %s"
         % (ENV_VAR, ", ".join(tried) or "nothing"))
 
 

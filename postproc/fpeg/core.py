@@ -279,7 +279,8 @@ def _opt_dict(r, output):
         best = {}
         for j in range(int(num("nvars"))):
             x = ctypes.c_double()
-            best[t.params[L.fpeg_api_opt_var(r, j, ctypes.byref(x))]] = _num(x.value)
+            pid = L.fpeg_api_opt_var(r, j, ctypes.byref(x))
+            best[t.params[pid]] = _num(x.value)
         out["best"] = best
         outputs = _opt_outputs(r, 0)
         out["objective_value"] = outputs[out["objective"]]
