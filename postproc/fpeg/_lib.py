@@ -30,9 +30,15 @@ def candidates():
     out = sorted(glob.glob(os.path.join(_HERE, "libfpeg.so*")))
     packages = os.path.dirname(_HERE)
     pyver = os.path.dirname(packages)
+    libdirs = []
     if os.path.basename(packages) in ("site-packages", "dist-packages") and \
             os.path.basename(pyver).startswith("python"):
-        libdir = os.path.dirname(pyver)
+        libdirs.append(os.path.dirname(pyver))  # PREFIX/lib/python3.11/...
+    tail = os.path.normpath(_HERE).split(os.sep)[-4:]
+    if tail[:3] == ["share", "fpeg", "postproc"]:  # CMake's install of postproc/
+        prefix = os.path.dirname(os.path.dirname(os.path.dirname(packages)))
+        libdirs += [os.path.join(prefix, "lib"), os.path.join(prefix, "lib64")]
+    for libdir in libdirs:
         for sub in ("", "x86_64-linux-gnu", "aarch64-linux-gnu"):
             out += sorted(glob.glob(os.path.join(libdir, sub, "libfpeg.so*")))
     root = os.path.dirname(os.path.dirname(_HERE))  # postproc/fpeg -> the tree
