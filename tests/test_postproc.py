@@ -921,6 +921,16 @@ class RoughEdges(Scratch):
         self.assertIn("map: ok: ", out)  # the ok count is reported too
         self.assertIn("map: collision: 4 cells", out)
 
+    def test_status_of_a_case_list(self):
+        _, ax, cbar = fmap.build_map(self.cases, var="status")
+        self.assertIsNone(cbar)
+        codes = self.cases_data[3]
+        names = STATUS_MEANINGS.split()
+        want = ["%s (%d case%s)" % (names[c], n, "" if n == 1 else "s")
+                for c, n in zip(*np.unique(codes, return_counts=True))]
+        self.assertEqual([t.get_text() for t in ax.get_legend().get_texts()], want)
+        self.assertEqual(sum(len(c.get_offsets()) for c in ax.collections), len(codes))
+
     # item 4
     def test_fill_covers_every_cell_up_to_the_hatched_ones(self):
         for var in ("power", "f_n"):

@@ -316,7 +316,7 @@ def _fixed_parameters(ds, shown):
     return out
 
 
-def _title(ax, long_name, var, model, fixed, spec_fixed):
+def _title(ax, long_name, var, model, fixed, spec_fixed, others=()):
     """Line 1: what is mapped and where it comes from (a closed form, or the
     model that simulated it); then the fixed parameters: the slice of the
     other axes and every parameter the spec set, wrapped."""
@@ -328,6 +328,8 @@ def _title(ax, long_name, var, model, fixed, spec_fixed):
         source = "simulated, model %s" % model if model else ""
     first = "%s (%s)%s" % (long_name, var, ": " + source if source else "")
     items = list(fixed) + list(spec_fixed)
+    if others:
+        items.append("also varied: " + " ".join(others))
     if not items:
         items = ["all other parameters at the prototype (MODEL.md defaults)"]
     ax.set_title(first + "\n" + figure.wrap_items(items, 95), fontsize=10)
@@ -400,11 +402,12 @@ def _draw_status(fig, ax, s, xdisp, ydisp, table):
     noun = "cell" if s.kind == "grid" and s.y is not None else "case"
     present = _status_legend(s.status, table, noun, include_ok=True)
     handles = []
+    cells = s.kind == "grid" and s.y is not None  # hatched like the other maps
     for code, name, n in present:
         color, hatch = figure.status_style(name)
         handles.append(Patch(facecolor=_status_color(name),
                              edgecolor="0.3" if name == "ok" else "0.15",
-                             hatch=None if name == "ok" else hatch,
+                             hatch=hatch if cells and name != "ok" else None,
                              label="%s (%d %s%s)" % (name, n, noun,
                                                      "" if n == 1 else "s")))
     X = xdisp(s.xv)
@@ -583,6 +586,7 @@ def build_map(source, var="f_n", x=None, y=None, select=None, report=None):
     else:
         xdisp = units.Display("-")
         ax.set_xlabel("case")
+    ydisp = None
     if s.y is not None:
         yunit = files.units_of(ds, s.y)
         ydisp = units.display_for(yunit, s.y, s.yv)
@@ -603,7 +607,8 @@ def build_map(source, var="f_n", x=None, y=None, select=None, report=None):
         cbar, handles = _draw_grid2d(fig, ax, s, var, vdisp, vlabel, xdisp, ydisp,
                                      table)
     _title(ax, files.long_name_of(ds, var), var, model, s.fixed,
-           _fixed_parameters(ds, [a for a in (s.x, s.y) if a] + _axes(ds, s)))
+           _fixed_parameters(ds, [a for a in (s.x, s.y) if a] + _axes(ds, s)),
+           s.others)
     if var == "status":
         if handles:
             ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0),
