@@ -19,10 +19,22 @@ static void api_message(char *err, size_t errlen, const char *text)
 
 /* ---- tables -------------------------------------------------------------- */
 
-int fpeg_api_param_count(void) { return FPEG_PARAM_COUNT; }
-int fpeg_api_output_count(void) { return FPEG_OUT_COUNT; }
-int fpeg_api_model_count(void) { return FPEG_MODEL_COUNT; }
-int fpeg_api_status_count(void) { return FPEG_STATUS_COUNT; }
+int fpeg_api_param_count(void)
+{
+    return FPEG_PARAM_COUNT;
+}
+int fpeg_api_output_count(void)
+{
+    return FPEG_OUT_COUNT;
+}
+int fpeg_api_model_count(void)
+{
+    return FPEG_MODEL_COUNT;
+}
+int fpeg_api_status_count(void)
+{
+    return FPEG_STATUS_COUNT;
+}
 
 const char *fpeg_api_param_name(int id)
 {
@@ -62,7 +74,10 @@ static const char *const api_integrator_names[] = {
 #define API_INTEGRATOR_COUNT                                                   \
     ((int)(sizeof api_integrator_names / sizeof api_integrator_names[0]))
 
-int fpeg_api_integrator_count(void) { return API_INTEGRATOR_COUNT; }
+int fpeg_api_integrator_count(void)
+{
+    return API_INTEGRATOR_COUNT;
+}
 
 const char *fpeg_api_integrator_name(int i)
 {
@@ -92,8 +107,8 @@ static int api_int_setting(const char *name, double v, int *out, char *err,
 {
     if (!(v == floor(v)) || v < -2147483647.0 || v > 2147483647.0) {
         if (err && errlen)
-            snprintf(err, errlen, "integrator %s: not an integer: %.17g",
-                     name, v);
+            snprintf(err, errlen, "integrator %s: not an integer: %.17g", name,
+                     v);
         return FPEG_EINVAL;
     }
     *out = (int)v;
@@ -175,19 +190,26 @@ void fpeg_api_params_check(const double *params, char *err, size_t errlen)
         api_message(err, errlen, "");
 }
 
-int fpeg_api_run(int model, const double *integ, const double *params,
-                 size_t n, int threads, double *outputs, int *status,
-                 char *err, size_t errlen)
+/* The checks every run makes: a known model and integrator settings. */
+static int api_setup(int model, const double *integ, fpeg_integrator *in,
+                     char *err, size_t errlen)
 {
-    fpeg_integrator in;
-    fpeg_params *cases;
-    fpeg_result *res;
     if (model < 0 || model >= FPEG_MODEL_COUNT) {
         if (err && errlen)
             snprintf(err, errlen, "unknown model number %d", model);
         return FPEG_EINVAL;
     }
-    if (api_integrator_from(&in, integ, err, errlen))
+    return api_integrator_from(in, integ, err, errlen);
+}
+
+int fpeg_api_run(int model, const double *integ, const double *params, size_t n,
+                 int threads, double *outputs, int *status, char *err,
+                 size_t errlen)
+{
+    fpeg_integrator in;
+    fpeg_params *cases;
+    fpeg_result *res;
+    if (api_setup(model, integ, &in, err, errlen))
         return FPEG_EINVAL;
     if (n == 0)
         return FPEG_OK;
@@ -215,6 +237,38 @@ int fpeg_api_run(int model, const double *integ, const double *params,
                        status ? status + i : NULL);
     free(cases);
     free(res);
+    return FPEG_OK;
+}
+
+typedef struct {
+    double *rows;
+    size_t cap, n;
+} api_trace_buf;
+
+static int api_trace_row(void *user, const double row[5])
+{
+    api_trace_buf *b = user;
+    if (b->n < b->cap)
+        memcpy(b->rows + 5 * b->n, row, 5 * sizeof *row);
+    b->n++;
+    return 0;
+}
+
+int fpeg_api_trace(int model, const double *integ, const double *params,
+                   double *rows, size_t cap, size_t *nrows, double *outputs,
+                   int *status, char *err, size_t errlen)
+{
+    fpeg_integrator in;
+    fpeg_params p;
+    fpeg_result r;
+    api_trace_buf b = {rows, rows ? cap : 0, 0};
+    if (api_setup(model, integ, &in, err, errlen))
+        return FPEG_EINVAL;
+    api_params_from(&p, params);
+    fpeg_run_case_traced((fpeg_model)model, &in, &p, &r, api_trace_row, &b);
+    api_outputs_to(&r, outputs, status);
+    if (nrows)
+        *nrows = b.n;
     return FPEG_OK;
 }
 
@@ -322,8 +376,8 @@ int fpeg_api_optimize(const char *path, const char *text, const char *out_path,
 double fpeg_api_opt_number(const fpeg_opt_result *r, const char *key)
 {
     static const char *const best_keys[] = {
-        "best_start", "best_eval", "steps_per_cycle",
-        "refined_steps_per_cycle", "refine_rel"};
+        "best_start", "best_eval", "steps_per_cycle", "refined_steps_per_cycle",
+        "refine_rel"};
     if (!r || !key)
         return NAN;
     for (size_t i = 0; i < sizeof best_keys / sizeof best_keys[0]; i++)

@@ -48,15 +48,15 @@ static void test_parse(void)
     char err[256];
     int id = -1;
     double si = 0.0;
-    CHECK(fpeg_api_param_parse("stroke", "31.5 mm", &id, &si, err, sizeof err) ==
-              FPEG_OK,
+    CHECK(fpeg_api_param_parse("stroke", "31.5 mm", &id, &si, err,
+                               sizeof err) == FPEG_OK,
           "%s", err);
     CHECK(id == FPEG_PARAM_STROKE && si == 0.0315, "%d %g", id, si);
     CHECK(fpeg_api_param_parse("strok", "30 mm", &id, &si, err, sizeof err) ==
               FPEG_EINVAL,
           "unknown");
-    CHECK(!strcmp(err, "unknown parameter 'strok' (did you mean 'stroke'?)"), "%s",
-          err);
+    CHECK(!strcmp(err, "unknown parameter 'strok' (did you mean 'stroke'?)"),
+          "%s", err);
     CHECK(fpeg_api_param_parse("stroke", "30 kg", &id, &si, err, sizeof err) ==
               FPEG_EINVAL,
           "unit");
@@ -92,8 +92,8 @@ static void test_runs(void)
         for (int k = 0; k < NP; k++)
             *fpeg_param_ref(&p, (fpeg_param_id)k) = params[i * NP + k];
         fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &r);
-        fpeg_api_run(FPEG_MODEL_OTTO, NULL, params + i * NP, 1, 1, one, &st, err,
-                     sizeof err);
+        fpeg_api_run(FPEG_MODEL_OTTO, NULL, params + i * NP, 1, 1, one, &st,
+                     err, sizeof err);
         CHECK(st1[i] == (int)r.status && st2[i] == st1[i] && st == st1[i],
               "case %d: %d %d %d", i, st1[i], st2[i], (int)r.status);
         seen[st1[i]]++;
@@ -111,6 +111,27 @@ static void test_runs(void)
     CHECK(strstr(err, "bore") != NULL, "%s", err);
     fpeg_api_params_check(params, err, sizeof err);
     CHECK(err[0] == '\0', "%s", err);
+
+    /* a trace: every row counted, at most cap stored, the outputs a run's */
+    {
+        size_t nall = 0, nsome = 0;
+        double *rows = malloc(200000 * 5 * sizeof *rows), few[4 * 5];
+        CHECK(fpeg_api_trace(FPEG_MODEL_OTTO, NULL, params, rows, 200000, &nall,
+                             one, &st, err, sizeof err) == FPEG_OK,
+              "%s", err);
+        CHECK(nall > 100 && nall <= 200000, "%zu rows", nall);
+        CHECK(st == st1[0] && same_double(one[FPEG_OUT_f], out1[FPEG_OUT_f]),
+              "trace outputs");
+        CHECK(fpeg_api_trace(FPEG_MODEL_OTTO, NULL, params, few, 4, &nsome,
+                             NULL, NULL, err, sizeof err) == FPEG_OK &&
+                  nsome == nall && !memcmp(few, rows, sizeof few),
+              "%zu vs %zu rows", nsome, nall);
+        CHECK(rows[0] == 0.0 && rows[1] > 0.0 &&
+                  rows[1] < params[FPEG_PARAM_STROKE] &&
+                  rows[5 * (nall - 1)] > 0.0,
+              "t0 %g x0 %g", rows[0], rows[1]);
+        free(rows);
+    }
 
     /* integrator settings as doubles */
     fpeg_api_integrator_default(integ);
@@ -151,12 +172,13 @@ static void test_specs(void)
     CHECK(n == 3, "%zu cases", n);
     CHECK(access(path, R_OK) == 0, "%s written", path);
     remove(path);
-    CHECK(fpeg_api_sweep("my.yaml", "model: otto\naxes:\n  strok: {values: [1]}\n",
-                         path, 1, NULL, err, sizeof err) == FPEG_EINVAL,
+    CHECK(fpeg_api_sweep("my.yaml",
+                         "model: otto\naxes:\n  strok: {values: [1]}\n", path,
+                         1, NULL, err, sizeof err) == FPEG_EINVAL,
           "bad spec");
     CHECK(!strncmp(err, "my.yaml:3:3: ", 13), "%s", err);
-    CHECK(fpeg_api_sweep(NULL, "model: otto\naxes: {load: {values: [1]}}\n", NULL,
-                         1, NULL, err, sizeof err) == FPEG_EINVAL,
+    CHECK(fpeg_api_sweep(NULL, "model: otto\naxes: {load: {values: [1]}}\n",
+                         NULL, 1, NULL, err, sizeof err) == FPEG_EINVAL,
           "no output");
 
     CHECK(fpeg_api_optimize(NULL,
@@ -172,10 +194,12 @@ static void test_specs(void)
         int active, st;
         CHECK(fpeg_api_opt_number(r, "found") == 1.0, "found");
         CHECK(fpeg_api_opt_number(r, "evaluations") == (double)r->evals.n, "n");
-        CHECK(fpeg_api_opt_number(r, "objective") == FPEG_OUT_power, "objective");
+        CHECK(fpeg_api_opt_number(r, "objective") == FPEG_OUT_power,
+              "objective");
         CHECK(fpeg_api_opt_number(r, "sense") == 1.0, "sense");
         CHECK(isnan(fpeg_api_opt_number(r, "no_such_key")), "unknown key");
-        CHECK(fpeg_api_opt_var(r, 0, &x) == FPEG_PARAM_LOAD && x == r->best_x[0],
+        CHECK(fpeg_api_opt_var(r, 0, &x) == FPEG_PARAM_LOAD &&
+                  x == r->best_x[0],
               "var");
         CHECK(fpeg_api_opt_var(r, 1, &x) == -1, "one variable");
         CHECK(fpeg_api_opt_constraint(r, 0, &active) == FPEG_OUT_gap, "gap");

@@ -4,6 +4,7 @@ against the fpeg program ($FPEG_BIN):
 
 - fpeg.run equals `fpeg run --json` to 1e-12 relative, every output, on
   every model and cases with units, integrator settings and failures;
+- fpeg.trace's trajectory equals the CSV of `fpeg run --trace`;
 - fpeg.run_batch equals fpeg.run case by case exactly, and 1 and 2 threads
   give identical arrays; arrays broadcast;
 - fpeg.sweep (a spec path, and the same spec as a dict) equals the HDF5 file
@@ -124,6 +125,27 @@ class Run(Base):
             self.assertSameResult(got, want, what="%s %s" % (model, params))
             seen.add(got["status"])
         self.assertTrue({"ok", "collision", "stalled"} <= seen, seen)
+
+    def test_trace_equals_cli_csv(self):
+        for model, params in (("otto", {"eta_comb": "0.5"}), ("otto", {}),
+                              ("linear", {"stroke": "32 mm"})):
+            path = os.path.join(self.tmp, "trace_%s.csv" % model)
+            args = ["run", "--model", model, "--json", "--trace", path]
+            for k, v in params.items():
+                args += ["--set", "%s=%s" % (k, v)]
+            r = self.cli(*args)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(path) as fh:
+                rows = [l for l in fh.read().splitlines()
+                        if l and not l.startswith("#")]
+            self.assertEqual(rows[0], "t,x,v,p_l,p_r")
+            want = np.array([[float(c) for c in l.split(",")] for l in rows[1:]])
+            got = fpeg.trace(model=model, **params)
+            self.assertSameResult({k: v for k, v in got.items() if k != "trace"},
+                                  json.loads(r.stdout), what="trace %s" % model)
+            table = np.column_stack([got["trace"][c] for c in fpeg.core.TRACE_COLUMNS])
+            self.assertEqual(table.shape, want.shape, model)
+            np.testing.assert_array_equal(table, want)  # %.17g round-trips
 
     def test_numbers_are_si_and_integrator_settings(self):
         r = self.cli("run", "--set", "stroke=0.031", "--set", "eta_comb=0.5",

@@ -52,9 +52,17 @@ int fpeg_api_param_parse(const char *name, const char *text, int *id,
  * FPEG_EINVAL for an unknown model or integrator settings that fail
  * fpeg_integrator_check (a case that fails validation is not an error: its
  * status is invalid). */
-int fpeg_api_run(int model, const double *integ, const double *params,
-                 size_t n, int threads, double *outputs, int *status,
-                 char *err, size_t errlen);
+int fpeg_api_run(int model, const double *integ, const double *params, size_t n,
+                 int threads, double *outputs, int *status, char *err,
+                 size_t errlen);
+/* One case as fpeg_api_run, recording its trajectory as `fpeg run --trace`
+ * does (fpeg_run_case_traced): rows of t, x, v, p_l, p_r (SI; p NAN for
+ * linear), up to cap of them into rows (cap x 5).  *nrows gets the number the
+ * run made, which may exceed cap: run again with a larger buffer (the run is
+ * deterministic) to have them all. */
+int fpeg_api_trace(int model, const double *integ, const double *params,
+                   double *rows, size_t cap, size_t *nrows, double *outputs,
+                   int *status, char *err, size_t errlen);
 /* The message fpeg_params_resolve gives for one case (params as above), or ""
  * when it resolves: why a case came back invalid. */
 void fpeg_api_params_check(const double *params, char *err, size_t errlen);

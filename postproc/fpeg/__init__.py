@@ -2,6 +2,7 @@
 
     import fpeg
     fpeg.run(model="otto", stroke="30 mm", eta_comb=0.5)   # -> dict
+    fpeg.trace(model="otto", eta_comb=0.5)["trace"]["x"]  # the trajectory
     fpeg.run_batch(model="otto", mass=numpy.linspace(3, 8, 50))
     ds = fpeg.sweep("sweeps/fig3.yaml")                  # -> xarray.Dataset
     fpeg.optimize("sweeps/optimize_prototype.yaml")      # -> dict
@@ -11,14 +12,15 @@ The library is found through $FPEG_LIBRARY, beside the package, in an
 installed prefix's lib directory, or in the source tree's build/.  numpy is
 needed by run_batch, xarray by sweep; run and optimize need neither."""
 
-from .core import check_params, optimize, parse_param, run, run_batch, sweep, tables
+from .core import (check_params, optimize, parse_param, run, run_batch, sweep, tables,
+                   trace)
 from .errors import (FpegBusyError, FpegError, FpegFileError, FpegInputError,
                      FpegNotFound)
 from ._lib import LibraryNotFound
 
 __version__ = "0.1.0"
 
-__all__ = ["run", "run_batch", "sweep", "optimize", "check_params", "parse_param",
+__all__ = ["run", "trace", "run_batch", "sweep", "optimize", "check_params", "parse_param",
            "tables", "library_path", "version", "FpegError", "FpegInputError",
            "FpegFileError", "FpegBusyError", "FpegNotFound", "LibraryNotFound",
            "PARAMETERS", "OUTPUTS", "MODELS", "STATUSES"]

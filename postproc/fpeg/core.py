@@ -112,6 +112,18 @@ def _result(model, outputs, status):
     return out
 
 
+def _case(model, integrator, params):
+    """(model id, integrator array, parameter array) of one case."""
+    t = tables()
+    m = _model_id(model)
+    pv, integ = _split(params, integrator)
+    vals = list(t.param_defaults)
+    for k, v in pv.items():
+        pid, si = parse_param(k, v)
+        vals[pid] = si
+    return m, integ, (ctypes.c_double * len(vals))(*vals)
+
+
 def run(model="otto", integrator=None, **params):
     """One case, as `fpeg run --json` computes it.
 
@@ -123,13 +135,7 @@ def run(model="otto", integrator=None, **params):
     where the case gives none)."""
     t = tables()
     L = _lib.lib()
-    m = _model_id(model)
-    pv, integ = _split(params, integrator)
-    vals = list(t.param_defaults)
-    for k, v in pv.items():
-        pid, si = parse_param(k, v)
-        vals[pid] = si
-    p = (ctypes.c_double * len(vals))(*vals)
+    m, integ, p = _case(model, integrator, params)
     outs = (ctypes.c_double * len(t.outputs))()
     status = ctypes.c_int()
     err = ctypes.create_string_buffer(ERRLEN)
@@ -139,17 +145,44 @@ def run(model="otto", integrator=None, **params):
     return _result(m, list(outs), status.value)
 
 
+TRACE_COLUMNS = ("t", "x", "v", "p_l", "p_r")
+
+
+def trace(model="otto", integrator=None, **params):
+    """One case as fpeg.run, with its whole trajectory as `fpeg run --trace`
+    records it: the dict of fpeg.run plus "trace", numpy arrays t, x, v,
+    p_l, p_r (SI; pressures NaN for the linear model)."""
+    import numpy as np
+
+    t = tables()
+    L = _lib.lib()
+    m, integ, p = _case(model, integrator, params)
+    outs = (ctypes.c_double * len(t.outputs))()
+    status = ctypes.c_int()
+    err = ctypes.create_string_buffer(ERRLEN)
+    n = ctypes.c_size_t()
+    cap = 65536
+    while True:
+        rows = np.empty((cap, len(TRACE_COLUMNS)))
+        rc = L.fpeg_api_trace(m, integ, p, rows.ctypes.data_as(_lib.c_double_p), cap,
+                              ctypes.byref(n), outs, ctypes.byref(status), err,
+                              ERRLEN)
+        if rc:
+            _raise(rc, err)
+        if n.value <= cap:
+            break
+        cap = n.value  # the run is deterministic: again, with room for all
+    out = _result(m, list(outs), status.value)
+    out["trace"] = {c: rows[:n.value, j].copy() for j, c in enumerate(TRACE_COLUMNS)}
+    return out
+
+
 def check_params(**params):
     """Why a case would come back invalid (fpeg_params_resolve's message),
     or "" when it resolves."""
-    t = tables()
-    vals = list(t.param_defaults)
-    for k, v in params.items():
-        pid, si = parse_param(k, v)
-        vals[pid] = si
+    _, _, p = _case("otto", None, params)
     err = ctypes.create_string_buffer(ERRLEN)
-    _lib.lib().fpeg_api_params_check((ctypes.c_double * len(vals))(*vals), err,
-                                     ERRLEN)
+    _lib.lib().fpeg_api_params_check(p, err, ERRLEN)
     return _lib.text(err.value)
 
 
