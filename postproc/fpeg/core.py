@@ -124,6 +124,12 @@ def _case(model, integrator, params):
     return m, integ, (ctypes.c_double * len(vals))(*vals)
 
 
+def _answer_buffers():
+    """Room for one case's outputs, its status and a message."""
+    return ((ctypes.c_double * len(tables().outputs))(), ctypes.c_int(),
+            ctypes.create_string_buffer(ERRLEN))
+
+
 def run(model="otto", integrator=None, **params):
     """One case, as `fpeg run --json` computes it.
 
@@ -133,12 +139,9 @@ def run(model="otto", integrator=None, **params):
     `integrator={...}`).  Returns a dict: "model", "status" ("ok",
     "collision", ...) and every output the model defines, SI floats (NaN
     where the case gives none)."""
-    t = tables()
     L = _lib.lib()
     m, integ, p = _case(model, integrator, params)
-    outs = (ctypes.c_double * len(t.outputs))()
-    status = ctypes.c_int()
-    err = ctypes.create_string_buffer(ERRLEN)
+    outs, status, err = _answer_buffers()
     rc = L.fpeg_api_run(m, integ, p, 1, 1, outs, ctypes.byref(status), err, ERRLEN)
     if rc:
         _raise(rc, err)
@@ -154,12 +157,9 @@ def trace(model="otto", integrator=None, **params):
     p_l, p_r (SI; pressures NaN for the linear model)."""
     import numpy as np
 
-    t = tables()
     L = _lib.lib()
     m, integ, p = _case(model, integrator, params)
-    outs = (ctypes.c_double * len(t.outputs))()
-    status = ctypes.c_int()
-    err = ctypes.create_string_buffer(ERRLEN)
+    outs, status, err = _answer_buffers()
     n = ctypes.c_size_t()
     cap = 65536
     while True:
