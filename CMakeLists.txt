@@ -148,6 +148,9 @@ set(FPEG_PLOTDIR ${CMAKE_INSTALL_DATADIR}/fpeg/postproc)
 install(PROGRAMS ${CMAKE_SOURCE_DIR}/postproc/fpeg-plot DESTINATION ${FPEG_PLOTDIR})
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/postproc/fpegplot DESTINATION ${FPEG_PLOTDIR}
         FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+# the Python package over libfpeg.so (finds PREFIX/lib/libfpeg.so)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/postproc/fpeg DESTINATION ${FPEG_PLOTDIR}
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
 file(RELATIVE_PATH FPEG_PLOT_LINK "/${CMAKE_INSTALL_BINDIR}"
      "/${FPEG_PLOTDIR}/fpeg-plot")
 install(CODE "
