@@ -456,6 +456,19 @@ def read_measured(path):
                     aliases={"time": "t", "displacement": "x", "position": "x"})
 
 
+def turning_point_period(t, x, v):
+    """The period [s] of an fpeg trace's last cycle: fpeg writes each turning
+    point exactly (v = 0), and the run ends on the limit cycle, so the time
+    between its last two right turning points is the limit-cycle period.
+    None when the trace has fewer than two."""
+    t, x, v = (np.asarray(a, dtype=float) for a in (t, x, v))
+    tp = np.flatnonzero((v == 0.0) & (x > 0.0) & np.isfinite(t))
+    if tp.size < 2:
+        return None
+    period = float(t[tp[-1]] - t[tp[-2]])
+    return period if period > 0 and math.isfinite(period) else None
+
+
 def period_estimate(t, x, last=6):
     """Mean period [s] over the last `last` upward crossings of the mean,
     with hysteresis (robust to noise in measured data); None if fewer than

@@ -44,9 +44,21 @@ def _span(t):
 
 
 def frequency_text(trace_or_t, x=None):
-    t = trace_or_t if x is not None else trace_or_t["t"]
-    x = x if x is not None else trace_or_t["x"]
-    period = files.period_estimate(t, x)
+    """' (f = 21.37 Hz)': from the exact turning points (v = 0) of an fpeg
+    trace, whose last cycle is the limit cycle (the engine's restarts make
+    the earlier ones a transient), else estimated from the crossings of
+    measured data (a trace without v, or arrays t and x)."""
+    period = None
+    if x is None:
+        t, x = trace_or_t["t"], trace_or_t["x"]
+        try:
+            period = files.turning_point_period(t, x, trace_or_t["v"])
+        except (KeyError, ValueError):
+            period = None
+    else:
+        t = trace_or_t
+    if period is None:
+        period = files.period_estimate(t, x)
     return " (f = %.2f Hz)" % (1.0 / period) if period else ""
 
 
