@@ -54,7 +54,7 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
                                 int *rc, char *err, size_t errlen);
 /* The next good record: 1 with *index and *r filled, 0 at the end (a clean
  * end, a short record or a bad checksum: everything from there on is
- * dropped, and the next append overwrites it), or FPEG_JOURNAL_EIO. */
+ * dropped, and the next append overwrites it), or FPEG_EIO. */
 int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
                       char *err, size_t errlen);
 /* Bytes after the last good record that fpeg_journal_next gave up on. */
