@@ -6,6 +6,8 @@
 set -u
 BIN=${FPEG_BIN:?}
 PY=${FPEG_PYTHON:-/usr/bin/python3}
+TMP=${FPEG_TEST_TMP:-/tmp/fpeg_cli_messages}
+mkdir -p "$TMP"
 fail=0 pass=0
 ok() { pass=$((pass+1)); }
 bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
@@ -65,10 +67,10 @@ err=$("$BIN" run --set stroke=30mm --set p_intake=1.2bar --set T_intake=25degC -
 
 # 2.8: the table in display units, 6 significant digits, agreeing with --json;
 # --si prints SI with every digit, equal to --json
-"$BIN" run --set eta_comb=0.5 >"${FPEG_TEST_TMP:-/tmp}/table.txt"
-"$BIN" run --set eta_comb=0.5 --si >"${FPEG_TEST_TMP:-/tmp}/si.txt"
-"$BIN" run --set eta_comb=0.5 -j >"${FPEG_TEST_TMP:-/tmp}/run.json"
-"$PY" - "${FPEG_TEST_TMP:-/tmp}" <<'PYEOF' && ok || bad "table vs JSON"
+"$BIN" run --set eta_comb=0.5 >"$TMP/table.txt"
+"$BIN" run --set eta_comb=0.5 --si >"$TMP/si.txt"
+"$BIN" run --set eta_comb=0.5 -j >"$TMP/run.json"
+"$PY" - "$TMP" <<'PYEOF' && ok || bad "table vs JSON"
 import json, sys
 d = sys.argv[1]
 js = json.load(open(d + "/run.json"))

@@ -99,6 +99,9 @@ class Base(unittest.TestCase):
         return r
 
     def assertSameResult(self, got, want, rtol=1e-12, what=""):
+        # "message" is the CLI's explanation of a status that is not ok
+        # (with its command-line hints), not a result of the library.
+        want = {k: v for k, v in want.items() if k != "message"}
         self.assertEqual(set(got), set(want), what)
         for k, v in want.items():
             if isinstance(v, (int, float)) and not isinstance(v, bool) or v is None:
