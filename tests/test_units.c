@@ -201,8 +201,8 @@ static void test_display(void)
                                      1.2385e5),
                  "1.2385 bar") == 0,
           "%s", buf);
-    CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_NONE,
-                                     "eta_comb", 0.5),
+    CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_NONE, "eta_comb",
+                                     0.5),
                  "50 %") == 0,
           "%s", buf);
     CHECK(strcmp(fpeg_display_format(buf, sizeof buf, FPEG_DIM_POWER, NULL,
@@ -218,9 +218,65 @@ static void test_display(void)
           "kg is already the display unit");
 }
 
+/* Bare numbers implausible for their quantity warn; a unit, a plausible
+ * value or 0 never does (issue 13, 2.2). */
+static void test_plausible(void)
+{
+    char msg[160];
+    static const struct {
+        const char *text;
+        fpeg_dim dim;
+        const char *name, *want; /* want NULL: no warning */
+    } t[] = {
+        {"30", FPEG_DIM_LENGTH, "stroke", "stroke = 30 m; did you mean 30 mm?"},
+        {" 52.5 ", FPEG_DIM_LENGTH, "bore",
+         "bore = 52.5 m; did you mean 52.5 mm?"},
+        {"-36", FPEG_DIM_LENGTH, "x0", "x0 = -36 m; did you mean -36 mm?"},
+        {"1.2", FPEG_DIM_PRESSURE, "p_intake",
+         "p_intake = 1.2 Pa; did you mean 1.2 bar?"},
+        {"120", FPEG_DIM_PRESSURE, "p_intake",
+         "p_intake = 120 Pa; did you mean 120 kPa?"},
+        {"25", FPEG_DIM_TEMPERATURE, "T_intake",
+         "T_intake = 25 K; did you mean 25 degC?"},
+        {"5000", FPEG_DIM_MASS, "mass", "mass = 5000 kg; did you mean 5000 g?"},
+        {"44", FPEG_DIM_SPECIFIC_ENERGY, "lhv",
+         "lhv = 44 J/kg; did you mean 44 MJ/kg?"},
+        {"50", FPEG_DIM_NONE, "eta_comb", "eta_comb = 50; did you mean 50 %?"},
+        {"30", FPEG_DIM_LENGTH, NULL, "value = 30 m; did you mean 30 mm?"},
+        {"30 mm", FPEG_DIM_LENGTH, "stroke", NULL},
+        {"30m", FPEG_DIM_LENGTH, "stroke", NULL},
+        {"0.035", FPEG_DIM_LENGTH, "stroke", NULL},
+        {"1", FPEG_DIM_LENGTH, "stroke", NULL},
+        {"0", FPEG_DIM_PRESSURE, "dp_comb", NULL},
+        {"101325", FPEG_DIM_PRESSURE, "p_intake", NULL},
+        {"1.2bar", FPEG_DIM_PRESSURE, "p_intake", NULL},
+        {"298.15", FPEG_DIM_TEMPERATURE, "T_intake", NULL},
+        {"0.5", FPEG_DIM_NONE, "eta_comb", NULL},
+        {"50", FPEG_DIM_NONE, "afr", NULL},
+        {"30", FPEG_DIM_NONE, "compression_ratio", NULL},
+        {"2500", FPEG_DIM_DAMPING, "load", NULL},
+        {"abc", FPEG_DIM_LENGTH, "stroke", NULL},
+    };
+    for (size_t i = 0; i < sizeof t / sizeof t[0]; i++) {
+        int w = fpeg_unit_plausible(t[i].text, t[i].dim, t[i].name, msg,
+                                    sizeof msg);
+        if (t[i].want)
+            CHECK(w == 1 && strcmp(msg, t[i].want) == 0, "'%s': %d '%s'",
+                  t[i].text, w, msg);
+        else
+            CHECK(w == 0 && msg[0] == '\0', "'%s' warned: '%s'", t[i].text,
+                  msg);
+    }
+    CHECK(fpeg_unit_plausible(NULL, FPEG_DIM_LENGTH, "stroke", NULL, 0) == 0 &&
+              fpeg_unit_plausible("30", FPEG_DIM_LENGTH, "stroke", NULL, 0) ==
+                  1,
+          "NULL text and buffer");
+}
+
 int main(void)
 {
     test_display();
+    test_plausible();
     test_units_each();
     test_numbers_and_spaces();
     test_errors();
