@@ -447,6 +447,66 @@ static void test_acceleration(fpeg_model m, double eta, double load)
            fpeg_model_str(m), a.v[FPEG_OUT_cycles], b.v[FPEG_OUT_cycles]);
 }
 
+/* The secant on the return map, its one-cycle convergence test and the
+ * interpolation of the last two cycles: the default answer equals the one
+ * iterated to rtol 1e-13 (where neither shortcut applies before the defect
+ * is at rounding level), within 1e-9 in every smooth output and the peaks,
+ * across models and a high compression; it takes at most 6 cycles here; and
+ * a case that cannot converge in the cycles allowed still says so. */
+static void test_limit_cycle_secant(void)
+{
+    static const struct {
+        fpeg_model m;
+        double eta, load, p0, stroke, mass;
+    } cases[] = {{FPEG_MODEL_OTTO, 0.5, 395.0, 101325.0, 0.035, 5.0},
+                 /* cr_eff 40: a gap of 1 mm */
+                 {FPEG_MODEL_OTTO, 0.5, 300.0, 185000.0, 0.040, 3.8333},
+                 {FPEG_MODEL_IDEAL, 0.4385, 412.5, 101325.0, 0.035, 5.0},
+                 {FPEG_MODEL_REALGAS, 0.5, 395.0, 101325.0, 0.035, 5.0},
+                 {FPEG_MODEL_REALGAS, 0.7, 512.3, 143000.0, 0.0373, 4.2}};
+    static const int outs[] = {FPEG_OUT_f,      FPEG_OUT_amplitude,
+                               FPEG_OUT_x_tdc_l, FPEG_OUT_power,
+                               FPEG_OUT_efficiency, FPEG_OUT_p_max,
+                               FPEG_OUT_v_max,  FPEG_OUT_gap};
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        fpeg_params p;
+        proto(&p);
+        p.eta_comb = cases[i].eta;
+        p.load = cases[i].load;
+        p.p_intake = cases[i].p0;
+        p.stroke = cases[i].stroke;
+        p.mass = cases[i].mass;
+        fpeg_integrator in;
+        fpeg_integrator_default(&in);
+        fpeg_result a, b;
+        fpeg_run_case(cases[i].m, &in, &p, &a);
+        in.rtol = 1e-13;
+        fpeg_run_case(cases[i].m, &in, &p, &b);
+        CHECK(a.status == FPEG_STATUS_OK && b.status == FPEG_STATUS_OK,
+              "case %zu: statuses %s %s", i, fpeg_status_str(a.status),
+              fpeg_status_str(b.status));
+        for (size_t k = 0; k < sizeof outs / sizeof *outs; k++)
+            CHECK(fpeg_test_rel(a.v[outs[k]], b.v[outs[k]]) < 1e-9,
+                  "case %zu %s: %s = %.15g at rtol 1e-10, %.15g at 1e-13", i,
+                  fpeg_model_str(cases[i].m),
+                  fpeg_output_info_get(outs[k])->name, a.v[outs[k]],
+                  b.v[outs[k]]);
+        CHECK(fpeg_test_rel(a.w_gas, a.e_load + a.e_visc) < 1e-6,
+              "case %zu: energy balance %.3g", i,
+              fpeg_test_rel(a.w_gas, a.e_load + a.e_visc));
+        CHECK(a.v[FPEG_OUT_cycles] <= 6 &&
+                  a.v[FPEG_OUT_cycles] <= b.v[FPEG_OUT_cycles],
+              "case %zu: %g cycles (rtol 1e-13: %g)", i, a.v[FPEG_OUT_cycles],
+              b.v[FPEG_OUT_cycles]);
+        in.rtol = 1e-10;
+        in.max_cycles = 3;
+        fpeg_run_case(cases[i].m, &in, &p, &a);
+        CHECK(a.status == FPEG_STATUS_NOT_CONVERGED,
+              "case %zu: 3 cycles allowed: status %s", i,
+              fpeg_status_str(a.status));
+    }
+}
+
 /* ------------------------------------------------ robustness: no crashes */
 
 static void test_statuses_never_crash(void)
@@ -557,6 +617,7 @@ int main(void)
     test_small_amplitude();
     test_acceleration(FPEG_MODEL_IDEAL, 0.3, 300.0);
     test_acceleration(FPEG_MODEL_OTTO, 0.3817, 250.0);
+    test_limit_cycle_secant();
     test_statuses_never_crash();
     test_lane_independence();
     return fpeg_test_finish("test_models");
