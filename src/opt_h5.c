@@ -18,12 +18,6 @@
 
 #include "h5util.h"
 
-#define FPEG_X(id, num, name) " " name
-static const char fpeg_opt_h5_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
-#undef FPEG_X
-#define FPEG_X(id, num, name) num,
-static const signed char fpeg_opt_h5_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
-#undef FPEG_X
 static const signed char fpeg_opt_h5_feas_values[] = {0, 1};
 
 static const char *fpeg_opt_h5_var_name(const fpeg_opt_result *r, int j)
@@ -70,7 +64,7 @@ static int fpeg_opt_h5_root(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r,
     rc |= fpeg_h5u_attr_double(u, f, "max_time", o->max_time);
     if (!r->found)
         rc |= fpeg_h5u_attr_str(u, f, "failure", r->failure);
-    return rc ? -1 : 0;
+    return rc ? FPEG_EIO : 0;
 }
 
 /* Attaches `eval` to ds and closes it. */
@@ -121,7 +115,7 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
     int rc = -1, j;
 
     if (!idx || !col) {
-        fpeg_h5u_failf(u, "out of memory");
+        fpeg_h5u_failf(u, FPEG_ENOMEM, "out of memory");
         goto done;
     }
     for (i = 0; i < n; i++)
@@ -176,11 +170,7 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
     if (fpeg_opt_h5_var(u, f, scale, "status", H5T_STD_I8LE, H5T_NATIVE_SCHAR,
                         n, e->status, NULL, "case status", &ds) < 0)
         goto done;
-    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
-                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
-                            fpeg_opt_h5_flag_values) < 0 ||
-        fpeg_h5u_attr_str(u, ds, "flag_meanings",
-                          fpeg_opt_h5_flag_meanings + 1) < 0 ||
+    if (fpeg_h5u_status_flags(u, ds) < 0 ||
         fpeg_opt_h5_finish(u, ds, scale, "status") < 0)
         goto done;
     for (j = 0; j < o->ncons; j++) {
@@ -252,25 +242,21 @@ static int fpeg_opt_h5_design(fpeg_h5u *u, hid_t f, const char *gname,
     rc |= fpeg_h5u_attr_int(u, g, "eval", (int)r->best_eval);
     if (H5Gclose(g) < 0 && rc == 0)
         rc = fpeg_h5u_fail(u, "H5Gclose", gname);
-    return rc ? -1 : 0;
+    return rc ? FPEG_EIO : 0;
 }
 
 int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
                       const fpeg_h5_meta *meta, char *err, size_t errlen)
 {
     fpeg_h5u u;
-    char *tmp = NULL;
+    fpeg_fileio_tmp tmp;
     hid_t f = -1;
-    int rc = -1;
     fpeg_h5u_begin(&u, path, err, errlen);
     if (!path || !path[0] || !r) {
-        fpeg_h5u_failf(&u, "no output path or result given");
+        fpeg_h5u_failf(&u, FPEG_EINVAL, "no output path or result given");
         goto done;
     }
-    tmp = fpeg_h5u_tmp_path(&u, path);
-    if (!tmp)
-        goto done;
-    f = fpeg_h5u_create(&u, tmp);
+    f = fpeg_h5u_create(&u, &tmp, path);
     if (f < 0)
         goto done;
     if (fpeg_opt_h5_root(&u, f, r, meta) < 0 ||
@@ -279,12 +265,11 @@ int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
          (fpeg_opt_h5_design(&u, f, "best", r, &r->best, r->best_steps) < 0 ||
           fpeg_opt_h5_design(&u, f, "best_refined", r, &r->refined,
                              r->refine_steps) < 0))) {
-        fpeg_h5u_discard(f, tmp);
+        fpeg_h5u_discard(f, &tmp);
         goto done;
     }
-    rc = fpeg_h5u_commit(&u, f, tmp, path);
+    fpeg_h5u_commit(&u, f, &tmp);
 done:
     fpeg_h5u_end(&u);
-    free(tmp);
-    return rc;
+    return u.code;
 }
