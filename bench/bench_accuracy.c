@@ -90,17 +90,17 @@ int main(int argc, char **argv)
             p.eta_comb = eta[c];
             p.min_clearance = 0.0;
             fpeg_integrator_default(&in);
-            in.split = cfg[k].split;
+            unsigned diag = cfg[k].split ? 0u : FPEG_DIAG_NO_SPLIT;
             in.time_transform = cfg[k].tt;
             in.adapt_steps = cfg[k].adapt;
             in.rtol = 1e-13;
             in.steps_per_cycle = 25600;
-            fpeg_run_case(m, &in, &p, &ref);
+            fpeg_run_case_diag(m, &in, diag, &p, &ref, NULL, NULL);
             printf("| %g | %.4g |", crs[c], eta[c]);
             double prev = NAN, last = NAN;
             for (size_t s = 0; s < sizeof steps / sizeof *steps; s++) {
                 in.steps_per_cycle = steps[s];
-                fpeg_run_case(m, &in, &p, &r);
+                fpeg_run_case_diag(m, &in, diag, &p, &r, NULL, NULL);
                 double e = r.status == FPEG_STATUS_OK ? err_of(&r, &ref) : NAN;
                 prev = last;
                 last = e;

@@ -22,8 +22,15 @@
 
 #define FPEG_JOURNAL_MAGIC "FPEGJRNL"
 #define FPEG_JOURNAL_BOM   0x01020304u
-/* Fixed part of the header, up to and including the note length. */
-#define FPEG_JOURNAL_FIXED 252u
+/* Bytes of the integrator settings on disk (FPEG_INTEGRATOR_LIST: 32-bit
+ * integers, 64-bit doubles). */
+#define FPEG_JSIZE_INT    4u
+#define FPEG_JSIZE_DOUBLE 8u
+#define FPEG_JSIZE_X(type, field) +FPEG_JSIZE_##type
+#define FPEG_JOURNAL_INTEG_BYTES (0u FPEG_INTEGRATOR_LIST(FPEG_JSIZE_X))
+/* Fixed part of the header, up to and including the note length: 204
+ * bytes besides the integrator settings. */
+#define FPEG_JOURNAL_FIXED (204u + FPEG_JOURNAL_INTEG_BYTES)
 /* Records read or written per system call. */
 #define FPEG_JOURNAL_CHUNK 256u
 

@@ -17,9 +17,7 @@
 #include "fpeg/engine.h"
 #include "fpeg/error.h"
 
-#define FPEG_JOURNAL_VERSION                                                   \
-    2 /* 2: integrator in FPEG_INTEGRATOR_LIST order                           \
-       */
+#define FPEG_JOURNAL_VERSION 3 /* 3: no test-only integrator switches */
 #define FPEG_JOURNAL_TIME_LEN 32 /* "2024-05-01T12:00:00Z" and the NUL */
 #define FPEG_JOURNAL_NOTE_MAX 4096
 

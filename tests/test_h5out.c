@@ -64,9 +64,7 @@ static void fixture_integrator(fpeg_integrator *in)
     in->max_cycles = 4000;
     in->t_max = 0.0;
     in->accelerate = 1;
-    in->split = 1;
     in->time_transform = 1;
-    in->paper_sign = 0;
     in->gamma_constant = 0;
 }
 

@@ -204,16 +204,16 @@ static void test_order(fpeg_model m, double eta, int time_transform)
      * firing at the step end: the order collapses and the error stays
      * orders of magnitude above the split version's. */
     fpeg_integrator ns = in;
-    ns.split = 0;
+    const unsigned nosplit = FPEG_DIAG_NO_SPLIT;
     ns.accelerate = 0;
     ns.rtol = 1e-3;
     fpeg_result n1, n2, n3;
     ns.steps_per_cycle = 240;
-    fpeg_run_case(m, &ns, &p, &n1);
+    fpeg_run_case_diag(m, &ns, nosplit, &p, &n1, NULL, NULL);
     ns.steps_per_cycle = 480;
-    fpeg_run_case(m, &ns, &p, &n2);
+    fpeg_run_case_diag(m, &ns, nosplit, &p, &n2, NULL, NULL);
     ns.steps_per_cycle = 960;
-    fpeg_run_case(m, &ns, &p, &n3);
+    fpeg_run_case_diag(m, &ns, nosplit, &p, &n3, NULL, NULL);
     /* the split version at half the steps of each no-split run */
     fpeg_result s1 = r2, s2, s3;
     in.steps_per_cycle = 240;
@@ -321,9 +321,9 @@ static void test_firing_rule(void)
 
     fpeg_integrator in;
     fpeg_integrator_default(&in);
-    in.paper_sign = 1;
     fpeg_result rp;
-    fpeg_run_case(FPEG_MODEL_IDEAL, &in, &p, &rp);
+    fpeg_run_case_diag(FPEG_MODEL_IDEAL, &in, FPEG_DIAG_PAPER_SIGN, &p, &rp,
+                       NULL, NULL);
     CHECK(rp.status == FPEG_STATUS_STALLED,
           "paper's Eq. 4-5 sign: status %s, expected stalled",
           fpeg_status_str(rp.status));

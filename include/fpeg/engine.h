@@ -114,12 +114,10 @@ typedef struct {
     double rtol;         /* limit-cycle convergence tolerance */
     int max_cycles;      /* not_converged beyond this */
     double t_max;        /* [s]; <= 0 means 2000 / f_n */
-    int accelerate;      /* Steffensen on the turning-point return map */
-    int split;           /* locate turning points inside the step (keep 1) */
+    int accelerate;      /* secant (Steffensen) on the turning-point return map */
     int time_transform;  /* dt/ds = 1 - (x/Ls)^2 concentrates steps near TDC */
     int adapt_steps;     /* scale steps with the achieved compression ratio,
                           * max(1, sqrt(cr_eff / 6)), set after cycle one */
-    int paper_sign;      /* test only: the paper's Eq. 4-5 firing sign */
     int gamma_constant;  /* realgas only: hold cp constant (equals otto) */
 } fpeg_integrator;
 
@@ -132,10 +130,8 @@ typedef struct {
     X(INT, max_cycles)                                                         \
     X(DOUBLE, t_max)                                                           \
     X(INT, accelerate)                                                         \
-    X(INT, split)                                                              \
     X(INT, time_transform)                                                     \
     X(INT, adapt_steps)                                                        \
-    X(INT, paper_sign)                                                         \
     X(INT, gamma_constant)
 
 void fpeg_integrator_default(fpeg_integrator *in);
@@ -181,11 +177,29 @@ void fpeg_lanes_set_trace(fpeg_lanes *L, int on);
 fpeg_status fpeg_run_case(fpeg_model model, const fpeg_integrator *in,
                           const fpeg_params *p, fpeg_result *r);
 
+/* Diagnostic switches of the engine, for the accuracy study and tests only:
+ * they make it worse on purpose, so they are no integrator setting and never
+ * reach sweeps, journals or output files. */
+enum {
+    /* switch the firing at the step end, as a plain fixed step does,
+     * instead of at the located turning point (no acceleration then) */
+    FPEG_DIAG_NO_SPLIT = 1,
+    /* the paper's Eq. 4-5 firing sign (combustion in the compressing
+     * cylinder), which brakes the rod */
+    FPEG_DIAG_PAPER_SIGN = 2
+};
+/* Sets a lane set's diagnostic switches (FPEG_DIAG_* bits; default 0). */
+void fpeg_lanes_set_diagnostics(fpeg_lanes *L, unsigned flags);
+
 /* A run that records the trajectory of lane 0 through a callback per step. */
 typedef int (*fpeg_trace_fn)(void *user, const double row[5]);
 fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
                                  const fpeg_params *p, fpeg_result *r,
                                  fpeg_trace_fn fn, void *user);
+/* The same with diagnostic switches (FPEG_DIAG_*); fn may be NULL. */
+fpeg_status fpeg_run_case_diag(fpeg_model model, const fpeg_integrator *in,
+                               unsigned diag, const fpeg_params *p,
+                               fpeg_result *r, fpeg_trace_fn fn, void *user);
 
 /* Many cases over OpenMP threads (threads <= 0: the OpenMP default).
  * results[i] belongs to cases[i]; identical for any thread count.  Returns

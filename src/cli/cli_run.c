@@ -105,6 +105,7 @@ int fpeg_cli_run(int argc, char **argv)
     char err[512];
     fpeg_params_default(&p);
     fpeg_integrator_default(&in);
+    unsigned diag = 0; /* --no-split, --paper-sign: diagnostics (hidden) */
     optind = 1;
     opterr = 0;
     int c;
@@ -188,10 +189,10 @@ int fpeg_cli_run(int argc, char **argv)
             }
             break;
         case 7:
-            in.split = 0;
+            diag |= FPEG_DIAG_NO_SPLIT;
             break;
         case 8:
-            in.paper_sign = 1;
+            diag |= FPEG_DIAG_PAPER_SIGN;
             break;
         case ':':
             fprintf(stderr, "fpeg: run: option '%s' requires an argument\n",
@@ -246,7 +247,7 @@ int fpeg_cli_run(int argc, char **argv)
                     fpeg_param_value(&resolved, (fpeg_param_id)i));
         fprintf(t.f, "\n# steps_per_cycle: %d\nt,x,v,p_l,p_r\n",
                 in.steps_per_cycle);
-        fpeg_run_case_traced(model, &in, &p, &r, trace_row, &t);
+        fpeg_run_case_diag(model, &in, diag, &p, &r, trace_row, &t);
         fprintf(t.f, "# status: %s\n", fpeg_status_str(r.status));
         if (fclose(t.f) != 0) {
             fprintf(stderr, "fpeg: run: cannot write trace '%s': %s\n", tmp.tmp,
@@ -259,7 +260,7 @@ int fpeg_cli_run(int argc, char **argv)
             return FPEG_EXIT_FAIL;
         }
     } else {
-        fpeg_run_case(model, &in, &p, &r);
+        fpeg_run_case_diag(model, &in, diag, &p, &r, NULL, NULL);
     }
     if (json) {
         fpeg_cli_json_result(stdout, model, &r, "");

@@ -26,7 +26,7 @@ static fpeg_status fire(fpeg_lanes *L, int l, double *y, int side)
         return FPEG_STATUS_OK;
     /* The paper's Eq. 4-5 (test only): combustion in the compressing
      * cylinder, i.e. the one whose term switches on is the far one. */
-    int burn = L->in.paper_sign ? -side : side;
+    int burn = (L->diag & FPEG_DIAG_PAPER_SIGN) ? -side : side;
     fpeg_status st = L->type->fire(L, l, y, side, burn);
     if (st != FPEG_STATUS_OK)
         return st;
@@ -267,7 +267,7 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
      * turning point is a function of x alone, so period and left turning
      * point repeat too).  Otherwise (no acceleration, or no such map) the
      * period and both turning points must agree over consecutive cycles. */
-    int use_map = L->in.accelerate && L->in.split && !closed &&
+    int use_map = L->in.accelerate && fpeg_lanes_split(L) && !closed &&
                   !(fpeg_lanes_flags(L) & FPEG_MT_NO_RETURN_MAP);
     double z = c->y_start[Y_x], fz = xr - z;
     if (use_map) {
@@ -341,7 +341,7 @@ void fpeg_cycle_turning_point(fpeg_lanes *L, int l, double *y, double xtp,
     fpeg_lane_ctl *c = &L->ctl[l];
     int side = c->dir; /* moving right: the right turning point */
     double ls = L->ls[l];
-    if (L->in.split)
+    if (fpeg_lanes_split(L))
         y[Y_v] = 0.0;
     if (c->steps_half < FPEG_MIN_HALF_STEPS && c->cycles > 0) {
         fpeg_lane_put(L, l, y);

@@ -115,6 +115,7 @@ struct fpeg_lanes {
     int variant;                    /* -1 until the first case is loaded */
     fpeg_integrator in;
     int trace; /* someone watches: closed-form models integrate too */
+    unsigned diag; /* FPEG_DIAG_* switches */
     fpeg_lane_ctl ctl[W];
 };
 

@@ -55,7 +55,7 @@ double fpeg_event_turning_point(const fpeg_lanes *L, int l, double *y,
     fpeg_lane_get_old(L, l, y0, k0);
     double th =
         hermite_root(y0[Y_v], h * k0[Y_v], L->y[Y_v][l], h * L->k1[Y_v][l], 0);
-    if (!L->in.split) {
+    if (!fpeg_lanes_split(L)) {
         /* Test-only: the firing switches at the step end, as a plain fixed
          * step would; the turning point is interpolated for the outputs. */
         double t2 = th * th, t3 = t2 * th;

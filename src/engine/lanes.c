@@ -149,7 +149,7 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
             fpeg_lane_finish(L, l, FPEG_STATUS_NONFINITE);
             return;
         }
-        if (L->in.split)
+        if (fpeg_lanes_split(L))
             L->s[l] -= (1.0 - th) * L->h[l];
         fpeg_cycle_turning_point(L, l, y, xtp, ttp);
         return;
@@ -421,4 +421,9 @@ void fpeg_lanes_probe(const fpeg_lanes *L, int lane, double out[5])
 void fpeg_lanes_set_trace(fpeg_lanes *L, int on)
 {
     L->trace = on != 0;
+}
+
+void fpeg_lanes_set_diagnostics(fpeg_lanes *L, unsigned flags)
+{
+    L->diag = flags;
 }

@@ -54,6 +54,13 @@ static inline double fpeg_lanes_steps(const fpeg_lanes *L)
     return L->in.steps_per_cycle * (f > 0.0 ? f : 1.0);
 }
 
+/* Turning points located inside the step (always, but for the
+ * FPEG_DIAG_NO_SPLIT diagnostic). */
+static inline int fpeg_lanes_split(const fpeg_lanes *L)
+{
+    return !(L->diag & FPEG_DIAG_NO_SPLIT);
+}
+
 /* Disarms lane l's switching event. */
 static inline void fpeg_lane_disarm(fpeg_lanes *L, int l)
 {

@@ -20,10 +20,8 @@ void fpeg_integrator_default(fpeg_integrator *in)
     in->max_cycles = 1000;
     in->t_max = 0.0;
     in->accelerate = 1;
-    in->split = 1;
     in->time_transform = 1;
     in->adapt_steps = 1;
-    in->paper_sign = 0;
     in->gamma_constant = 0;
 }
 
@@ -52,15 +50,16 @@ int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen)
     return 0;
 }
 
-fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
-                                 const fpeg_params *p, fpeg_result *r,
-                                 fpeg_trace_fn fn, void *user)
+fpeg_status fpeg_run_case_diag(fpeg_model model, const fpeg_integrator *in,
+                               unsigned diag, const fpeg_params *p,
+                               fpeg_result *r, fpeg_trace_fn fn, void *user)
 {
     fpeg_lanes *L = fpeg_lanes_create(model, in);
     if (!L) {
         fpeg_result_clear(r);
         return r->status;
     }
+    fpeg_lanes_set_diagnostics(L, diag);
     /* A closed-form model's outputs need no integration; its transient is
      * only integrated when someone watches it (the paper's Fig. 4). */
     fpeg_lanes_set_trace(L, fn != NULL);
@@ -83,6 +82,13 @@ fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
     fpeg_lanes_harvest(L, NULL, r);
     fpeg_lanes_destroy(L);
     return r->status;
+}
+
+fpeg_status fpeg_run_case_traced(fpeg_model model, const fpeg_integrator *in,
+                                 const fpeg_params *p, fpeg_result *r,
+                                 fpeg_trace_fn fn, void *user)
+{
+    return fpeg_run_case_diag(model, in, 0, p, r, fn, user);
 }
 
 fpeg_status fpeg_run_case(fpeg_model model, const fpeg_integrator *in,
