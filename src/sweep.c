@@ -79,14 +79,6 @@ static char *fpeg_strdup(const char *s)
     return d;
 }
 
-static void fpeg_result_blank(fpeg_result *r)
-{
-    for (int k = 0; k < FPEG_OUT_COUNT; k++)
-        r->v[k] = NAN;
-    r->status = FPEG_STATUS_INVALID;
-    r->w_gas = r->e_load = r->e_visc = r->q_added = r->u_scav = NAN;
-}
-
 fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
                               char *err, size_t errlen)
 {
@@ -120,7 +112,7 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
     strcpy(w->journal_path, out_path);
     strcat(w->journal_path, ".partial");
     for (size_t i = 0; i < n; i++)
-        fpeg_result_blank(&w->results[i]);
+        fpeg_result_clear(&w->results[i]);
 
     fpeg_journal_info *in = &w->info;
     snprintf(in->spec_sha256, sizeof in->spec_sha256, "%s", spec->sha256);
@@ -297,7 +289,7 @@ fail:
     for (size_t i = 0; i < w->n; i++)
         if (w->done[i]) {
             w->done[i] = 0;
-            fpeg_result_blank(&w->results[i]);
+            fpeg_result_clear(&w->results[i]);
         }
     w->ndone = 0;
     return rc;
