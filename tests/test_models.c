@@ -600,6 +600,59 @@ static void test_lane_independence(void)
     CHECK(r1[5].status == FPEG_STATUS_INVALID, "invalid case status");
 }
 
+/* A lane's next case owes nothing to its previous one: cases that end while
+ * they are loaded (x0 past the collision limit, a numerical breakdown at
+ * once) and cases that run, loaded into a used lane, give exactly what they
+ * give alone, every output and status (issue 14: t_conv once came from the
+ * lane's previous case). */
+static void test_lane_reuse(void)
+{
+    fpeg_params run, ends[3];
+    proto(&run);
+    run.eta_comb = 0.437;
+    for (int k = 0; k < 3; k++)
+        proto(&ends[k]);
+    ends[0].x0 = 0.0349;          /* past stroke - min_clearance */
+    ends[1].clearance = 0.0001;   /* clearance below min_clearance */
+    ends[1].x0 = 0.0;
+    ends[2].mass = 1e-30;         /* h = 1/(f_n N) underflows to 0 */
+    fpeg_integrator in;
+    fpeg_integrator_default(&in);
+    for (int model = FPEG_MODEL_IDEAL; model < FPEG_MODEL_COUNT; model++) {
+        fpeg_lanes *L = fpeg_lanes_create((fpeg_model)model, &in);
+        for (int k = 0; k < 3; k++) {
+            fpeg_result a, b, alone;
+            int64_t tag;
+            /* run a case to its end in lane 0, then reuse the lane */
+            fpeg_lanes_load(L, &run, 1);
+            while (fpeg_lanes_step(L) == 0)
+                ;
+            fpeg_lanes_harvest(L, &tag, &a);
+            fpeg_lanes_load(L, &ends[k], 2);
+            while (fpeg_lanes_busy(L) && fpeg_lanes_step(L) == 0)
+                ;
+            fpeg_lanes_harvest(L, &tag, &b);
+            fpeg_run_case((fpeg_model)model, &in, &ends[k], &alone);
+            CHECK(memcmp(b.v, alone.v, sizeof b.v) == 0 &&
+                      b.status == alone.status,
+                  "%s case %d after a run: t_conv %g vs %g alone, status %s "
+                  "vs %s",
+                  fpeg_model_str((fpeg_model)model), k, b.v[FPEG_OUT_t_conv],
+                  alone.v[FPEG_OUT_t_conv], fpeg_status_str(b.status),
+                  fpeg_status_str(alone.status));
+            /* and the running case after it */
+            fpeg_lanes_load(L, &run, 3);
+            while (fpeg_lanes_step(L) == 0)
+                ;
+            fpeg_lanes_harvest(L, &tag, &b);
+            CHECK(memcmp(a.v, b.v, sizeof a.v) == 0 && a.status == b.status,
+                  "%s: the running case differs after case %d",
+                  fpeg_model_str((fpeg_model)model), k);
+        }
+        fpeg_lanes_destroy(L);
+    }
+}
+
 int main(void)
 {
     test_linear_prototype();
@@ -620,5 +673,6 @@ int main(void)
     test_limit_cycle_secant();
     test_statuses_never_crash();
     test_lane_independence();
+    test_lane_reuse();
     return fpeg_test_finish("test_models");
 }
