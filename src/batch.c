@@ -39,7 +39,7 @@ static size_t *variant_order(const fpeg_model_type *t,
         goto out;
     }
     for (size_t i = 0; i < n; i++) {
-        var[i] = fpeg_model_variant(t, &cases[i], in);
+        var[i] = fpeg_model_variant_raw(t, &cases[i], in);
         count[var[i] + 1]++;
         mixed |= var[i] != var[0];
     }

@@ -196,13 +196,15 @@ static int fpeg_check_sign(const fpeg_params *p, fpeg_param_id id,
 {
     double v = fpeg_param_value(p, id);
     char ub[16];
-    const char *u = fpeg_unit_suffix(id, ub, sizeof ub);
+    /* the unit is formatted only for a message: this runs for every case */
     if (rule == FPEG_RULE_POSITIVE && !(v > 0.0))
         return fpeg_fail(err, errlen, "%s must be positive (got %g%s)",
-                         fpeg_param_table[id].name, v, u);
+                         fpeg_param_table[id].name, v,
+                         fpeg_unit_suffix(id, ub, sizeof ub));
     if (rule == FPEG_RULE_NONNEG && !(v >= 0.0))
         return fpeg_fail(err, errlen, "%s must not be negative (got %g%s)",
-                         fpeg_param_table[id].name, v, u);
+                         fpeg_param_table[id].name, v,
+                         fpeg_unit_suffix(id, ub, sizeof ub));
     return 0;
 }
 

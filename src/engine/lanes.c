@@ -231,11 +231,11 @@ int fpeg_lanes_busy(const fpeg_lanes *L)
 
 int fpeg_lanes_variant(const fpeg_lanes *L, const fpeg_params *p)
 {
-    return fpeg_model_variant(L->type, p, &L->in);
+    return fpeg_model_variant_raw(L->type, p, &L->in);
 }
 
-/* Sets up lane l for the resolved case in its control block: the common
- * coefficients, then the model's.  Returns 0 when the case is to be
+/* Sets up lane l for the resolved case in its control block (c->p, c->d):
+ * the common coefficients, then the model's.  Returns 0 when the case is to be
  * integrated, 1 when it finished at load. */
 static int lane_setup(fpeg_lanes *L, int l)
 {
@@ -243,7 +243,6 @@ static int lane_setup(fpeg_lanes *L, int l)
     const fpeg_params *p = &c->p;
     fpeg_derived *d = &c->d;
     int closed = fpeg_lanes_closed_form(L);
-    fpeg_derived_compute(p, d);
     c->res.v[FPEG_OUT_f_n] = d->f_n;
     c->res.v[FPEG_OUT_f_air] = d->f_air;
     c->res.v[FPEG_OUT_f_d] = d->f_d;
@@ -320,9 +319,20 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
             break;
     if (l == W)
         return -1;
-    /* All lanes of a set run one kernel: the first case of an empty set
-     * picks the variant, a case of another variant waits for its own set. */
-    int v = fpeg_lanes_variant(L, pin);
+    /* Resolve first: the kernel variant depends on the resolved case.  All
+     * lanes of a set run one kernel: the first case of an empty set picks
+     * the variant, a case of another variant waits for its own set (a case
+     * that does not resolve ends at load, in any set). */
+    fpeg_params q = *pin;
+    fpeg_derived d;
+    char err[256];
+    int valid = fpeg_params_resolve(&q, err, sizeof err) == 0 &&
+                !(L->type->check && L->type->check(&q, err, sizeof err) != 0);
+    int v = L->variant >= 0 ? L->variant : 0;
+    if (valid) {
+        fpeg_derived_compute(&q, &d);
+        v = fpeg_model_variant(L->type, &q, &d, &L->in);
+    }
     if (fpeg_lanes_busy(L) == 0) {
         L->variant = v;
         L->kern = &L->type->kernels[v];
@@ -333,7 +343,9 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     memset(c, 0, sizeof *c);
     c->busy = 1;
     c->tag = tag;
-    c->p = *pin;
+    c->p = valid ? q : *pin;
+    if (valid)
+        c->d = d;
     fpeg_result_clear(&c->res);
     /* Nothing of the lane's previous case may reach this one's outputs. */
     for (int j = 0; j < NY; j++)
@@ -341,9 +353,7 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     L->tlast[l] = 0.0;
     L->dirv[l] = 1.0;
     fpeg_lane_disarm(L, l);
-    char err[256];
-    if (fpeg_params_resolve(&c->p, err, sizeof err) != 0 ||
-        (L->type->check && L->type->check(&c->p, err, sizeof err) != 0)) {
+    if (!valid) {
         fpeg_lane_finish(L, l, FPEG_STATUS_INVALID);
         return l;
     }

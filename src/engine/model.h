@@ -57,10 +57,11 @@ typedef struct fpeg_model_type {
     const int *own_outputs;
     /* Kernels, one per variant: a variant is a compile-time specialisation
      * (a sub-model choice) that all lanes of a set share.  variant() picks
-     * it for a case (NULL: always 0). */
+     * it for a resolved case and its derived quantities (NULL: always 0). */
     int nkernels;
     const fpeg_kernel *kernels;
-    int (*variant)(const fpeg_params *p, const fpeg_integrator *in);
+    int (*variant)(const fpeg_params *p, const fpeg_derived *d,
+                   const fpeg_integrator *in);
     /* Model checks beyond fpeg_params_resolve (NULL: none): 0, or -1 with a
      * message naming the parameter. */
     int (*check)(const fpeg_params *p, char *err, size_t errlen);
@@ -92,8 +93,13 @@ typedef struct fpeg_model_type {
 
 /* The type of a model (NULL for an unknown one). */
 const fpeg_model_type *fpeg_model_type_get(fpeg_model m);
-/* The kernel variant (0 .. nkernels-1) that case p needs. */
+/* The kernel variant (0 .. nkernels-1) that the resolved case p (derived
+ * quantities d) needs. */
 int fpeg_model_variant(const fpeg_model_type *t, const fpeg_params *p,
-                       const fpeg_integrator *in);
+                       const fpeg_derived *d, const fpeg_integrator *in);
+/* The same for an unresolved case (0 for one that does not resolve: it ends
+ * at load as invalid in any set). */
+int fpeg_model_variant_raw(const fpeg_model_type *t, const fpeg_params *p,
+                           const fpeg_integrator *in);
 
 #endif

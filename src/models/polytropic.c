@@ -75,16 +75,13 @@ const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS] = {
  * closed form, bench/RESULTS.md): such engines keep the closed form. */
 #define POLY_STATE_MAX_ZETA 0.9
 
-int fpeg_poly_variant(const fpeg_params *p, const fpeg_integrator *in)
+int fpeg_poly_variant(const fpeg_params *p, const fpeg_derived *d,
+                      const fpeg_integrator *in)
 {
+    (void)p;
     if (!in->time_transform)
         return POLY_V_CLOSED;
-    fpeg_params q = *p;
-    fpeg_derived d;
-    if (fpeg_params_resolve(&q, NULL, 0) != 0)
-        return POLY_V_STATE; /* invalid: ends at load either way */
-    fpeg_derived_compute(&q, &d);
-    return d.zeta > POLY_STATE_MAX_ZETA ? POLY_V_CLOSED : POLY_V_STATE;
+    return d->zeta > POLY_STATE_MAX_ZETA ? POLY_V_CLOSED : POLY_V_STATE;
 }
 
 fpeg_status fpeg_poly_load(fpeg_lanes *L, int l)

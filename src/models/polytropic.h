@@ -19,7 +19,8 @@
  * states (the default), or the closed form in physical time. */
 #define FPEG_POLY_NKERNELS 2
 extern const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS];
-int fpeg_poly_variant(const fpeg_params *p, const fpeg_integrator *in);
+int fpeg_poly_variant(const fpeg_params *p, const fpeg_derived *d,
+                      const fpeg_integrator *in);
 
 fpeg_status fpeg_poly_load(fpeg_lanes *L, int l);
 void fpeg_poly_pressures(const fpeg_lanes *L, int l, const double *y,

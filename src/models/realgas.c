@@ -61,9 +61,10 @@ static const fpeg_kernel rg_kernels[] = {
     [RG_CONSTANT] = FPEG_KERNEL_ENTRY(rg_constant),
 };
 
-static int rg_variant(const fpeg_params *p, const fpeg_integrator *in)
+static int rg_variant(const fpeg_params *p, const fpeg_derived *d,
+                      const fpeg_integrator *in)
 {
-    (void)p;
+    (void)p, (void)d;
     return in->gamma_constant ? RG_CONSTANT : RG_NASA;
 }
 

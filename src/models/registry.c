@@ -21,10 +21,23 @@ const fpeg_model_type *fpeg_model_type_get(fpeg_model m)
 }
 
 int fpeg_model_variant(const fpeg_model_type *t, const fpeg_params *p,
-                       const fpeg_integrator *in)
+                       const fpeg_derived *d, const fpeg_integrator *in)
 {
-    int v = t->variant ? t->variant(p, in) : 0;
+    int v = t->variant ? t->variant(p, d, in) : 0;
     return v >= 0 && v < t->nkernels ? v : 0;
+}
+
+int fpeg_model_variant_raw(const fpeg_model_type *t, const fpeg_params *p,
+                           const fpeg_integrator *in)
+{
+    if (!t->variant || t->nkernels <= 1)
+        return 0;
+    fpeg_params q = *p;
+    fpeg_derived d;
+    if (fpeg_params_resolve(&q, NULL, 0) != 0)
+        return 0;
+    fpeg_derived_compute(&q, &d);
+    return fpeg_model_variant(t, &q, &d, in);
 }
 
 /* Outputs some model defines for itself; the others are common to all. */
