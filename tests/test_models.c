@@ -204,16 +204,16 @@ static void test_order(fpeg_model m, double eta, int time_transform)
      * firing at the step end: the order collapses and the error stays
      * orders of magnitude above the split version's. */
     fpeg_integrator ns = in;
-    ns.split = 0;
+    const unsigned nosplit = FPEG_DIAG_NO_SPLIT;
     ns.accelerate = 0;
     ns.rtol = 1e-3;
     fpeg_result n1, n2, n3;
     ns.steps_per_cycle = 240;
-    fpeg_run_case(m, &ns, &p, &n1);
+    fpeg_run_case_diag(m, &ns, nosplit, &p, &n1, NULL, NULL);
     ns.steps_per_cycle = 480;
-    fpeg_run_case(m, &ns, &p, &n2);
+    fpeg_run_case_diag(m, &ns, nosplit, &p, &n2, NULL, NULL);
     ns.steps_per_cycle = 960;
-    fpeg_run_case(m, &ns, &p, &n3);
+    fpeg_run_case_diag(m, &ns, nosplit, &p, &n3, NULL, NULL);
     /* the split version at half the steps of each no-split run */
     fpeg_result s1 = r2, s2, s3;
     in.steps_per_cycle = 240;
@@ -321,9 +321,9 @@ static void test_firing_rule(void)
 
     fpeg_integrator in;
     fpeg_integrator_default(&in);
-    in.paper_sign = 1;
     fpeg_result rp;
-    fpeg_run_case(FPEG_MODEL_IDEAL, &in, &p, &rp);
+    fpeg_run_case_diag(FPEG_MODEL_IDEAL, &in, FPEG_DIAG_PAPER_SIGN, &p, &rp,
+                       NULL, NULL);
     CHECK(rp.status == FPEG_STATUS_STALLED,
           "paper's Eq. 4-5 sign: status %s, expected stalled",
           fpeg_status_str(rp.status));
@@ -447,6 +447,66 @@ static void test_acceleration(fpeg_model m, double eta, double load)
            fpeg_model_str(m), a.v[FPEG_OUT_cycles], b.v[FPEG_OUT_cycles]);
 }
 
+/* The secant on the return map, its one-cycle convergence test and the
+ * interpolation of the last two cycles: the default answer equals the one
+ * iterated to rtol 1e-13 (where neither shortcut applies before the defect
+ * is at rounding level), within 1e-9 in every smooth output and the peaks,
+ * across models and a high compression; it takes at most 6 cycles here; and
+ * a case that cannot converge in the cycles allowed still says so. */
+static void test_limit_cycle_secant(void)
+{
+    static const struct {
+        fpeg_model m;
+        double eta, load, p0, stroke, mass;
+    } cases[] = {{FPEG_MODEL_OTTO, 0.5, 395.0, 101325.0, 0.035, 5.0},
+                 /* cr_eff 40: a gap of 1 mm */
+                 {FPEG_MODEL_OTTO, 0.5, 300.0, 185000.0, 0.040, 3.8333},
+                 {FPEG_MODEL_IDEAL, 0.4385, 412.5, 101325.0, 0.035, 5.0},
+                 {FPEG_MODEL_REALGAS, 0.5, 395.0, 101325.0, 0.035, 5.0},
+                 {FPEG_MODEL_REALGAS, 0.7, 512.3, 143000.0, 0.0373, 4.2}};
+    static const int outs[] = {FPEG_OUT_f,      FPEG_OUT_amplitude,
+                               FPEG_OUT_x_tdc_l, FPEG_OUT_power,
+                               FPEG_OUT_efficiency, FPEG_OUT_p_max,
+                               FPEG_OUT_v_max,  FPEG_OUT_gap};
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        fpeg_params p;
+        proto(&p);
+        p.eta_comb = cases[i].eta;
+        p.load = cases[i].load;
+        p.p_intake = cases[i].p0;
+        p.stroke = cases[i].stroke;
+        p.mass = cases[i].mass;
+        fpeg_integrator in;
+        fpeg_integrator_default(&in);
+        fpeg_result a, b;
+        fpeg_run_case(cases[i].m, &in, &p, &a);
+        in.rtol = 1e-13;
+        fpeg_run_case(cases[i].m, &in, &p, &b);
+        CHECK(a.status == FPEG_STATUS_OK && b.status == FPEG_STATUS_OK,
+              "case %zu: statuses %s %s", i, fpeg_status_str(a.status),
+              fpeg_status_str(b.status));
+        for (size_t k = 0; k < sizeof outs / sizeof *outs; k++)
+            CHECK(fpeg_test_rel(a.v[outs[k]], b.v[outs[k]]) < 1e-9,
+                  "case %zu %s: %s = %.15g at rtol 1e-10, %.15g at 1e-13", i,
+                  fpeg_model_str(cases[i].m),
+                  fpeg_output_info_get(outs[k])->name, a.v[outs[k]],
+                  b.v[outs[k]]);
+        CHECK(fpeg_test_rel(a.w_gas, a.e_load + a.e_visc) < 1e-6,
+              "case %zu: energy balance %.3g", i,
+              fpeg_test_rel(a.w_gas, a.e_load + a.e_visc));
+        CHECK(a.v[FPEG_OUT_cycles] <= 6 &&
+                  a.v[FPEG_OUT_cycles] <= b.v[FPEG_OUT_cycles],
+              "case %zu: %g cycles (rtol 1e-13: %g)", i, a.v[FPEG_OUT_cycles],
+              b.v[FPEG_OUT_cycles]);
+        in.rtol = 1e-10;
+        in.max_cycles = 3;
+        fpeg_run_case(cases[i].m, &in, &p, &a);
+        CHECK(a.status == FPEG_STATUS_NOT_CONVERGED,
+              "case %zu: 3 cycles allowed: status %s", i,
+              fpeg_status_str(a.status));
+    }
+}
+
 /* ------------------------------------------------ robustness: no crashes */
 
 static void test_statuses_never_crash(void)
@@ -540,6 +600,59 @@ static void test_lane_independence(void)
     CHECK(r1[5].status == FPEG_STATUS_INVALID, "invalid case status");
 }
 
+/* A lane's next case owes nothing to its previous one: cases that end while
+ * they are loaded (x0 past the collision limit, a numerical breakdown at
+ * once) and cases that run, loaded into a used lane, give exactly what they
+ * give alone, every output and status (issue 14: t_conv once came from the
+ * lane's previous case). */
+static void test_lane_reuse(void)
+{
+    fpeg_params run, ends[3];
+    proto(&run);
+    run.eta_comb = 0.437;
+    for (int k = 0; k < 3; k++)
+        proto(&ends[k]);
+    ends[0].x0 = 0.0349;          /* past stroke - min_clearance */
+    ends[1].clearance = 0.0001;   /* clearance below min_clearance */
+    ends[1].x0 = 0.0;
+    ends[2].mass = 1e-30;         /* h = 1/(f_n N) underflows to 0 */
+    fpeg_integrator in;
+    fpeg_integrator_default(&in);
+    for (int model = FPEG_MODEL_IDEAL; model < FPEG_MODEL_COUNT; model++) {
+        fpeg_lanes *L = fpeg_lanes_create((fpeg_model)model, &in);
+        for (int k = 0; k < 3; k++) {
+            fpeg_result a, b, alone;
+            int64_t tag;
+            /* run a case to its end in lane 0, then reuse the lane */
+            fpeg_lanes_load(L, &run, 1);
+            while (fpeg_lanes_step(L) == 0)
+                ;
+            fpeg_lanes_harvest(L, &tag, &a);
+            fpeg_lanes_load(L, &ends[k], 2);
+            while (fpeg_lanes_busy(L) && fpeg_lanes_step(L) == 0)
+                ;
+            fpeg_lanes_harvest(L, &tag, &b);
+            fpeg_run_case((fpeg_model)model, &in, &ends[k], &alone);
+            CHECK(memcmp(b.v, alone.v, sizeof b.v) == 0 &&
+                      b.status == alone.status,
+                  "%s case %d after a run: t_conv %g vs %g alone, status %s "
+                  "vs %s",
+                  fpeg_model_str((fpeg_model)model), k, b.v[FPEG_OUT_t_conv],
+                  alone.v[FPEG_OUT_t_conv], fpeg_status_str(b.status),
+                  fpeg_status_str(alone.status));
+            /* and the running case after it */
+            fpeg_lanes_load(L, &run, 3);
+            while (fpeg_lanes_step(L) == 0)
+                ;
+            fpeg_lanes_harvest(L, &tag, &b);
+            CHECK(memcmp(a.v, b.v, sizeof a.v) == 0 && a.status == b.status,
+                  "%s: the running case differs after case %d",
+                  fpeg_model_str((fpeg_model)model), k);
+        }
+        fpeg_lanes_destroy(L);
+    }
+}
+
 int main(void)
 {
     test_linear_prototype();
@@ -557,7 +670,9 @@ int main(void)
     test_small_amplitude();
     test_acceleration(FPEG_MODEL_IDEAL, 0.3, 300.0);
     test_acceleration(FPEG_MODEL_OTTO, 0.3817, 250.0);
+    test_limit_cycle_secant();
     test_statuses_never_crash();
     test_lane_independence();
+    test_lane_reuse();
     return fpeg_test_finish("test_models");
 }
