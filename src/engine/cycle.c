@@ -61,7 +61,7 @@ fpeg_status fpeg_cycle_restart(fpeg_lanes *L, int l, double x)
     c->t_start = y[Y_t];
     c->segment = 0;
     c->stable = 0;
-    c->steps_half = 0;
+    L->nhalf[l] = 0.0;
     c->vmax = 0.0;
     c->vk[0] = c->vk[1] = 0.0;
     L->tlast[l] = y[Y_t];
@@ -343,7 +343,7 @@ void fpeg_cycle_turning_point(fpeg_lanes *L, int l, double *y, double xtp,
     double ls = L->ls[l];
     if (fpeg_lanes_split(L))
         y[Y_v] = 0.0;
-    if (c->steps_half < FPEG_MIN_HALF_STEPS && c->cycles > 0) {
+    if (L->nhalf[l] < FPEG_MIN_HALF_STEPS && c->cycles > 0) {
         fpeg_lane_put(L, l, y);
         fpeg_lane_finish(L, l, FPEG_STATUS_STALLED);
         return;
@@ -374,6 +374,6 @@ void fpeg_cycle_turning_point(fpeg_lanes *L, int l, double *y, double xtp,
     }
     c->dir = -side;
     L->dirv[l] = c->dir;
-    c->steps_half = 0;
+    L->nhalf[l] = 0.0;
     L->tlast[l] = L->y[Y_t][l];
 }

@@ -50,7 +50,6 @@ typedef struct {
     double md[FPEG_MD_MAX]; /* the model's per-lane scalars */
     double h_fixed;         /* 0 until the first cycle has set the step */
     int dir;                /* +1 moving right, -1 moving left */
-    int steps_half;         /* full steps since the last turning point */
     int cycles;             /* completed cycles (right turning point to right) */
     int segment;            /* cycles since the last restart */
     int stable;             /* consecutive cycles that agree */
@@ -103,6 +102,15 @@ struct fpeg_lanes {
     _Alignas(64) double dirv[W];   /* dir as double */
     _Alignas(64) double tmaxv[W];  /* time limit */
     _Alignas(64) double flag[W]; /* event bits, as doubles for the vectoriser */
+    /* full steps since the last turning point, and the count past which a
+     * case is ended (no turning point for far longer than any cycle) */
+    _Alignas(64) double nhalf[W];
+    _Alignas(64) double nhalf_max[W];
+    /* a colliding rod at g below this has reached the head (-inf: off) */
+    _Alignas(64) double ghead[W];
+    /* 1 while the lane runs a case (busy and not finished): the kernel
+     * clears the flags of the others */
+    _Alignas(64) double active[W];
     /* The model's armed switching event, linear in the state:
      * sigma = ev_x x + ev_t t - ev_c crosses zero upward (an ignition
      * position, the end of a burn).  Disarmed: ev_x = ev_t = 0, ev_c = inf. */
@@ -116,6 +124,8 @@ struct fpeg_lanes {
     fpeg_integrator in;
     int trace; /* someone watches: closed-form models integrate too */
     unsigned diag; /* FPEG_DIAG_* switches */
+    int nbusy;     /* lanes holding a case */
+    int nwait;     /* of them, finished and waiting for harvest */
     fpeg_lane_ctl ctl[W];
 };
 

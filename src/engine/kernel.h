@@ -44,7 +44,9 @@ enum {
     FPEG_F_STALL = 8, /* no turning point for too long */
     FPEG_F_TIME = 16, /* time limit */
     FPEG_F_NAN = 32,
-    FPEG_F_EVENT = 64 /* the model's switching function crossed zero */
+    FPEG_F_EVENT = 64, /* the model's switching function crossed zero */
+    FPEG_F_HEAD = 128, /* a colliding rod reached the head (dt/ds -> 0) */
+    FPEG_F_GUARD = 256 /* no turning point for far longer than any cycle */
 };
 
 /* The rows every model integrates: the rod and its quadratures. */
@@ -192,7 +194,13 @@ FPEG_INLINE double fpeg_time_g(const fpeg_lanes *L, int l, double x)
             fl += (L->ev_x[l] * yn.x + L->ev_t[l] * yn.t - L->ev_c[l] >= 0.0)  \
                       ? (double)FPEG_F_EVENT                                   \
                       : 0.0;                                                   \
-            L->flag[l] = fl;                                                   \
+            fl += (1.0 - L->ils2[l] * yn.x * yn.x < L->ghead[l])               \
+                      ? (double)FPEG_F_HEAD                                    \
+                      : 0.0;                                                   \
+            double nh = L->nhalf[l] + 1.0;                                     \
+            L->nhalf[l] = nh;                                                  \
+            fl += (nh > L->nhalf_max[l]) ? (double)FPEG_F_GUARD : 0.0;         \
+            L->flag[l] = fl * L->active[l];                                    \
         }                                                                      \
     }
 

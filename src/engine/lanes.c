@@ -59,7 +59,10 @@ void fpeg_lane_finish(fpeg_lanes *L, int l, fpeg_status st)
      * (set at load); an integrated transient changes nothing. */
     if (closed && st != FPEG_STATUS_INVALID)
         st = c->closed_status;
+    if (!c->finished)
+        L->nwait++;
     c->finished = 1;
+    L->active[l] = 0.0;
     c->status = st;
     c->res.status = st;
     if (!closed && st != FPEG_STATUS_OK && st != FPEG_STATUS_INVALID) {
@@ -164,6 +167,10 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
         }
         c->colliding = 1;
         L->xlim[l] = L->ls[l];
+        /* a rod that reaches the head still moving approaches it only
+         * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there */
+        if (L->ils2[l] > 0.0)
+            L->ghead[l] = 1e-9;
         return;
     }
     if (fl & FPEG_F_STALL) {
@@ -188,6 +195,10 @@ static void lane_idle(fpeg_lanes *L, int l)
     L->tstall[l] = INFINITY;
     L->tmaxv[l] = INFINITY;
     L->dirv[l] = 1.0;
+    L->active[l] = 0.0;
+    L->nhalf[l] = 0.0;
+    L->nhalf_max[l] = INFINITY;
+    L->ghead[l] = -INFINITY;
     fpeg_lane_disarm(L, l);
     for (int k = 0; k < FPEG_MP_MAX; k++)
         L->mp[k][l] = 1.0;
@@ -223,10 +234,7 @@ void fpeg_lanes_destroy(fpeg_lanes *L)
 
 int fpeg_lanes_busy(const fpeg_lanes *L)
 {
-    int n = 0;
-    for (int l = 0; l < W; l++)
-        n += L->ctl[l].busy;
-    return n;
+    return L->nbusy;
 }
 
 int fpeg_lanes_variant(const fpeg_lanes *L, const fpeg_params *p)
@@ -333,7 +341,7 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
         fpeg_derived_compute(&q, &d);
         v = fpeg_model_variant(L->type, &q, &d, &L->in);
     }
-    if (fpeg_lanes_busy(L) == 0) {
+    if (L->nbusy == 0) {
         L->variant = v;
         L->kern = &L->type->kernels[v];
     } else if (v != L->variant) {
@@ -342,6 +350,11 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     fpeg_lane_ctl *c = &L->ctl[l];
     memset(c, 0, sizeof *c);
     c->busy = 1;
+    L->nbusy++;
+    L->active[l] = 1.0;
+    L->nhalf[l] = 0.0;
+    L->nhalf_max[l] = FPEG_MAX_HALF_STEPS * (double)L->in.steps_per_cycle;
+    L->ghead[l] = -INFINITY;
     c->tag = tag;
     c->p = valid ? q : *pin;
     if (valid)
@@ -364,40 +377,28 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
 int fpeg_lanes_step(fpeg_lanes *L)
 {
     L->kern->step(L);
-    int nfin = 0;
+    /* The kernel raised every per-step condition as a flag (and none for
+     * lanes without a running case): most steps touch no lane here. */
     for (int l = 0; l < W; l++) {
-        fpeg_lane_ctl *c = &L->ctl[l];
-        if (!c->busy || c->finished) {
-            nfin += c->busy && c->finished;
+        if (L->flag[l] == 0.0)
             continue;
-        }
-        c->steps_half++;
-        if (c->colliding) {
-            /* A rod that reaches the head still moving approaches it only
-             * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there. */
-            double x = L->y[Y_x][l], ls = L->ls[l];
-            if (L->ils2[l] > 0.0 && 1.0 - L->ils2[l] * x * x < 1e-9) {
-                c->res.v[FPEG_OUT_gap] = ls - fabs(x);
-                fpeg_lane_finish(L, l, FPEG_STATUS_COLLISION);
-                nfin++;
-                continue;
-            }
-        }
-        if (c->steps_half > FPEG_MAX_HALF_STEPS * L->in.steps_per_cycle) {
+        fpeg_lane_ctl *c = &L->ctl[l];
+        int fl = (int)L->flag[l];
+        if (fl & FPEG_F_HEAD) {
+            c->res.v[FPEG_OUT_gap] = L->ls[l] - fabs(L->y[Y_x][l]);
+            fpeg_lane_finish(L, l, FPEG_STATUS_COLLISION);
+        } else if (fl & FPEG_F_GUARD) {
             /* No turning point for far longer than any cycle takes: the
              * motion has stopped resolving (time frozen near a head, or a
              * creep toward rest).  A guard, so no case can spin forever. */
             fpeg_lane_finish(L, l,
                              c->colliding ? FPEG_STATUS_COLLISION
                                           : FPEG_STATUS_STALLED);
-            nfin++;
-            continue;
+        } else {
+            handle_flags(L, l, fl);
         }
-        if (L->flag[l] != 0.0)
-            handle_flags(L, l, (int)L->flag[l]);
-        nfin += c->finished;
     }
-    return nfin;
+    return L->nwait;
 }
 
 int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r)
@@ -411,6 +412,8 @@ int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r)
                 *r = c->res;
             c->busy = 0;
             c->finished = 0;
+            L->nbusy--;
+            L->nwait--;
             L->h[l] = 0.0;
             return l;
         }
