@@ -507,6 +507,61 @@ static void test_limit_cycle_secant(void)
     }
 }
 
+/* Found by an independent review: a start that first swings right, a step
+ * through the head, a steady but collapsed amplitude, and the convergence
+ * test of a lightly damped or small engine at a loose tolerance. */
+static void test_limit_cycle_edges(void)
+{
+    fpeg_params p;
+    fpeg_integrator in;
+    fpeg_result a, b;
+    fpeg_integrator_default(&in);
+    /* x0 left of centre: the first turning point is a right one, before
+     * any left one; the limit cycle is the prototype's */
+    proto(&p);
+    p.eta_comb = 0.5;
+    fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &a);
+    p.x0 = -0.025;
+    fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &b);
+    CHECK(a.status == FPEG_STATUS_OK && b.status == FPEG_STATUS_OK,
+          "x0 -25 mm: status %s", fpeg_status_str(b.status));
+    CHECK(fpeg_test_rel(a.v[FPEG_OUT_f], b.v[FPEG_OUT_f]) < 1e-8 &&
+              fpeg_test_rel(a.v[FPEG_OUT_power], b.v[FPEG_OUT_power]) < 1e-8,
+          "x0 -25 mm: f %.12g vs %.12g", b.v[FPEG_OUT_f], a.v[FPEG_OUT_f]);
+    /* 8 steps per cycle: a step through the head ends the case with a
+     * status and no made-up numbers */
+    proto(&p);
+    p.eta_comb = 0.5;
+    in.steps_per_cycle = 8;
+    fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &a);
+    CHECK((a.status == FPEG_STATUS_COLLISION ||
+           a.status == FPEG_STATUS_NONFINITE) &&
+              !(a.v[FPEG_OUT_gap] < 0.0) && a.v[FPEG_OUT_t_conv] >= 0.0,
+          "8 steps: status %s gap %g t_conv %g", fpeg_status_str(a.status),
+          a.v[FPEG_OUT_gap], a.v[FPEG_OUT_t_conv]);
+    fpeg_integrator_default(&in);
+    /* a cycle of 11 nm (dp_comb 1 Pa) is steady, but stalled */
+    proto(&p);
+    p.dp_comb = 1.0;
+    fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &a);
+    CHECK(a.status == FPEG_STATUS_STALLED, "dp_comb 1 Pa: status %s",
+          fpeg_status_str(a.status));
+    /* zeta 0.016, amplitude 1.7 mm, rtol 1e-6: the power still within
+     * 1e-5 of the converged one (it was 9e-3 off when the test ignored the
+     * amplitude and the contraction) */
+    proto(&p);
+    p.eta_comb = 0.0003;
+    p.load = 9.0;
+    in.rtol = 1e-6;
+    fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &a);
+    in.rtol = 1e-13;
+    fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &b);
+    CHECK(a.status == FPEG_STATUS_OK &&
+              fpeg_test_rel(a.v[FPEG_OUT_power], b.v[FPEG_OUT_power]) < 1e-5,
+          "light damping, rtol 1e-6: power %.12g vs %.12g",
+          a.v[FPEG_OUT_power], b.v[FPEG_OUT_power]);
+}
+
 /* ------------------------------------------------ robustness: no crashes */
 
 static void test_statuses_never_crash(void)
@@ -671,6 +726,7 @@ int main(void)
     test_acceleration(FPEG_MODEL_IDEAL, 0.3, 300.0);
     test_acceleration(FPEG_MODEL_OTTO, 0.3817, 250.0);
     test_limit_cycle_secant();
+    test_limit_cycle_edges();
     test_statuses_never_crash();
     test_lane_independence();
     test_lane_reuse();

@@ -64,6 +64,7 @@ fpeg_status fpeg_cycle_restart(fpeg_lanes *L, int l, double x)
     L->nhalf[l] = 0.0;
     c->vmax = 0.0;
     c->vk[0] = c->vk[1] = 0.0;
+    c->seen_left = 0;
     L->tlast[l] = y[Y_t];
     double a = L->k1[Y_v][l];
     c->dir = a < 0.0 ? -1 : +1;
@@ -196,24 +197,40 @@ static int secant(fpeg_lanes *L, int l, double *y, double z, double fz,
     return 1;
 }
 
+/* The contraction r = P'(z) of the return map: from the last two samples,
+ * else that of a linear oscillator with the engine's damping ratio; |r| is
+ * capped at FPEG_SECANT_MAX_R. */
+static double map_contraction(const fpeg_lane_ctl *c, double z, double fz)
+{
+    double r = 0.0;
+    if (c->have_sample && z != c->zp && fz != c->fp)
+        r = 1.0 + (fz - c->fp) / (z - c->zp);
+    else if (c->d.zeta < 1.0)
+        r = exp(-2.0 * M_PI * c->d.zeta / sqrt(1.0 - c->d.zeta * c->d.zeta));
+    if (!(fabs(r) <= FPEG_SECANT_MAX_R))
+        r = FPEG_SECANT_MAX_R;
+    return r;
+}
+
 /* The limit cycle's outputs from the last two cycles, when both ran on the
  * final step: every output is a smooth function of the cycle's start z, so
  * the secant's root z* = z - F(z) / slope carries them by linear
  * interpolation, with an error of the order of |F(z) F(zp)| (the product
- * of the two defects) times the outputs' curvature in z.  Near a head the
- * outputs vary on the scale of the gap, not the stroke, so the product is
- * held below rtol gap^2, for a contracting map.  1 when *r was replaced. */
+ * of the two defects) times the outputs' curvature in z.  The outputs vary
+ * on the scale of the amplitude, or of the gap near a head (scale), so the
+ * product is held below rtol scale^2 (1 - |r|), for a contracting map.  1
+ * when *r was replaced. */
 static int interpolate(const fpeg_lane_ctl *c, double z, double fz,
-                       double ls, double tol, fpeg_result *r)
+                       double scale, double contr, double tol, fpeg_result *r)
 {
     if (!(c->have_sample && c->prev_fixed) || z == c->zp || fz == c->fp)
         return 0;
     double slope = (fz - c->fp) / (z - c->zp);
     if (!(fabs(1.0 + slope) < FPEG_SECANT_MAX_R))
         return 0;
-    double scale = fmin(ls, r->v[FPEG_OUT_gap]);
-    if (!(fabs(fz * c->fp) <= tol * scale * scale))
+    if (!(fabs(fz * c->fp) <= tol * scale * scale * contr))
         return 0;
+    double ls = c->p.stroke;
     /* z* = z + w (z - zp).  Only outputs smooth in z are carried: p_max and
      * v_max are maxima of the two halves of a nearly symmetric cycle, with a
      * kink where the larger half changes side, so each half's peak is
@@ -245,6 +262,20 @@ static int interpolate(const fpeg_lane_ctl *c, double z, double fz,
     return 1;
 }
 
+/* A cycle begins at the right turning point in state y (time ttp): the
+ * right cylinder fires. */
+static void begin_cycle(fpeg_lanes *L, int l, double *y, double ttp,
+                        fpeg_status *st)
+{
+    fpeg_lane_ctl *c = &L->ctl[l];
+    c->s_start = L->s[l];
+    c->t_start = ttp;
+    c->seen_left = 0;
+    *st = fire(L, l, y, +1);
+    fpeg_lane_put(L, l, y);
+    memcpy(c->y_start, y, sizeof c->y_start);
+}
+
 /* A right turning point: the cycle has ended.  Measure it, test
  * convergence, fix the step, accelerate, fire. */
 static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
@@ -270,11 +301,25 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
     int use_map = L->in.accelerate && fpeg_lanes_split(L) && !closed &&
                   !(fpeg_lanes_flags(L) & FPEG_MT_NO_RETURN_MAP);
     double z = c->y_start[Y_x], fz = xr - z;
-    if (use_map) {
-        if (c->fixed_cycle && fabs(fz) <= tol * ls)
+    if (!(amp > FPEG_MIN_AMPLITUDE * ls)) {
+        /* an amplitude that has collapsed is no limit cycle, however
+         * steady (docs/numerics.md, statuses) */
+        fpeg_lane_put(L, l, y);
+        fpeg_lane_finish(L, l, FPEG_STATUS_STALLED);
+        return;
+    }
+    if (use_map && c->fixed_cycle) {
+        /* The defect F(z) is held against the scale the outputs vary on
+         * (the amplitude, or the gap near a head) times 1 - |r|: the
+         * distance to the fixed point is |F| / (1 - r), and a lightly
+         * damped cycle's power is sensitive to its closure in proportion. */
+        double scale = fmin(fmin(amp, r.v[FPEG_OUT_gap]), ls);
+        double contr = 1.0 - fabs(map_contraction(c, z, fz));
+        if (fabs(fz) <= tol * scale * contr ||
+            interpolate(c, z, fz, scale, contr, tol, &r))
             c->stable = FPEG_STABLE_CYCLES;
-        else if (c->fixed_cycle && interpolate(c, z, fz, ls, tol, &r))
-            c->stable = FPEG_STABLE_CYCLES;
+    } else if (use_map) {
+        ;
     } else if (c->segment >= 2 &&
                rel_close(period, c->prev_period, period, tol) &&
                rel_close(xr, c->prev_xr, ls, tol) &&
@@ -291,11 +336,6 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
         if (!closed)
             c->res = r;
         fpeg_lane_finish(L, l, FPEG_STATUS_OK);
-        return;
-    }
-    if (!(amp > FPEG_MIN_AMPLITUDE * ls)) {
-        fpeg_lane_put(L, l, y);
-        fpeg_lane_finish(L, l, FPEG_STATUS_STALLED);
         return;
     }
     if (c->cycles >= L->in.max_cycles) {
@@ -321,13 +361,8 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
     }
     c->fixed_cycle = 1;
     int restarted = use_map && secant(L, l, y, z, fz, xl, &st);
-    if (!restarted) {
-        c->s_start = L->s[l];
-        c->t_start = ttp;
-        st = fire(L, l, y, +1);
-        fpeg_lane_put(L, l, y);
-        memcpy(c->y_start, y, sizeof c->y_start);
-    }
+    if (!restarted)
+        begin_cycle(L, l, y, ttp, &st);
     if (st != FPEG_STATUS_OK) {
         fpeg_lane_finish(L, l, st);
         return;
@@ -359,8 +394,24 @@ void fpeg_cycle_turning_point(fpeg_lanes *L, int l, double *y, double xtp,
             return;
         }
     }
-    if (side < 0) {
+    if (side > 0 && !c->seen_left && !fpeg_lanes_closed_form(L)) {
+        /* A start that first swings right (x0 left of its equilibrium)
+         * reaches a right turning point before any left one: that half
+         * swing is no cycle, the first one begins here. */
+        fpeg_status st;
+        c->pmax = c->tmax = 0.0;
+        c->pk[0] = c->pk[1] = 0.0;
+        c->q_added = c->u_scav = 0.0;
+        begin_cycle(L, l, y, ttp, &st);
+        if (st != FPEG_STATUS_OK) {
+            fpeg_lane_finish(L, l, st);
+            return;
+        }
+        c->vmax = 0.0;
+        c->vk[0] = c->vk[1] = 0.0;
+    } else if (side < 0) {
         c->x_left = xtp;
+        c->seen_left = 1;
         fpeg_status st = fire(L, l, y, -1);
         fpeg_lane_put(L, l, y);
         if (st != FPEG_STATUS_OK) {

@@ -58,6 +58,7 @@ typedef struct {
     double t_start; /* time of the turning point that started it */
     double y_start[NY];
     double x_left; /* left turning point of the current cycle */
+    int seen_left; /* the current cycle has passed its left turning point */
     /* peaks and energy bookkeeping of the current cycle: peak pressure and
      * speed, peak gas temperature (models with a temperature), heat added,
      * internal energy dropped at scavenging */

@@ -90,6 +90,13 @@ double fpeg_event_turning_point(const fpeg_lanes *L, int l, double *y,
     return th;
 }
 
+double fpeg_event_peak_theta(const fpeg_lanes *L, int l)
+{
+    double h = L->h[l];
+    return hermite_root(L->y_old[Y_v][l], h * L->k1_old[Y_v][l], L->y[Y_v][l],
+                        h * L->k1[Y_v][l], 1);
+}
+
 void fpeg_event_speed_peak(fpeg_lanes *L, int l)
 {
     double y0[NY], k0[NY], ys[NY];

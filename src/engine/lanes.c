@@ -78,9 +78,11 @@ void fpeg_lane_finish(fpeg_lanes *L, int l, fpeg_status st)
 
 /* ----------------------------------------------------------------- events */
 
-/* The step went non-finite: find whether the rod reached the collision
- * limit before the numbers broke down (bisect for the longest finite
- * sub-step). */
+/* The step went non-finite, or past a head (a volume at or below zero: a
+ * step too long for the motion, never a state to go on from): find whether
+ * the rod reached the collision limit before the numbers broke down
+ * (bisect for the longest sub-step that stays finite and inside the
+ * cylinder). */
 static void breakdown(fpeg_lanes *L, int l)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
@@ -90,10 +92,11 @@ static void breakdown(fpeg_lanes *L, int l)
     for (int it = 0; it < 40; it++) {
         double mid = 0.5 * (lo + hi);
         L->kern->sub(L, l, y0, k0, mid * L->h[l], y);
-        int fin = isfinite(y[Y_x]) && isfinite(y[Y_v]);
+        int fin = isfinite(y[Y_x]) && isfinite(y[Y_v]) &&
+                  (fpeg_lanes_closed_form(L) || fabs(y[Y_x]) < L->ls[l]);
         /* a finite state past the limit but still inside the cylinder is a
          * collision; past the head it is a blown-up step */
-        if (fin && fabs(y[Y_x]) >= L->xlim[l] && fabs(y[Y_x]) < L->ls[l]) {
+        if (fin && fabs(y[Y_x]) >= L->xlim[l]) {
             hit = 1;
             break;
         }
@@ -137,8 +140,12 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
     if ((fl & FPEG_F_EVENT) && L->type->event) {
         /* The model's switch comes first unless a turning point is earlier
          * in the step; what lies after it is stepped again. */
-        if (!(fl & FPEG_F_TP) ||
-            fpeg_event_turning_theta(L, l) > fpeg_event_switch_theta(L, l)) {
+        double ts = fpeg_event_switch_theta(L, l);
+        if (!(fl & FPEG_F_TP) || fpeg_event_turning_theta(L, l) > ts) {
+            /* a speed peak before the switch is in the part of the step
+             * that stands */
+            if ((fl & FPEG_F_PEAK) && fpeg_event_peak_theta(L, l) < ts)
+                fpeg_event_speed_peak(L, l);
             switch_event(L, l);
             return;
         }
@@ -158,6 +165,11 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
         return;
     }
     if ((fl & FPEG_F_COLL) && !fpeg_lanes_closed_form(L)) {
+        if (fabs(L->y[Y_x][l]) >= L->ls[l]) {
+            /* through the head in one step */
+            breakdown(L, l);
+            return;
+        }
         /* Past the collision limit between turning points: the case has
          * collided, but integrate on to the turning point (while the volume
          * stays positive) so the reported gap is the closest approach. */

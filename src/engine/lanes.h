@@ -93,6 +93,8 @@ double fpeg_event_switch(const fpeg_lanes *L, int l, double *y);
  * the Hermite interpolant alone (no sub-steps): which comes first. */
 double fpeg_event_switch_theta(const fpeg_lanes *L, int l);
 double fpeg_event_turning_theta(const fpeg_lanes *L, int l);
+/* The step fraction of the speed maximum (Hermite interpolant alone). */
+double fpeg_event_peak_theta(const fpeg_lanes *L, int l);
 /* The speed maximum inside the last step of lane l, into ctl->vmax. */
 void fpeg_event_speed_peak(fpeg_lanes *L, int l);
 
