@@ -59,7 +59,10 @@ void fpeg_lane_finish(fpeg_lanes *L, int l, fpeg_status st)
      * (set at load); an integrated transient changes nothing. */
     if (closed && st != FPEG_STATUS_INVALID)
         st = c->closed_status;
+    if (!c->finished)
+        L->nwait++;
     c->finished = 1;
+    L->active[l] = 0.0;
     c->status = st;
     c->res.status = st;
     if (!closed && st != FPEG_STATUS_OK && st != FPEG_STATUS_INVALID) {
@@ -75,9 +78,11 @@ void fpeg_lane_finish(fpeg_lanes *L, int l, fpeg_status st)
 
 /* ----------------------------------------------------------------- events */
 
-/* The step went non-finite: find whether the rod reached the collision
- * limit before the numbers broke down (bisect for the longest finite
- * sub-step). */
+/* The step went non-finite, or past a head (a volume at or below zero: a
+ * step too long for the motion, never a state to go on from): find whether
+ * the rod reached the collision limit before the numbers broke down
+ * (bisect for the longest sub-step that stays finite and inside the
+ * cylinder). */
 static void breakdown(fpeg_lanes *L, int l)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
@@ -87,10 +92,11 @@ static void breakdown(fpeg_lanes *L, int l)
     for (int it = 0; it < 40; it++) {
         double mid = 0.5 * (lo + hi);
         L->kern->sub(L, l, y0, k0, mid * L->h[l], y);
-        int fin = isfinite(y[Y_x]) && isfinite(y[Y_v]);
+        int fin = isfinite(y[Y_x]) && isfinite(y[Y_v]) &&
+                  (fpeg_lanes_closed_form(L) || fabs(y[Y_x]) < L->ls[l]);
         /* a finite state past the limit but still inside the cylinder is a
          * collision; past the head it is a blown-up step */
-        if (fin && fabs(y[Y_x]) >= L->xlim[l] && fabs(y[Y_x]) < L->ls[l]) {
+        if (fin && fabs(y[Y_x]) >= L->xlim[l]) {
             hit = 1;
             break;
         }
@@ -134,8 +140,12 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
     if ((fl & FPEG_F_EVENT) && L->type->event) {
         /* The model's switch comes first unless a turning point is earlier
          * in the step; what lies after it is stepped again. */
-        if (!(fl & FPEG_F_TP) ||
-            fpeg_event_turning_theta(L, l) > fpeg_event_switch_theta(L, l)) {
+        double ts = fpeg_event_switch_theta(L, l);
+        if (!(fl & FPEG_F_TP) || fpeg_event_turning_theta(L, l) > ts) {
+            /* a speed peak before the switch is in the part of the step
+             * that stands */
+            if ((fl & FPEG_F_PEAK) && fpeg_event_peak_theta(L, l) < ts)
+                fpeg_event_speed_peak(L, l);
             switch_event(L, l);
             return;
         }
@@ -155,6 +165,11 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
         return;
     }
     if ((fl & FPEG_F_COLL) && !fpeg_lanes_closed_form(L)) {
+        if (fabs(L->y[Y_x][l]) >= L->ls[l]) {
+            /* through the head in one step */
+            breakdown(L, l);
+            return;
+        }
         /* Past the collision limit between turning points: the case has
          * collided, but integrate on to the turning point (while the volume
          * stays positive) so the reported gap is the closest approach. */
@@ -164,6 +179,10 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
         }
         c->colliding = 1;
         L->xlim[l] = L->ls[l];
+        /* a rod that reaches the head still moving approaches it only
+         * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there */
+        if (L->ils2[l] > 0.0)
+            L->ghead[l] = 1e-9;
         return;
     }
     if (fl & FPEG_F_STALL) {
@@ -188,6 +207,10 @@ static void lane_idle(fpeg_lanes *L, int l)
     L->tstall[l] = INFINITY;
     L->tmaxv[l] = INFINITY;
     L->dirv[l] = 1.0;
+    L->active[l] = 0.0;
+    L->nhalf[l] = 0.0;
+    L->nhalf_max[l] = INFINITY;
+    L->ghead[l] = -INFINITY;
     fpeg_lane_disarm(L, l);
     for (int k = 0; k < FPEG_MP_MAX; k++)
         L->mp[k][l] = 1.0;
@@ -223,10 +246,7 @@ void fpeg_lanes_destroy(fpeg_lanes *L)
 
 int fpeg_lanes_busy(const fpeg_lanes *L)
 {
-    int n = 0;
-    for (int l = 0; l < W; l++)
-        n += L->ctl[l].busy;
-    return n;
+    return L->nbusy;
 }
 
 int fpeg_lanes_variant(const fpeg_lanes *L, const fpeg_params *p)
@@ -333,7 +353,7 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
         fpeg_derived_compute(&q, &d);
         v = fpeg_model_variant(L->type, &q, &d, &L->in);
     }
-    if (fpeg_lanes_busy(L) == 0) {
+    if (L->nbusy == 0) {
         L->variant = v;
         L->kern = &L->type->kernels[v];
     } else if (v != L->variant) {
@@ -342,6 +362,11 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     fpeg_lane_ctl *c = &L->ctl[l];
     memset(c, 0, sizeof *c);
     c->busy = 1;
+    L->nbusy++;
+    L->active[l] = 1.0;
+    L->nhalf[l] = 0.0;
+    L->nhalf_max[l] = FPEG_MAX_HALF_STEPS * (double)L->in.steps_per_cycle;
+    L->ghead[l] = -INFINITY;
     c->tag = tag;
     c->p = valid ? q : *pin;
     if (valid)
@@ -364,40 +389,28 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
 int fpeg_lanes_step(fpeg_lanes *L)
 {
     L->kern->step(L);
-    int nfin = 0;
+    /* The kernel raised every per-step condition as a flag (and none for
+     * lanes without a running case): most steps touch no lane here. */
     for (int l = 0; l < W; l++) {
-        fpeg_lane_ctl *c = &L->ctl[l];
-        if (!c->busy || c->finished) {
-            nfin += c->busy && c->finished;
+        if (L->flag[l] == 0.0)
             continue;
-        }
-        c->steps_half++;
-        if (c->colliding) {
-            /* A rod that reaches the head still moving approaches it only
-             * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there. */
-            double x = L->y[Y_x][l], ls = L->ls[l];
-            if (L->ils2[l] > 0.0 && 1.0 - L->ils2[l] * x * x < 1e-9) {
-                c->res.v[FPEG_OUT_gap] = ls - fabs(x);
-                fpeg_lane_finish(L, l, FPEG_STATUS_COLLISION);
-                nfin++;
-                continue;
-            }
-        }
-        if (c->steps_half > FPEG_MAX_HALF_STEPS * L->in.steps_per_cycle) {
+        fpeg_lane_ctl *c = &L->ctl[l];
+        int fl = (int)L->flag[l];
+        if (fl & FPEG_F_HEAD) {
+            c->res.v[FPEG_OUT_gap] = L->ls[l] - fabs(L->y[Y_x][l]);
+            fpeg_lane_finish(L, l, FPEG_STATUS_COLLISION);
+        } else if (fl & FPEG_F_GUARD) {
             /* No turning point for far longer than any cycle takes: the
              * motion has stopped resolving (time frozen near a head, or a
              * creep toward rest).  A guard, so no case can spin forever. */
             fpeg_lane_finish(L, l,
                              c->colliding ? FPEG_STATUS_COLLISION
                                           : FPEG_STATUS_STALLED);
-            nfin++;
-            continue;
+        } else {
+            handle_flags(L, l, fl);
         }
-        if (L->flag[l] != 0.0)
-            handle_flags(L, l, (int)L->flag[l]);
-        nfin += c->finished;
     }
-    return nfin;
+    return L->nwait;
 }
 
 int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r)
@@ -411,6 +424,8 @@ int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r)
                 *r = c->res;
             c->busy = 0;
             c->finished = 0;
+            L->nbusy--;
+            L->nwait--;
             L->h[l] = 0.0;
             return l;
         }
