@@ -50,9 +50,9 @@ has "$out" '^note: out_of_range: the gas temperature left the range of the NASA 
 out=$("$BIN" run --model realgas --set T_intake=150)
 has "$out" 'T_intake = 150 K is below it' "cold out_of_range note"
 
-# a diverged integration is told apart from an ordinary collision
+# a rod that reaches a head still moving has no gap: the note says so
 out=$("$BIN" run --steps-per-cycle 8 --set afr=2)
-has "$out" '^note: collision: the rod went through the right head \(gap .*\): the integration diverged; try --steps-per-cycle 32' "diverged note"
+has "$out" '^note: collision: the rod reached a head \(a cylinder volume fell to zero\); less fuel \(--set eta_comb=50%\) or more load \(--set load=790\)$' "volume collision note"
 
 # 2.2: implausible bare numbers warn on stderr (exit 0); with a unit, quiet
 err=$("$BIN" run --set stroke=30 --set eta_comb=0.5 2>&1 >/dev/null); rc=$?

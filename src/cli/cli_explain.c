@@ -52,15 +52,7 @@ const char *fpeg_cli_explain(char *buf, size_t len, fpeg_model m,
         double def_load = fpeg_param_info_get(FPEG_PARAM_LOAD)->def;
         suggest(s2, sizeof s2, FPEG_PARAM_LOAD,
                 2.0 * p->load > def_load ? 2.0 * p->load : def_load);
-        if (m != FPEG_MODEL_LINEAR && v[FPEG_OUT_gap] < -p->stroke) {
-            snprintf(buf, len,
-                     "the rod went through the %s head (gap %s): the "
-                     "integration diverged; try --steps-per-cycle %d, or "
-                     "check the values",
-                     head,
-                     show(a, sizeof a, FPEG_DIM_LENGTH, NULL, v[FPEG_OUT_gap]),
-                     in->steps_per_cycle * 4);
-        } else if (m == FPEG_MODEL_LINEAR) {
+        if (m == FPEG_MODEL_LINEAR) {
             snprintf(buf, len,
                      "the steady amplitude reaches the heads: gap %s < "
                      "min_clearance %s; more load (%s) or a longer stroke",
