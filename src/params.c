@@ -90,6 +90,79 @@ void fpeg_params_default(fpeg_params *p)
         *fpeg_param_ref(p, (fpeg_param_id)i) = fpeg_param_table[i].def;
 }
 
+/* ---- sub-model choices -------------------------------------------------- */
+
+/* Each value's parameter and name, in FPEG_CHOICE_LIST order. */
+static const fpeg_param_id fpeg_choice_param[] = {
+#define FPEG_X(par, id, name) FPEG_PARAM_##par,
+    FPEG_CHOICE_LIST(FPEG_X)
+#undef FPEG_X
+};
+
+static const char *const fpeg_choice_names[] = {
+#define FPEG_X(par, id, name) #name,
+    FPEG_CHOICE_LIST(FPEG_X)
+#undef FPEG_X
+};
+
+#define FPEG_NCHOICES                                                          \
+    ((int)(sizeof fpeg_choice_param / sizeof fpeg_choice_param[0]))
+
+/* The names of each choice parameter's values, gathered from the table (a
+ * parameter's values are contiguous in FPEG_CHOICE_LIST). */
+const char *const *fpeg_param_choices(fpeg_param_id id, int *n)
+{
+    int first = -1, count = 0;
+    for (int i = 0; i < FPEG_NCHOICES; i++) {
+        if (fpeg_choice_param[i] == id) {
+            if (first < 0)
+                first = i;
+            count++;
+        }
+    }
+    if (n)
+        *n = count;
+    return first < 0 ? NULL : &fpeg_choice_names[first];
+}
+
+const char *fpeg_param_choice_str(fpeg_param_id id, double v)
+{
+    int n;
+    const char *const *names = fpeg_param_choices(id, &n);
+    if (!names || !(v >= 0.0 && v < n) || v != floor(v))
+        return NULL;
+    return names[(int)v];
+}
+
+int fpeg_param_parse_value(fpeg_param_id id, const char *text, double *value,
+                           char *err, size_t errlen)
+{
+    const fpeg_param_info *info = fpeg_param_info_get(id);
+    if (!info)
+        return fpeg_fail(err, errlen, "unknown parameter %d", (int)id);
+    if (info->dim != FPEG_DIM_CHOICE)
+        return fpeg_unit_parse(text, info->dim, value, err, errlen);
+    int n;
+    const char *const *names = fpeg_param_choices(id, &n);
+    char list[256] = "";
+    for (int i = 0; i < n; i++) {
+        if (text && strcmp(text, names[i]) == 0) {
+            *value = i;
+            return 0;
+        }
+        size_t used = strlen(list);
+        snprintf(list + used, sizeof list - used, "%s%s", i ? " | " : "",
+                 names[i]);
+    }
+    const char *near = text ? fpeg_suggest(text, names, n) : NULL;
+    if (near)
+        return fpeg_fail(err, errlen,
+                         "unknown %s '%s' (did you mean '%s'?; one of %s)",
+                         info->name, text ? text : "", near, list);
+    return fpeg_fail(err, errlen, "unknown %s '%s' (one of %s)", info->name,
+                     text ? text : "", list);
+}
+
 /* ---- suggestions -------------------------------------------------------- */
 
 /* Longest word compared; longer ones are never "close" to anything. */
@@ -321,6 +394,50 @@ static int fpeg_resolve_combustion(fpeg_params *p, char *err, size_t errlen)
     return 0;
 }
 
+/* The sub-model parameters (MODEL.md "Losses and the generator circuit"):
+ * choices, signs, and the circuit's equivalent load. */
+static int fpeg_resolve_submodels(fpeg_params *p, char *err, size_t errlen)
+{
+    static const fpeg_param_id choice[] = {FPEG_PARAM_COMBUSTION,
+                                           FPEG_PARAM_HEAT_TRANSFER,
+                                           FPEG_PARAM_GENERATOR};
+    static const fpeg_param_id positive[] = {
+        FPEG_PARAM_IGNITION_GAP, FPEG_PARAM_BURN_DURATION, FPEG_PARAM_WIEBE_A,
+        FPEG_PARAM_T_WALL};
+    static const fpeg_param_id nonneg[] = {
+        FPEG_PARAM_WIEBE_M, FPEG_PARAM_HT_SCALE,  FPEG_PARAM_H_WALL,
+        FPEG_PARAM_F_COULOMB, FPEG_PARAM_K_E,   FPEG_PARAM_R_COIL,
+        FPEG_PARAM_L_COIL,  FPEG_PARAM_R_LOAD};
+    for (size_t i = 0; i < sizeof choice / sizeof choice[0]; i++) {
+        double v = fpeg_param_value(p, choice[i]);
+        if (!fpeg_param_choice_str(choice[i], v))
+            return fpeg_fail(err, errlen, "%s: %g names no choice",
+                             fpeg_param_table[choice[i]].name, v);
+    }
+    for (size_t i = 0; i < sizeof positive / sizeof positive[0]; i++)
+        if (fpeg_check_sign(p, positive[i], FPEG_RULE_POSITIVE, err, errlen))
+            return -1;
+    for (size_t i = 0; i < sizeof nonneg / sizeof nonneg[0]; i++)
+        if (fpeg_check_sign(p, nonneg[i], FPEG_RULE_NONNEG, err, errlen))
+            return -1;
+    if (!(p->ignition_gap < p->stroke))
+        return fpeg_fail(err, errlen,
+                         "ignition_gap = %g m must be less than stroke = %g m",
+                         p->ignition_gap, p->stroke);
+    if (p->generator == FPEG_GENERATOR_CIRCUIT) {
+        double r = p->r_coil + p->r_load;
+        if (!(r > 0.0))
+            return fpeg_fail(err, errlen,
+                             "generator: circuit needs r_coil + r_load > 0 "
+                             "(got %g ohm)",
+                             r);
+        /* the circuit's load: the damper it equals at l_coil = 0 (the
+         * step's damping cap and zeta use it) */
+        p->load = p->k_e * p->k_e / r;
+    }
+    return 0;
+}
+
 int fpeg_params_resolve(fpeg_params *p, char *err, size_t errlen)
 {
     fpeg_params r;
@@ -332,7 +449,8 @@ int fpeg_params_resolve(fpeg_params *p, char *err, size_t errlen)
     if (fpeg_check_finite(&r, err, errlen) ||
         fpeg_check_ranges(&r, err, errlen) ||
         fpeg_resolve_clearance(&r, err, errlen) ||
-        fpeg_resolve_combustion(&r, err, errlen))
+        fpeg_resolve_combustion(&r, err, errlen) ||
+        fpeg_resolve_submodels(&r, err, errlen))
         return -1;
     if (isnan(r.x0))
         r.x0 = r.stroke - r.clearance;

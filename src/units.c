@@ -99,6 +99,38 @@ static const fpeg_unit fpeg_units[] = {
     {FPEG_DIM_POWER, "W", 1.0, 0.0},
     {FPEG_DIM_POWER, "kW", 1e3, 0.0},
     {FPEG_DIM_POWER, "MW", 1e6, 0.0},
+
+    {FPEG_DIM_FORCE, "N", 1.0, 0.0},
+    {FPEG_DIM_FORCE, "kN", 1e3, 0.0},
+
+    {FPEG_DIM_RESISTANCE, "ohm", 1.0, 0.0},
+    {FPEG_DIM_RESISTANCE, "mohm", 1e-3, 0.0},
+    {FPEG_DIM_RESISTANCE, "kohm", 1e3, 0.0},
+    {FPEG_DIM_RESISTANCE, "Ohm", 1.0, 0.0},
+    {FPEG_DIM_RESISTANCE, "\xce\xa9", 1.0, 0.0},     /* Greek capital omega */
+    {FPEG_DIM_RESISTANCE, "\xe2\x84\xa6", 1.0, 0.0}, /* the ohm sign */
+
+    {FPEG_DIM_INDUCTANCE, "H", 1.0, 0.0},
+    {FPEG_DIM_INDUCTANCE, "mH", 1e-3, 0.0},
+    {FPEG_DIM_INDUCTANCE, "uH", 1e-6, 0.0},
+    {FPEG_DIM_INDUCTANCE, "\xc2\xb5H", 1e-6, 0.0},
+    {FPEG_DIM_INDUCTANCE, "\xce\xbcH", 1e-6, 0.0},
+
+    {FPEG_DIM_HEAT_TRANSFER_COEFF, "W/(m^2 K)", 1.0, 0.0},
+    {FPEG_DIM_HEAT_TRANSFER_COEFF, "W/m^2/K", 1.0, 0.0},
+    {FPEG_DIM_HEAT_TRANSFER_COEFF, "W/(m2 K)", 1.0, 0.0},
+    {FPEG_DIM_HEAT_TRANSFER_COEFF, "W/m2/K", 1.0, 0.0},
+    {FPEG_DIM_HEAT_TRANSFER_COEFF, "W/(m^2*K)", 1.0, 0.0},
+    {FPEG_DIM_HEAT_TRANSFER_COEFF, "kW/(m^2 K)", 1e3, 0.0},
+
+    {FPEG_DIM_EMF_CONSTANT, "V s/m", 1.0, 0.0},
+    {FPEG_DIM_EMF_CONSTANT, "N/A", 1.0, 0.0},
+    {FPEG_DIM_EMF_CONSTANT, "V*s/m", 1.0, 0.0},
+    {FPEG_DIM_EMF_CONSTANT, "V/(m/s)", 1.0, 0.0},
+
+    {FPEG_DIM_CURRENT, "A", 1.0, 0.0},
+    {FPEG_DIM_CURRENT, "mA", 1e-3, 0.0},
+    {FPEG_DIM_CURRENT, "kA", 1e3, 0.0},
 };
 
 #define FPEG_NUNITS ((int)(sizeof fpeg_units / sizeof fpeg_units[0]))
@@ -136,6 +168,20 @@ static const char *fpeg_dim_phrase(fpeg_dim dim)
         return "a velocity";
     case FPEG_DIM_POWER:
         return "a power";
+    case FPEG_DIM_FORCE:
+        return "a force";
+    case FPEG_DIM_RESISTANCE:
+        return "a resistance";
+    case FPEG_DIM_INDUCTANCE:
+        return "an inductance";
+    case FPEG_DIM_HEAT_TRANSFER_COEFF:
+        return "a heat-transfer coefficient";
+    case FPEG_DIM_EMF_CONSTANT:
+        return "an EMF constant";
+    case FPEG_DIM_CURRENT:
+        return "a current";
+    case FPEG_DIM_CHOICE:
+        return "a choice";
     case FPEG_DIM_COUNT:
         break;
     }
@@ -355,7 +401,9 @@ const char *fpeg_display_format(char *buf, size_t len, fpeg_dim dim,
     double sc, off;
     const char *unit = fpeg_display_unit(dim, name, &sc, &off);
     if (!unit)
-        unit = dim == FPEG_DIM_NONE ? "" : fpeg_dim_si_unit(dim);
+        unit = (dim == FPEG_DIM_NONE || dim == FPEG_DIM_CHOICE)
+                   ? ""
+                   : fpeg_dim_si_unit(dim);
     if (!buf || len == 0)
         return buf;
     double v = si * sc + off;

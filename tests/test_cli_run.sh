@@ -43,9 +43,10 @@ a=$("$BIN" run --set stroke=35mm --set "load=395 N s/m" --set T_intake=25degC --
 b=$("$BIN" run --json)
 [ "$a" = "$b" ] && ok || bad "units: 35mm/395 N s/m/25degC/1.01325bar differ from SI defaults"
 
-# JSON: exactly MODEL.md's outputs plus model, status, dp_comb, q_comb
+# JSON: exactly MODEL.md's outputs (losses section included) plus model,
+# status, dp_comb, q_comb
 keys=$("$BIN" run --set eta_comb=0.5 --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); print(" ".join(d.keys()))')
-want="model status f_n f_air f_d zeta f x_tdc_r x_tdc_l amplitude cr_eff gap p_max v_max power efficiency cycles t_conv dp_comb q_comb"
+want="model status f_n f_air f_d zeta f x_tdc_r x_tdc_l amplitude cr_eff gap p_max v_max power efficiency cycles t_conv dp_comb q_comb p_indicated p_wall p_exhaust p_friction p_copper i_rms i_peak eta_indicated burn_fraction"
 [ "$keys" = "$want" ] && ok || bad "JSON keys: '$keys'"
 # NaN as null (linear has no pressure)
 "$BIN" run --model linear --json | grep -q '"p_max": null' && ok || bad "linear p_max null"

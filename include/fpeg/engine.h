@@ -74,7 +74,16 @@ int fpeg_status_find(const char *name);
     X(dp_comb, PRESSURE, "constant-volume pressure rise")                      \
     X(q_comb, ENERGY, "heat released per firing")                              \
     X(T_max, TEMPERATURE, "peak gas temperature")                              \
-    X(gamma_eff, NONE, "cycle-mean effective ratio of heat capacities")
+    X(gamma_eff, NONE, "cycle-mean effective ratio of heat capacities")        \
+    X(p_indicated, POWER, "net gas work rate (indicated power)")               \
+    X(p_wall, POWER, "wall heat loss rate")                                    \
+    X(p_exhaust, POWER, "energy rate leaving with the exhaust")               \
+    X(p_friction, POWER, "friction power (viscous and Coulomb)")               \
+    X(p_copper, POWER, "coil resistance loss")                                 \
+    X(i_rms, CURRENT, "coil current, root mean square")                        \
+    X(i_peak, CURRENT, "coil current, peak magnitude")                         \
+    X(eta_indicated, NONE, "indicated power over fuel heat rate")              \
+    X(burn_fraction, NONE, "share of the fuel heat released before BDC")
 
 typedef enum {
 #define FPEG_X(name, dim, lname) FPEG_OUT_##name,
@@ -93,6 +102,13 @@ const fpeg_output_info *fpeg_output_info_get(fpeg_output_id id);
 int fpeg_output_find(const char *name);
 /* Whether a model defines this output at all (T_max only for realgas). */
 int fpeg_output_defined(fpeg_model m, fpeg_output_id id);
+
+/* Checks that model m accepts case p (unresolved or resolved): the
+ * parameter rules of fpeg_params_resolve, then the model's own (a sub-model
+ * on a model that has none, a burn longer than a half cycle...).  0, or -1
+ * with a message naming the parameter. */
+int fpeg_model_check(fpeg_model m, const fpeg_params *p, char *err,
+                     size_t errlen);
 
 /* One case's answer.  Undefined outputs are NAN. */
 typedef struct {

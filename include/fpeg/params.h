@@ -23,7 +23,14 @@ extern "C" {
     X(FREQUENCY, "Hz")                                                         \
     X(TIME, "s")                                                               \
     X(VELOCITY, "m/s")                                                         \
-    X(POWER, "W")
+    X(POWER, "W")                                                              \
+    X(FORCE, "N")                                                              \
+    X(RESISTANCE, "ohm")                                                       \
+    X(INDUCTANCE, "H")                                                         \
+    X(HEAT_TRANSFER_COEFF, "W/(m^2 K)")                                        \
+    X(EMF_CONSTANT, "V s/m")                                                   \
+    X(CURRENT, "A")                                                            \
+    X(CHOICE, "1")
 
 typedef enum {
 #define FPEG_X(id, si) FPEG_DIM_##id,
@@ -58,7 +65,24 @@ const char *fpeg_dim_si_unit(fpeg_dim dim);
     X(X0, x0, LENGTH, NAN, "initial rod offset")                               \
     X(MIN_CLEARANCE, min_clearance, LENGTH, 0.0005,                            \
       "smallest allowed piston-head gap")                                      \
-    X(F_DRIVE, f_drive, FREQUENCY, NAN, "forcing frequency of the linear model")
+    X(F_DRIVE, f_drive, FREQUENCY, NAN, "forcing frequency of the linear model")\
+    X(COMBUSTION, combustion, CHOICE, 0, "combustion sub-model")               \
+    X(HEAT_TRANSFER, heat_transfer, CHOICE, 0, "wall heat transfer sub-model") \
+    X(GENERATOR, generator, CHOICE, 0, "generator sub-model")                  \
+    X(IGNITION_GAP, ignition_gap, LENGTH, 0.004,                               \
+      "piston-head gap at spark ignition (wiebe)")                             \
+    X(BURN_DURATION, burn_duration, TIME, 0.002, "burn duration (wiebe)")      \
+    X(WIEBE_A, wiebe_a, NONE, 5.0, "Wiebe efficiency parameter a")             \
+    X(WIEBE_M, wiebe_m, NONE, 2.0, "Wiebe form factor m")                      \
+    X(T_WALL, T_wall, TEMPERATURE, 450.0, "cylinder wall temperature")         \
+    X(HT_SCALE, ht_scale, NONE, 1.0, "scale on the Hohenberg coefficient")     \
+    X(H_WALL, h_wall, HEAT_TRANSFER_COEFF, 500.0,                              \
+      "constant wall heat-transfer coefficient")                              \
+    X(F_COULOMB, f_coulomb, FORCE, 0.0, "Coulomb friction force")              \
+    X(K_E, k_e, EMF_CONSTANT, 90.0, "generator EMF (force) constant")          \
+    X(R_COIL, r_coil, RESISTANCE, 2.0, "coil resistance")                      \
+    X(L_COIL, l_coil, INDUCTANCE, 0.0, "coil inductance")                      \
+    X(R_LOAD, r_load, RESISTANCE, 18.5, "load resistance")
 
 typedef enum {
 #define FPEG_X(id, name, dim, def, lname) FPEG_PARAM_##id,
@@ -82,11 +106,46 @@ typedef struct {
     size_t offset; /* of the field in fpeg_params */
 } fpeg_param_info;
 
+/* Sub-model choices (MODEL.md "Losses and the generator circuit"): a
+ * parameter of dimension CHOICE holds the index of its value as a double.
+ * Columns: parameter id, value id, name.  The first value of each is its
+ * default (index 0: the sub-model off). */
+#define FPEG_CHOICE_LIST(X)                                                    \
+    X(COMBUSTION, INSTANT, instant)                                            \
+    X(COMBUSTION, WIEBE, wiebe)                                                \
+    X(HEAT_TRANSFER, NONE, none)                                               \
+    X(HEAT_TRANSFER, HOHENBERG, hohenberg)                                     \
+    X(HEAT_TRANSFER, CONSTANT, constant)                                       \
+    X(GENERATOR, DAMPER, damper)                                               \
+    X(GENERATOR, CIRCUIT, circuit)
+
+/* Index of each value within its parameter (FPEG_COMBUSTION_WIEBE = 1). */
+typedef enum { FPEG_COMBUSTION_INSTANT, FPEG_COMBUSTION_WIEBE } fpeg_combustion;
+typedef enum {
+    FPEG_HEAT_TRANSFER_NONE,
+    FPEG_HEAT_TRANSFER_HOHENBERG,
+    FPEG_HEAT_TRANSFER_CONSTANT
+} fpeg_heat_transfer;
+typedef enum { FPEG_GENERATOR_DAMPER, FPEG_GENERATOR_CIRCUIT } fpeg_generator;
+/* (keep in step with FPEG_CHOICE_LIST; tests/test_losses.c checks) */
+
 /* Table access.  fpeg_param_find returns -1 for an unknown name. */
 const fpeg_param_info *fpeg_param_info_get(fpeg_param_id id);
 int fpeg_param_find(const char *name);
 double *fpeg_param_ref(fpeg_params *p, fpeg_param_id id);
 double fpeg_param_value(const fpeg_params *p, fpeg_param_id id);
+
+/* The value names of a CHOICE parameter (NULL and *n = 0 for any other),
+ * in index order. */
+const char *const *fpeg_param_choices(fpeg_param_id id, int *n);
+/* The name of value v of a CHOICE parameter, or NULL when v is none. */
+const char *fpeg_param_choice_str(fpeg_param_id id, double v);
+/* Reads a parameter's value from text: a quantity with a unit for a
+ * numeric parameter (fpeg_unit_parse), a value name for a CHOICE one
+ * ("wiebe"; an unknown name gets a suggestion).  Returns 0, or -1 with a
+ * message in err; *value is untouched on error. */
+int fpeg_param_parse_value(fpeg_param_id id, const char *text, double *value,
+                           char *err, size_t errlen);
 
 /* The nearest name among `names` (edit distance), or NULL when nothing is
  * close. */

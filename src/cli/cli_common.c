@@ -38,10 +38,10 @@ int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
                      name);
         return -1;
     }
-    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
     char uerr[256];
     double v;
-    if (fpeg_unit_parse(eq + 1, info->dim, &v, uerr, sizeof uerr) != 0) {
+    if (fpeg_param_parse_value((fpeg_param_id)id, eq + 1, &v, uerr,
+                               sizeof uerr) != 0) {
         snprintf(err, errlen, "%s: %s", name, uerr);
         return -1;
     }

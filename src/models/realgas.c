@@ -4,22 +4,27 @@
  * of dry air from the NASA TM-4513 polynomials (src/thermo_air.c).  A firing
  * adds Q at constant volume (u(T+) = u(T-) + Q/m_g); scavenging at BDC
  * returns a cylinder to the fresh-charge isentrope through (p0, T0, V0),
- * s0(T) - R ln T + R ln V = const.
+ * s0(T) - R ln T + R ln V = const.  The gas itself is tgas.h.
  *
  * Two variants, one kernel each: cv(T) (the model), and constant
  * cv = R / (gamma - 1) (`gamma_model: constant`), which must reproduce otto.
  * The rhs is rational in T apart from the cv(T) polynomial: no
- * transcendental call in the inner loop. */
+ * transcendental call in the inner loop.  With a loss sub-model on
+ * (losses.h) the case runs one of the loss kernels of its cv form instead. */
 #include <math.h>
 
 #include "engine/kernel.h"
 #include "fpeg/thermo.h"
+#include "models/losses.h"
+#include "models/tgas.h"
 
-/* Coefficient rows: m_g R / A, and the constant cv (0 for cv(T)). */
-enum { RG_BGAS, RG_CVC };
-/* Lane scalars: the trapped mass per cylinder [kg]. */
-enum { RG_MG };
-enum { RG_NASA, RG_CONSTANT };
+enum {
+    RG_NASA,
+    RG_CONSTANT,
+    RG_LOSS_NASA,                                      /* + loss variant */
+    RG_LOSS_CONSTANT = RG_LOSS_NASA + FPEG_LOSS_NVARIANTS, /* + loss variant */
+    RG_NVARIANTS = RG_LOSS_CONSTANT + FPEG_LOSS_NVARIANTS
+};
 
 #define RG_STATE(X) FPEG_ROD_STATE(X) X(gm) X(gl) X(gr)
 FPEG_STATE(rg_st, RG_STATE)
@@ -33,8 +38,8 @@ FPEG_STATE(rg_st, RG_STATE)
         double il = 1.0 / (L->ls[l] + x), ir = 1.0 / (L->ls[l] - x);           \
         double tl = y.gl, tr = y.gr;                                           \
         double cvl = CV(tl), cvr = CV(tr);                                     \
-        double pl = L->mp[RG_BGAS][l] * tl * il;                               \
-        double pr = L->mp[RG_BGAS][l] * tr * ir;                               \
+        double pl = L->mp[TGAS_BGAS][l] * tl * il;                             \
+        double pr = L->mp[TGAS_BGAS][l] * tr * ir;                             \
         double f = L->area[l] * (pl - pr);                                     \
         double dtl = -FPEG_R_AIR * tl * v * il / cvl;                          \
         double dtr = FPEG_R_AIR * tr * v * ir / cvr;                           \
@@ -47,34 +52,40 @@ FPEG_STATE(rg_st, RG_STATE)
         return d;                                                              \
     }
 
-#define RG_CV_NASA(T)     fpeg_air_cv_inline(T)
-#define RG_CV_CONSTANT(T) ((void)(T), L->mp[RG_CVC][l])
-RG_RHS(rg_rhs_nasa, RG_CV_NASA)
-RG_RHS(rg_rhs_constant, RG_CV_CONSTANT)
+RG_RHS(rg_rhs_nasa, FPEG_LOSS_CV_NASA)
+RG_RHS(rg_rhs_constant, FPEG_LOSS_CV_CONSTANT)
 
 FPEG_KERNEL(rg_nasa, rg_st, RG_STATE, rg_rhs_nasa)
 FPEG_KERNEL(rg_constant, rg_st, RG_STATE, rg_rhs_constant)
+FPEG_LOSS_KERNELS(rg_loss_nasa, FPEG_LOSS_CV_NASA)
+FPEG_LOSS_KERNELS(rg_loss_constant, FPEG_LOSS_CV_CONSTANT)
 
-static const fpeg_kernel rg_kernels[] = {
+static const fpeg_kernel rg_kernels[RG_NVARIANTS] = {
     [RG_NASA] = FPEG_KERNEL_ENTRY(rg_nasa),
     [RG_CONSTANT] = FPEG_KERNEL_ENTRY(rg_constant),
+    FPEG_LOSS_ENTRIES(rg_loss_nasa),
+    FPEG_LOSS_ENTRIES(rg_loss_constant),
 };
 
 static int rg_variant(const fpeg_params *p, const fpeg_integrator *in)
 {
-    (void)p;
-    return in->gamma_constant ? RG_CONSTANT : RG_NASA;
+    int lv = fpeg_losses_variant(p);
+    if (lv < 0)
+        return in->gamma_constant ? RG_CONSTANT : RG_NASA;
+    return (in->gamma_constant ? RG_LOSS_CONSTANT : RG_LOSS_NASA) + lv;
+}
+
+static int rg_losses(const fpeg_lanes *L)
+{
+    return L->variant >= RG_LOSS_NASA;
 }
 
 static fpeg_status rg_load(fpeg_lanes *L, int l)
 {
-    fpeg_lane_ctl *c = &L->ctl[l];
-    c->md[RG_MG] = c->d.m_air;
-    L->mp[RG_BGAS][l] = c->md[RG_MG] * FPEG_R_AIR / c->d.area;
-    L->mp[RG_CVC][l] = L->variant == RG_CONSTANT
-                           ? FPEG_R_AIR / (c->p.gamma - 1.0)
-                           : 0.0;
-    return FPEG_STATUS_OK;
+    int constant = L->variant == RG_CONSTANT || L->variant >= RG_LOSS_CONSTANT;
+    fpeg_tgas_load(L, l,
+                   constant ? FPEG_R_AIR / (L->ctl[l].p.gamma - 1.0) : 0.0);
+    return rg_losses(L) ? fpeg_losses_load(L, l) : FPEG_STATUS_OK;
 }
 
 static void rg_idle(fpeg_lanes *L, int l)
@@ -82,60 +93,39 @@ static void rg_idle(fpeg_lanes *L, int l)
     L->y[Y_gl][l] = L->y[Y_gr][l] = 300.0;
 }
 
-static int constant_cv(const fpeg_lanes *L, int l)
-{
-    return L->mp[RG_CVC][l] > 0.0;
-}
-
-/* Temperature of the fresh charge compressed isentropically to length len. */
-static int isentrope_temp(const fpeg_lanes *L, int l, double len, double *T)
-{
-    double t0 = L->ctl[l].p.T_intake, ls = L->ls[l];
-    if (constant_cv(L, l)) {
-        *T = t0 * pow(ls / len, FPEG_R_AIR / L->mp[RG_CVC][l]);
-        return 0;
-    }
-    return fpeg_air_solve_isentrope(t0, ls, len, T);
-}
-
-static double air_u(const fpeg_lanes *L, int l, double T)
-{
-    return constant_cv(L, l) ? L->mp[RG_CVC][l] * T : fpeg_air_u(T);
-}
-
 static fpeg_status rg_start(fpeg_lanes *L, int l, double *y)
 {
-    double x = y[Y_x];
-    if (isentrope_temp(L, l, L->ls[l] + x, &y[Y_gl]) ||
-        isentrope_temp(L, l, L->ls[l] - x, &y[Y_gr]))
-        return FPEG_STATUS_OUT_OF_RANGE;
-    return FPEG_STATUS_OK;
+    fpeg_status st = fpeg_tgas_start(L, l, y);
+    if (st == FPEG_STATUS_OK && rg_losses(L))
+        st = fpeg_losses_start(L, l, y);
+    return st;
 }
 
 static fpeg_status rg_fire(fpeg_lanes *L, int l, double *y, int side,
                            int burn)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
-    double x = y[Y_x], ls = L->ls[l], mg = c->md[RG_MG];
+    (void)burn;
+    if (rg_losses(L))
+        return fpeg_losses_fire(L, l, y, side);
+    double x = y[Y_x], ls = L->ls[l], mg = c->md[TGAS_MG];
     double lt = side > 0 ? ls - x : ls + x; /* fired cylinder's length */
     double lo = side > 0 ? ls + x : ls - x; /* the other one's */
     double q = c->p.q_comb;
     double tf, tb, to = side > 0 ? y[Y_gl] : y[Y_gr];
-    (void)burn;
     /* The compressed cylinder is on the fresh-charge isentrope. */
-    if (isentrope_temp(L, l, lt, &tb) || isentrope_temp(L, l, lo, &tf))
+    if (fpeg_tgas_isentrope(L, l, lt, &tb) ||
+        fpeg_tgas_isentrope(L, l, lo, &tf))
         return FPEG_STATUS_OUT_OF_RANGE;
     double tp;
-    if (constant_cv(L, l))
-        tp = tb + q / (mg * L->mp[RG_CVC][l]);
-    else if (fpeg_air_solve_u(tb, q / mg, &tp))
+    if (fpeg_tgas_heat(L, l, tb, q, mg, &tp))
         return FPEG_STATUS_OUT_OF_RANGE;
     /* energy released at scavenging of the other cylinder, and the
      * (integration-error sized) change of the fired one's energy when it is
      * set back onto the exact isentrope */
     double tnow = side > 0 ? y[Y_gr] : y[Y_gl];
-    c->u_scav += mg * (air_u(L, l, to) - air_u(L, l, tf)) +
-                 mg * (air_u(L, l, tnow) - air_u(L, l, tb));
+    c->u_scav += mg * (fpeg_tgas_u(L, l, to) - fpeg_tgas_u(L, l, tf)) +
+                 mg * (fpeg_tgas_u(L, l, tnow) - fpeg_tgas_u(L, l, tb));
     c->q_added += q;
     if (side > 0) {
         y[Y_gr] = tp;
@@ -149,20 +139,15 @@ static fpeg_status rg_fire(fpeg_lanes *L, int l, double *y, int side,
     return FPEG_STATUS_OK;
 }
 
-static void rg_pressures(const fpeg_lanes *L, int l, const double *y,
-                         double *pl, double *pr)
-{
-    double x = y[Y_x], ls = L->ls[l];
-    *pl = L->mp[RG_BGAS][l] * y[Y_gl] / (ls + x);
-    *pr = L->mp[RG_BGAS][l] * y[Y_gr] / (ls - x);
-}
-
 static void rg_cycle_outputs(const fpeg_lanes *L, int l, const double *y,
                              double period, fpeg_result *r)
 {
     const fpeg_lane_ctl *c = &L->ctl[l];
     r->v[FPEG_OUT_T_max] = c->tmax;
     r->v[FPEG_OUT_gamma_eff] = (y[Y_gm] - c->y_start[Y_gm]) / period;
+    fpeg_energy_outputs(r, period, c->p.q_comb);
+    if (rg_losses(L))
+        fpeg_losses_outputs(L, l, y, period, r);
 }
 
 static const int rg_outputs[] = {FPEG_OUT_T_max, FPEG_OUT_gamma_eff, -1};
@@ -170,13 +155,15 @@ static const int rg_outputs[] = {FPEG_OUT_T_max, FPEG_OUT_gamma_eff, -1};
 const fpeg_model_type fpeg_model_realgas = {
     .name = "realgas",
     .own_outputs = rg_outputs,
-    .nkernels = 2,
+    .nkernels = RG_NVARIANTS,
     .kernels = rg_kernels,
     .variant = rg_variant,
+    .check = fpeg_losses_check,
     .load = rg_load,
     .idle = rg_idle,
     .start = rg_start,
     .fire = rg_fire,
-    .pressures = rg_pressures,
+    .event = fpeg_losses_event,
+    .pressures = fpeg_tgas_pressures,
     .cycle_outputs = rg_cycle_outputs,
 };
