@@ -95,14 +95,18 @@ fpeg_status fpeg_losses_load(fpeg_lanes *L, int l)
     }
     L->mp[LOSS_A1][l] = L->mp[LOSS_A2][l] = 0.0;
     if (loss_coil(p)) {
-        /* the coil's force replaces the damper (p->load is its l = 0
-         * equivalent, kept for the step's damping cap) */
+        /* the coil's force replaces the damper */
         L->cmag[l] = 0.0;
         L->mp[LOSS_A1][l] = p->k_e * p->k_e / p->l_coil;
         L->mp[LOSS_A2][l] = (p->r_coil + p->r_load) / p->l_coil;
+        /* The current relaxes at the rate R / l_coil: the engine's damping
+         * cap (h <= mass / load, fpeg_lane_damping_cap, which reads the
+         * lane's copy of the parameters) must also keep h R / l_coil <= 1,
+         * inside RK4's stability region.  The lane's load is the circuit's
+         * l = 0 equivalent (fpeg_params_resolve), used for nothing else. */
+        c->p.load = fmax(c->p.load, c->p.mass * L->mp[LOSS_A2][l]);
     }
     c->md[LOSS_BSIDE] = 0.0;
-    c->md[LOSS_LIT] = 0.0;
     return FPEG_STATUS_OK;
 }
 
@@ -117,6 +121,27 @@ static void arm_spark(fpeg_lanes *L, int l, int side)
     L->ev_c[l] = L->ls[l] - L->ctl[l].p.ignition_gap;
 }
 
+/* The step while a burn runs: at least FPEG_LOSS_BURN_STEPS x
+ * steps_per_cycle steps per burn duration (in s: dt = g ds, g at the spark; g only falls toward the head).
+ * The lane's own step, the engine's, is kept in LOSS_HBASE. */
+static void burn_step(fpeg_lanes *L, int l, const double *y)
+{
+    fpeg_lane_ctl *c = &L->ctl[l];
+    double g = fpeg_time_g(L, l, y[Y_x]);
+    double nb = FPEG_LOSS_BURN_STEPS * L->in.steps_per_cycle;
+    double hb = c->p.burn_duration / (nb * g);
+    if (c->h_fixed > 0.0)
+        c->md[LOSS_HBASE] = c->h_fixed;
+    L->h[l] = fmin(c->md[LOSS_HBASE], hb);
+}
+
+/* Back to the lane's step (the engine's fixed one once it has set it). */
+static void base_step(fpeg_lanes *L, int l)
+{
+    fpeg_lane_ctl *c = &L->ctl[l];
+    L->h[l] = c->h_fixed > 0.0 ? c->h_fixed : c->md[LOSS_HBASE];
+}
+
 static void ignite(fpeg_lanes *L, int l, double *y, int side)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
@@ -128,11 +153,11 @@ static void ignite(fpeg_lanes *L, int l, double *y, int side)
     L->mp[LOSS_QB][l] = side * rate;
     y[Y_u4] = 0.0;
     c->md[LOSS_BSIDE] = side;
-    c->md[LOSS_LIT] = side;
     /* the end of the burn: t >= t_ign + D */
     L->ev_x[l] = 0.0;
     L->ev_t[l] = 1.0;
     L->ev_c[l] = y[Y_t] + p->burn_duration;
+    burn_step(L, l, y);
 }
 
 /* The running burn stops having released `share` of Q. */
@@ -145,6 +170,7 @@ static void burn_stop(fpeg_lanes *L, int l, const double *y, double share)
     L->mp[LOSS_QB][l] = 0.0;
     c->md[LOSS_BSIDE] = 0.0;
     fpeg_lane_disarm(L, l);
+    base_step(L, l);
     /* the burning cylinder's pressure and temperature here are samples of
      * its peaks (the engine samples them at turning points) */
     fpeg_tgas_pressures(L, l, y, &pl, &pr);
@@ -155,24 +181,18 @@ static void burn_stop(fpeg_lanes *L, int l, const double *y, double share)
         c->tmax = tb;
 }
 
-/* Cylinder `side` sparks now if its piston is already past the spark
- * position (it came there while the other burn held the event), else the
- * spark is armed. */
-static void spark_next(fpeg_lanes *L, int l, double *y, int side)
-{
-    if (side * y[Y_x] >= L->ls[l] - L->ctl[l].p.ignition_gap)
-        ignite(L, l, y, side);
-    else
-        arm_spark(L, l, side);
-}
-
 fpeg_status fpeg_losses_event(fpeg_lanes *L, int l, double *y)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
     if (L->ev_t[l] != 0.0) {
-        int side = (int)c->md[LOSS_BSIDE];
+        int next = (int)c->md[LOSS_BSIDE] > 0 ? -1 : +1;
         burn_stop(L, l, y, 1.0);
-        spark_next(L, l, y, side > 0 ? -1 : +1);
+        /* The other piston passed its spark position while this burn held
+         * the event: the burn is longer than this cycle's half period can
+         * hold (one burn at a time; the check at load only knows f_n). */
+        if (next * y[Y_x] >= L->ls[l] - c->p.ignition_gap)
+            return FPEG_STATUS_INVALID;
+        arm_spark(L, l, next);
     } else {
         ignite(L, l, y, L->ev_x[l] > 0.0 ? +1 : -1);
     }
@@ -184,7 +204,8 @@ fpeg_status fpeg_losses_start(fpeg_lanes *L, int l, double *y)
     y[Y_u2] = 0.0;
     y[Y_u4] = 0.0;
     L->mp[LOSS_QB][l] = 0.0;
-    L->ctl[l].md[LOSS_BSIDE] = L->ctl[l].md[LOSS_LIT] = 0.0;
+    L->ctl[l].md[LOSS_BSIDE] = 0.0;
+    L->ctl[l].md[LOSS_HBASE] = L->h[l];
     fpeg_lane_disarm(L, l);
     if (loss_wiebe(&L->ctl[l].p))
         ignite(L, l, y, +1);
@@ -202,17 +223,22 @@ fpeg_status fpeg_losses_fire(fpeg_lanes *L, int l, double *y, int side)
     double *ts = side > 0 ? &y[Y_gr] : &y[Y_gl];
     double *to = side > 0 ? &y[Y_gl] : &y[Y_gr];
     if (loss_wiebe(p)) {
-        if ((int)c->md[LOSS_BSIDE] == -side)
+        if ((int)c->md[LOSS_BSIDE] == -side) {
+            /* the burn on the other side reaches its BDC: cut off, unless
+             * it held the event past this piston's spark position (too
+             * long for this cycle, as at the end of a burn) */
+            if (side * x >= ls - p->ignition_gap)
+                return FPEG_STATUS_INVALID;
             burn_stop(L, l, y,
                       fpeg_wiebe_fraction(p->wiebe_a, p->wiebe_m,
                                           p->burn_duration, y[Y_u4]));
-        /* no spark on this approach: a late one if the piston passed the
-         * spark position while the event was held, else a misfire */
-        if ((int)c->md[LOSS_BSIDE] != side && (int)c->md[LOSS_LIT] != side &&
-            side * x >= ls - p->ignition_gap)
-            ignite(L, l, y, side);
+        }
+        /* a cylinder that did not come within ignition_gap has not sparked:
+         * a misfire */
         if ((int)c->md[LOSS_BSIDE] == 0)
             arm_spark(L, l, -side);
+        else
+            burn_step(L, l, y); /* the engine may have just fixed its step */
     } else {
         double tp;
         if (fpeg_tgas_heat(L, l, *ts, p->q_comb, mg, &tp))

@@ -48,8 +48,13 @@ enum {
 _Static_assert(LOSS_NROWS <= FPEG_MP_MAX, "loss rows exceed FPEG_MP_MAX");
 
 /* Lane scalars after the gas's: the burning side (+1, -1, 0 none) and the
- * side that ignited last. */
-enum { LOSS_BSIDE = TGAS_NMD, LOSS_LIT, LOSS_NMD };
+ * step outside burns. */
+enum { LOSS_BSIDE = TGAS_NMD, LOSS_HBASE, LOSS_NMD };
+/* Steps at least per burn duration, per step of the cycle (3/16: 48 at the
+ * default 256 steps per cycle): a burn shorter than the cycle's step would
+ * be sampled, not integrated (its heat then is not Q).  Scaled with the
+ * cycle's steps so that the method's order shows in a step study. */
+#define FPEG_LOSS_BURN_STEPS 0.1875
 _Static_assert(LOSS_NMD <= FPEG_MD_MAX, "loss scalars exceed FPEG_MD_MAX");
 
 /* Kernel variants per cv form: bit 2 wiebe, bit 1 hohenberg, bit 0 coil. */
