@@ -157,9 +157,9 @@ int fpeg_param_parse_value(fpeg_param_id id, const char *text, double *value,
     const char *near = text ? fpeg_suggest(text, names, n) : NULL;
     if (near)
         return fpeg_fail(err, errlen,
-                         "unknown %s '%s' (did you mean '%s'?; one of %s)",
-                         info->name, text ? text : "", near, list);
-    return fpeg_fail(err, errlen, "unknown %s '%s' (one of %s)", info->name,
+                         "unknown choice '%s' (did you mean '%s'?; one of %s)",
+                         text ? text : "", near, list);
+    return fpeg_fail(err, errlen, "unknown choice '%s' (one of %s)",
                      text ? text : "", list);
 }
 
@@ -435,6 +435,18 @@ static int fpeg_resolve_submodels(fpeg_params *p, char *err, size_t errlen)
          * step's damping cap and zeta use it) */
         p->load = p->k_e * p->k_e / r;
     }
+    return 0;
+}
+
+int fpeg_params_check_given(const fpeg_params *p,
+                            const unsigned char given[FPEG_PARAM_COUNT],
+                            char *err, size_t errlen)
+{
+    if (p->generator == FPEG_GENERATOR_CIRCUIT && given[FPEG_PARAM_LOAD])
+        return fpeg_fail(err, errlen,
+                         "load: not an input with generator: circuit (the "
+                         "circuit's load is k_e^2 / (r_coil + r_load)); give "
+                         "k_e, r_coil and r_load instead");
     return 0;
 }
 

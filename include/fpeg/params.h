@@ -161,6 +161,14 @@ void fpeg_params_default(fpeg_params *p);
  * parameter and the rule in err (errlen bytes).  Never aborts. */
 int fpeg_params_resolve(fpeg_params *p, char *err, size_t errlen);
 
+/* Rules about which parameters may be given together, for callers that
+ * know what was given explicitly (given[id] = 1: a spec's `parameters:`,
+ * the CLI's --set): `load` is not an input with generator: circuit (the
+ * circuit sets it).  0, or -1 with a message naming the parameter. */
+int fpeg_params_check_given(const fpeg_params *p,
+                            const unsigned char given[FPEG_PARAM_COUNT],
+                            char *err, size_t errlen);
+
 /* Parses "35mm", "35 mm", "1.2bar", "25degC", "395 N s/m", "0.5" into SI for
  * a quantity of dimension dim.  A bare number is taken as SI.  Returns 0, or
  * -1 with a message in err.  *value is untouched on error. */

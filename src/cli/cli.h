@@ -13,9 +13,11 @@ int fpeg_cli_optimize(int argc, char **argv);
 /* Exit statuses. */
 enum { FPEG_EXIT_OK = 0, FPEG_EXIT_FAIL = 1, FPEG_EXIT_USAGE = 2 };
 
-/* Applies "NAME=VALUE" (value may carry units) to p.  Returns 0 or -1 with a
- * message naming the parameter. */
-int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
+/* Applies "NAME=VALUE" (value may carry units, or name a sub-model choice)
+ * to p and marks the parameter in given (may be NULL).  Returns 0 or -1
+ * with a message naming the parameter. */
+int fpeg_cli_set(fpeg_params *p, const char *assignment,
+                 unsigned char given[FPEG_PARAM_COUNT], char *err,
                  size_t errlen);
 /* Prints a double as JSON (null for NaN/inf). */
 void fpeg_cli_json_number(FILE *f, double v);

@@ -10,7 +10,8 @@
 
 #include "cli.h"
 
-int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
+int fpeg_cli_set(fpeg_params *p, const char *assignment,
+                 unsigned char given[FPEG_PARAM_COUNT], char *err,
                  size_t errlen)
 {
     const char *eq = strchr(assignment, '=');
@@ -46,6 +47,8 @@ int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
         return -1;
     }
     *fpeg_param_ref(p, (fpeg_param_id)id) = v;
+    if (given)
+        given[id] = 1;
     return 0;
 }
 

@@ -41,14 +41,26 @@ static void run_usage(FILE *f)
         "Parameters (SI defaults; MODEL.md):\n");
     for (int i = 0; i < FPEG_PARAM_COUNT; i++) {
         const fpeg_param_info *p = fpeg_param_info_get((fpeg_param_id)i);
-        char def[32];
+        char def[32], choices[96] = "";
+        int n;
+        const char *const *names = fpeg_param_choices((fpeg_param_id)i, &n);
         if (isnan(p->def))
             snprintf(def, sizeof def, "derived");
+        else if (names)
+            snprintf(def, sizeof def, "%s",
+                     fpeg_param_choice_str((fpeg_param_id)i, p->def));
         else
             snprintf(def, sizeof def, "%g", p->def);
+        for (int k = 0; k < n; k++) {
+            size_t used = strlen(choices);
+            snprintf(choices + used, sizeof choices - used, "%s%s",
+                     k ? " | " : " (", names[k]);
+        }
+        if (n)
+            strncat(choices, ")", sizeof choices - strlen(choices) - 1);
         const char *u = fpeg_dim_si_unit(p->dim);
-        fprintf(f, "  %-18s %-10s %-6s %s\n", p->name, def,
-                strcmp(u, "1") ? u : "", p->long_name);
+        fprintf(f, "  %-18s %-10s %-6s %s%s\n", p->name, def,
+                strcmp(u, "1") ? u : "", p->long_name, choices);
     }
     fprintf(f, "\nExit status: 0 when the case ran (whatever its status), 2 "
                "for invalid input.\n");
@@ -101,6 +113,7 @@ int fpeg_cli_run(int argc, char **argv)
     int json = 0;
     const char *trace = NULL;
     char err[512];
+    unsigned char given[FPEG_PARAM_COUNT] = {0};
     fpeg_params_default(&p);
     fpeg_integrator_default(&in);
     optind = 1;
@@ -121,7 +134,7 @@ int fpeg_cli_run(int argc, char **argv)
             break;
         }
         case 's':
-            if (fpeg_cli_set(&p, optarg, err, sizeof err) != 0) {
+            if (fpeg_cli_set(&p, optarg, given, err, sizeof err) != 0) {
                 fprintf(stderr, "fpeg: run: %s\n", err);
                 return FPEG_EXIT_USAGE;
             }
@@ -212,7 +225,9 @@ int fpeg_cli_run(int argc, char **argv)
         return FPEG_EXIT_USAGE;
     }
     fpeg_params resolved = p;
-    if (fpeg_params_resolve(&resolved, err, sizeof err)) {
+    if (fpeg_params_check_given(&p, given, err, sizeof err) ||
+        fpeg_model_check(model, &p, err, sizeof err) ||
+        fpeg_params_resolve(&resolved, err, sizeof err)) {
         fprintf(stderr, "fpeg: run: %s\n", err);
         return FPEG_EXIT_USAGE;
     }
