@@ -135,7 +135,8 @@ FPEG_STATE(fpeg_loss_st, FPEG_LOSS_STATE)
 
 /* Their fpeg_kernel entries, in variant order (the state at a turning
  * point is not a function of x alone: no return map). */
-#define FPEG_LOSS_ENTRY_(NAME) FPEG_KERNEL_ENTRY_F(NAME, FPEG_MT_NO_RETURN_MAP)
+#define FPEG_LOSS_ENTRY_(NAME)                                                 \
+    FPEG_KERNEL_ENTRY_F(NAME, FPEG_MT_NO_RETURN_MAP, 1.0)
 #define FPEG_LOSS_ENTRIES(P)                                                   \
     FPEG_LOSS_ENTRY_(P##_0), FPEG_LOSS_ENTRY_(P##_1), FPEG_LOSS_ENTRY_(P##_2), \
         FPEG_LOSS_ENTRY_(P##_3), FPEG_LOSS_ENTRY_(P##_4),                      \

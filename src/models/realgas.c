@@ -18,6 +18,11 @@
 #include "models/losses.h"
 #include "models/tgas.h"
 
+/* Lane scalars after the gas's: the scavenging energy booked at the start
+ * of the current cycle [J] (loss-free variants). */
+enum { RG_DU_START = TGAS_NMD };
+_Static_assert(RG_DU_START < FPEG_MD_MAX, "realgas scalars");
+
 enum {
     RG_NASA,
     RG_CONSTANT,
@@ -101,6 +106,26 @@ static fpeg_status rg_start(fpeg_lanes *L, int l, double *y)
     return st;
 }
 
+/* At a turning point in state y, the cylinder on `side` fires: tb is its
+ * temperature on the fresh-charge isentrope (it is there up to integration
+ * error), tf the other cylinder's after scavenging, and *du the internal
+ * energy the scavenging removes plus the (integration-error sized) change
+ * of the fired one's when it is set back onto the exact isentrope. */
+static int rg_scavenge(const fpeg_lanes *L, int l, const double *y, int side,
+                       double *tb, double *tf, double *du)
+{
+    double x = y[Y_x], ls = L->ls[l], mg = L->ctl[l].md[TGAS_MG];
+    double lt = side > 0 ? ls - x : ls + x; /* fired cylinder's length */
+    double lo = side > 0 ? ls + x : ls - x; /* the other one's */
+    if (fpeg_tgas_isentrope(L, l, lt, tb) || fpeg_tgas_isentrope(L, l, lo, tf))
+        return -1;
+    double to = side > 0 ? y[Y_gl] : y[Y_gr];
+    double tnow = side > 0 ? y[Y_gr] : y[Y_gl];
+    *du = mg * (fpeg_tgas_u(L, l, to) - fpeg_tgas_u(L, l, *tf)) +
+          mg * (fpeg_tgas_u(L, l, tnow) - fpeg_tgas_u(L, l, *tb));
+    return 0;
+}
+
 static fpeg_status rg_fire(fpeg_lanes *L, int l, double *y, int side,
                            int burn)
 {
@@ -108,24 +133,16 @@ static fpeg_status rg_fire(fpeg_lanes *L, int l, double *y, int side,
     (void)burn;
     if (rg_losses(L))
         return fpeg_losses_fire(L, l, y, side);
-    double x = y[Y_x], ls = L->ls[l], mg = c->md[TGAS_MG];
-    double lt = side > 0 ? ls - x : ls + x; /* fired cylinder's length */
-    double lo = side > 0 ? ls + x : ls - x; /* the other one's */
-    double q = c->p.q_comb;
-    double tf, tb, to = side > 0 ? y[Y_gl] : y[Y_gr];
-    /* The compressed cylinder is on the fresh-charge isentrope. */
-    if (fpeg_tgas_isentrope(L, l, lt, &tb) ||
-        fpeg_tgas_isentrope(L, l, lo, &tf))
+    double mg = c->md[TGAS_MG], q = c->p.q_comb;
+    double tb, tf, du;
+    if (rg_scavenge(L, l, y, side, &tb, &tf, &du))
         return FPEG_STATUS_OUT_OF_RANGE;
     double tp;
     if (fpeg_tgas_heat(L, l, tb, q, mg, &tp))
         return FPEG_STATUS_OUT_OF_RANGE;
-    /* energy released at scavenging of the other cylinder, and the
-     * (integration-error sized) change of the fired one's energy when it is
-     * set back onto the exact isentrope */
-    double tnow = side > 0 ? y[Y_gr] : y[Y_gl];
-    c->u_scav += mg * (fpeg_tgas_u(L, l, to) - fpeg_tgas_u(L, l, tf)) +
-                 mg * (fpeg_tgas_u(L, l, tnow) - fpeg_tgas_u(L, l, tb));
+    c->u_scav += du;
+    if (side > 0)
+        c->md[RG_DU_START] = du; /* booked at the start of a cycle */
     c->q_added += q;
     if (side > 0) {
         y[Y_gr] = tp;
@@ -139,10 +156,19 @@ static fpeg_status rg_fire(fpeg_lanes *L, int l, double *y, int side,
     return FPEG_STATUS_OK;
 }
 
+/* A cycle's scavenging energy counts the left cylinder's exhaust at the
+ * turning point that ends it (the gas of this cycle), not at the one that
+ * started it: so a cycle started from a restart (Steffensen/secant), whose
+ * cylinders were set onto the isentrope, books its own exhaust too.  (The
+ * loss variants never restart: they book at the start, which at a
+ * converged cycle is the same.) */
 static void rg_cycle_outputs(const fpeg_lanes *L, int l, const double *y,
                              double period, fpeg_result *r)
 {
     const fpeg_lane_ctl *c = &L->ctl[l];
+    double tb, tf, du;
+    if (!rg_losses(L) && rg_scavenge(L, l, y, +1, &tb, &tf, &du) == 0)
+        r->u_scav += du - c->md[RG_DU_START];
     r->v[FPEG_OUT_T_max] = c->tmax;
     r->v[FPEG_OUT_gamma_eff] = (y[Y_gm] - c->y_start[Y_gm]) / period;
     fpeg_energy_outputs(r, period, c->p.q_comb);
