@@ -172,8 +172,8 @@ int fpeg_api_param_parse(const char *name, const char *text, int *id,
             snprintf(err, errlen, "unknown parameter '%s'", name ? name : "");
         return FPEG_EINVAL;
     }
-    if (fpeg_unit_parse(text, fpeg_param_info_get((fpeg_param_id)found)->dim,
-                        si, uerr, sizeof uerr)) {
+    if (fpeg_param_parse_value((fpeg_param_id)found, text, si, uerr,
+                               sizeof uerr)) {
         if (err && errlen)
             snprintf(err, errlen, "%s: %s", name, uerr);
         return FPEG_EINVAL;
