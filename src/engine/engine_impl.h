@@ -34,7 +34,7 @@ enum {
 
 /* Per-lane model coefficients: rows of L->mp that a model indexes with its
  * own enum (at most FPEG_MP_MAX). */
-#define FPEG_MP_MAX 8
+#define FPEG_MP_MAX 12
 /* Per-lane scalars a model keeps in its lane's control block. */
 #define FPEG_MD_MAX 4
 
