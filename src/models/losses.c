@@ -82,6 +82,9 @@ fpeg_status fpeg_losses_load(fpeg_lanes *L, int l)
             fpeg_wiebe_ws(p->wiebe_a, p->wiebe_m, p->burn_duration);
         L->mp[LOSS_WM][l] = p->wiebe_m;
     }
+    L->mp[LOSS_TW][l] = p->T_wall;
+    L->mp[LOSS_RB][l] = 0.5 * p->bore;
+    L->mp[LOSS_FC][l] = p->f_coulomb;
     switch ((int)p->heat_transfer) {
     case FPEG_HEAT_TRANSFER_HOHENBERG:
         L->mp[LOSS_HT][l] = fpeg_heat_hohenberg_coef(p->ht_scale, c->d.area,

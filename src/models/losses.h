@@ -20,12 +20,13 @@
  *
  * Rows: TGAS_BGAS, TGAS_CVC (tgas.h), then LOSS_QB (Wiebe rate prefactor
  * per unit mass, its sign the burning side: > 0 right), LOSS_WS, LOSS_WM
- * (Wiebe time scale and m), LOSS_HT (wall coefficient), LOSS_A1, LOSS_A2
+ * (Wiebe time scale and m), LOSS_HT, LOSS_TW, LOSS_RB (wall coefficient,
+ * temperature, half the bore), LOSS_FC (Coulomb force), LOSS_A1, LOSS_A2
  * (coil).  State rows: Y_gl, Y_gr temperatures, Y_gm int gamma dt, Y_u0
  * wall heat [J], Y_u1 Coulomb friction work [J], Y_u2 q = k_e i [N], Y_u3
- * int q^2 dt, Y_u4 the burn clock tau [s].  f_coulomb, T_wall and the bore
- * are read from the lane's parameters (a gather: the model rows are
- * full). */
+ * int q^2 dt, Y_u4 the burn clock tau [s].  (Every coefficient is a row:
+ * a read from the lane's parameters would be a gather that stops the
+ * vectoriser.) */
 #ifndef FPEG_MODELS_LOSSES_H
 #define FPEG_MODELS_LOSSES_H
 
@@ -41,6 +42,9 @@ enum {
     LOSS_WS,
     LOSS_WM,
     LOSS_HT,
+    LOSS_TW,
+    LOSS_RB,
+    LOSS_FC,
     LOSS_A1,
     LOSS_A2,
     LOSS_NROWS
@@ -73,7 +77,6 @@ FPEG_STATE(fpeg_loss_st, FPEG_LOSS_STATE)
 #define FPEG_LOSS_RHS(NAME, CV, WIEBE, HOH, COIL)                              \
     FPEG_INLINE fpeg_loss_st NAME(const fpeg_lanes *L, int l, fpeg_loss_st y)  \
     {                                                                          \
-        const fpeg_params *p_ = &L->ctl[l].p;                                  \
         double x = y.x, v = y.v;                                               \
         double g = fpeg_time_g(L, l, x);                                       \
         double lenl = L->ls[l] + x, lenr = L->ls[l] - x;                       \
@@ -87,10 +90,11 @@ FPEG_STATE(fpeg_loss_st, FPEG_LOSS_STATE)
             double qb = L->mp[LOSS_QB][l] *                                    \
                         fpeg_wiebe_shape(L->mp[LOSS_WS][l],                    \
                                          L->mp[LOSS_WM][l], y.u4);             \
-            qr = fmax(qb, 0.0);                                                \
-            ql = fmax(-qb, 0.0);                                               \
+            qr = qb > 0.0 ? qb : 0.0;                                          \
+            ql = qb < 0.0 ? -qb : 0.0;                                         \
         }                                                                      \
-        double rb = 0.5 * p_->bore, tw = p_->T_wall, ht = L->mp[LOSS_HT][l];   \
+        double rb = L->mp[LOSS_RB][l], tw = L->mp[LOSS_TW][l];                 \
+        double ht = L->mp[LOSS_HT][l];                                         \
         if (HOH) {                                                             \
             double lnw = fpeg_heat_speed_log(v);                               \
             wl = fpeg_heat_hohenberg(ht, rb, tw, lenl, tl, lnw);               \
@@ -99,7 +103,7 @@ FPEG_STATE(fpeg_loss_st, FPEG_LOSS_STATE)
             wl = fpeg_heat_constant(ht, rb, tw, lenl, tl);                     \
             wr = fpeg_heat_constant(ht, rb, tw, lenr, tr);                     \
         }                                                                      \
-        double dir = L->dirv[l], fc = p_->f_coulomb;                           \
+        double dir = L->dirv[l], fc = L->mp[LOSS_FC][l];                       \
         double fx = fpeg_friction_force(fc, dir);                              \
         if (COIL)                                                              \
             fx -= y.u2;                                                        \

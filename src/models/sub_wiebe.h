@@ -33,7 +33,8 @@ static inline double fpeg_wiebe_rate_scale(double a, double m, double dur)
  * DBL_MIN so that log stays finite and the shape is 0 at tau = 0 for m > 0). */
 FPEG_INLINE double fpeg_wiebe_shape(double ws, double wm, double tau)
 {
-    double ly = log(fmax(ws * tau, DBL_MIN));
+    double y = ws * tau;
+    double ly = log(y > DBL_MIN ? y : DBL_MIN); /* fmax defeats the vectoriser */
     return exp(wm * ly - exp((wm + 1.0) * ly));
 }
 
