@@ -18,16 +18,6 @@
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
 
-/* The one piece of process state a signal handler may touch (C11 7.14.1.1):
- * which signal asked the search to stop, 0 for none.  The library polls it
- * at every evaluation. */
-static volatile sig_atomic_t fpeg_optimize_signal = 0;
-
-static void fpeg_optimize_on_signal(int sig)
-{
-    fpeg_optimize_signal = sig;
-}
-
 static void optimize_usage(FILE *f)
 {
     fprintf(
@@ -225,8 +215,8 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     for (k = 0; k < r->evals.n; k++)
         if (r->evals.start[k] < 0)
             sample++;
-    fprintf(f, "spec         %s (model %s)\n", s->path,
-            fpeg_model_str(s->model));
+    fprintf(f, "spec         %s (model %s)\n", fpeg_spec_path(s),
+            fpeg_model_str(fpeg_spec_model(s)));
     fprintf(f, "plan         %s\n", r->plan);
     if (verbose)
         print_starts(f, r);
@@ -296,7 +286,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     fpeg_opt_options op;
     fpeg_opt_result *r = NULL;
     fpeg_h5_meta meta;
-    struct sigaction sa, old_int, old_term;
+    fpeg_cli_signals sigs;
     char *out;
     FILE *probe;
 
@@ -369,7 +359,8 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return FPEG_EXIT_USAGE;
     }
-    out = fpeg_cli_output_path(out_opt, s->output, spec_path, "_opt.h5");
+    out = fpeg_cli_output_path(out_opt, fpeg_spec_output(s), spec_path,
+                               "_opt.h5");
     if (!out) {
         fprintf(stderr, "fpeg: optimize: out of memory\n");
         fpeg_spec_destroy(s);
@@ -410,33 +401,26 @@ int fpeg_cli_optimize(int argc, char **argv)
 
     fpeg_opt_options_default(&op);
     op.threads = threads;
-    op.interrupt = &fpeg_optimize_signal;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = fpeg_optimize_on_signal;
-    sigemptyset(&sa.sa_mask);
-    sa.sa_flags = SA_RESTART | SA_RESETHAND; /* a second signal kills */
-    fpeg_optimize_signal = 0;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
+    op.interrupt = &fpeg_cli_signal; /* polled at every evaluation */
+    fpeg_cli_signals_catch(&sigs);   /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
-    if (rc != FPEG_OPT_OK) {
+    fpeg_cli_signals_restore(&sigs);
+    if (rc != FPEG_OK) {
         fprintf(stderr, "%s\n", err);
         free(out);
         fpeg_spec_destroy(s);
-        return rc == FPEG_OPT_EINVAL ? FPEG_EXIT_USAGE : FPEG_EXIT_FAIL;
+        return fpeg_cli_exit_status(rc);
     }
     fpeg_sweep_utc_now(end, sizeof end);
 
     snprintf(history, sizeof history, "%s %s", start, cmdline);
     memset(&meta, 0, sizeof meta);
-    meta.title = s->title;
+    meta.title = fpeg_spec_title(s);
     meta.history = history;
-    meta.spec_text = s->text;
-    meta.spec_sha256 = s->sha256;
-    meta.spec_path = s->path;
-    meta.integ = &s->integ;
+    meta.spec_text = fpeg_spec_text(s);
+    meta.spec_sha256 = fpeg_spec_sha256(s);
+    meta.spec_path = fpeg_spec_path(s);
+    meta.integ = fpeg_spec_integrator(s);
     meta.threads = r->threads;
     meta.start_time = start;
     meta.end_time = end;
@@ -497,8 +481,8 @@ int fpeg_cli_optimize(int argc, char **argv)
         if (status == FPEG_EXIT_OK)
             status = FPEG_EXIT_FAIL;
     }
-    if (r->stop == FPEG_OPT_STOP_INTERRUPTED && fpeg_optimize_signal)
-        status = fpeg_optimize_signal == SIGTERM ? 143 : 130;
+    if (r->stop == FPEG_OPT_STOP_INTERRUPTED && fpeg_cli_signal)
+        status = fpeg_cli_signal_status(fpeg_cli_signal);
     fpeg_opt_result_destroy(r);
     free(out);
     fpeg_spec_destroy(s);
