@@ -583,6 +583,26 @@ _Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
 _Static_assert(sizeof fpeg_h5u_flag_values == FPEG_STATUS_COUNT,
                "one flag value per status");
 
+int fpeg_h5u_choice_flags(fpeg_h5u *u, hid_t ds, int param)
+{
+    int n;
+    const char *const *names = fpeg_param_choices((fpeg_param_id)param, &n);
+    signed char values[16];
+    char meanings[256] = "";
+    if (!names || n > (int)sizeof values)
+        return FPEG_EINVAL;
+    for (int i = 0; i < n; i++) {
+        size_t used = strlen(meanings);
+        values[i] = (signed char)i;
+        snprintf(meanings + used, sizeof meanings - used, "%s%s", i ? " " : "",
+                 names[i]);
+    }
+    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
+                            H5T_NATIVE_SCHAR, (size_t)n, values) < 0)
+        return FPEG_EIO;
+    return fpeg_h5u_attr_str(u, ds, "flag_meanings", meanings);
+}
+
 int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds)
 {
     if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,

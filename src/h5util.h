@@ -54,6 +54,9 @@ int fpeg_h5u_failf(fpeg_h5u *u, int code, const char *fmt, ...)
 #endif
     ;
 
+/* CF flag attributes of a sub-model choice coordinate (param's value names,
+ * fpeg_param_choices): flag_values 0..n-1 as int8, flag_meanings. */
+int fpeg_h5u_choice_flags(fpeg_h5u *u, hid_t ds, int param);
 /* CF flag_values and flag_meanings of a `status` variable (int8), from the
  * one status list (FPEG_STATUS_LIST). */
 int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds);

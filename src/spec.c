@@ -60,12 +60,10 @@ static int fpeg_spec_read_parameters(fpeg_spec_ctx *c, yaml_node_t *v)
         yaml_node_t *k = fpeg_sy_node(c, p->key),
                     *val = fpeg_sy_node(c, p->value);
         int id = fpeg_sy_param(c, k);
-        const fpeg_param_info *info;
         double x;
         if (id < 0)
             return -1;
-        info = fpeg_param_info_get((fpeg_param_id)id);
-        if (fpeg_sy_quantity(c, val, info->dim, info->name, &x))
+        if (fpeg_sy_value(c, val, id, &x))
             return -1;
         if (fpeg_sy_claim(c, id, k, "fixed under parameters"))
             return -1;
@@ -188,6 +186,81 @@ int fpeg_spec_read_file(const char *path, char **text, size_t *len, char *why,
 
 /* ---------------------------------------------------------------- the spec */
 
+/* The node to blame for parameter id: its key under `parameters:`, else
+ * its axis key, else `model:` (the model is what refuses it). */
+static yaml_node_t *fpeg_spec_blame(fpeg_spec_ctx *c, yaml_node_t *root, int id)
+{
+    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
+    const char *name = info ? info->name : "";
+    yaml_node_t *k = NULL, *sec;
+    if (info && (sec = fpeg_sy_find(c, root, "parameters", NULL)) &&
+        sec->type == YAML_MAPPING_NODE && fpeg_sy_find(c, sec, name, &k) && k)
+        return k;
+    if (info && (sec = fpeg_sy_find(c, root, "axes", NULL)) &&
+        sec->type == YAML_MAPPING_NODE && fpeg_sy_find(c, sec, name, &k) && k)
+        return k;
+    if (fpeg_sy_find(c, root, "model", &k) && k)
+        return k;
+    return root;
+}
+
+/* The parameter a model check's message starts with ("combustion = ...",
+ * "burn_duration = ...", "load: ..."), or -1. */
+static int fpeg_spec_msg_param(const char *msg)
+{
+    char name[64];
+    size_t n = strcspn(msg, " :=");
+    if (n == 0 || n >= sizeof name)
+        return -1;
+    memcpy(name, msg, n);
+    name[n] = '\0';
+    return fpeg_param_find(name);
+}
+
+/* Sub-model rules the spec can check at load: the combinations given
+ * explicitly (load with generator: circuit), and the model's own checks
+ * of the base case with each value of every choice axis. */
+static int fpeg_spec_check_model(fpeg_spec_ctx *c, yaml_node_t *root)
+{
+    fpeg_spec *s = c->s;
+    char msg[512];
+    fpeg_params p = s->base;
+    int nchoice = 0;
+    if (fpeg_params_check_given(&p, s->fixed, msg, sizeof msg))
+        return fpeg_sy_fail(c, fpeg_spec_blame(c, root, FPEG_PARAM_LOAD), "%s",
+                            msg);
+    for (int a = 0; a < s->naxes; a++) {
+        const fpeg_spec_axis *ax = &s->axes[a];
+        if (fpeg_param_info_get((fpeg_param_id)ax->param)->dim !=
+            FPEG_DIM_CHOICE)
+            continue;
+        nchoice++;
+        for (size_t j = 0; j < ax->n; j++) {
+            fpeg_params q = p;
+            *fpeg_param_ref(&q, (fpeg_param_id)ax->param) = ax->values[j];
+            if (ax->param == FPEG_PARAM_GENERATOR &&
+                fpeg_params_check_given(&q, s->fixed, msg, sizeof msg))
+                return fpeg_sy_fail(c, fpeg_spec_blame(c, root, ax->param),
+                                    "%s", msg);
+            if (fpeg_model_check(s->model, &q, msg, sizeof msg)) {
+                int id = fpeg_spec_msg_param(msg);
+                return fpeg_sy_fail(
+                    c, fpeg_spec_blame(c, root, id >= 0 ? id : ax->param),
+                    "%s", msg);
+            }
+        }
+    }
+    /* The base case itself is resolved per case (a swept parameter may
+     * complete it); only what the model refuses is reported here. */
+    if (nchoice == 0 && fpeg_params_resolve(&p, NULL, 0) == 0 &&
+        fpeg_model_check(s->model, &p, msg, sizeof msg)) {
+        int id = fpeg_spec_msg_param(msg);
+        return fpeg_sy_fail(c, fpeg_spec_blame(c, root, id >= 0 ? id : -1),
+                            "%s", msg);
+    }
+    return 0;
+}
+
 static int fpeg_spec_build(fpeg_spec_ctx *c, yaml_node_t *root, int expect)
 {
     static const char *const keys[] = {"model",      "title",      "output",
@@ -251,18 +324,24 @@ static int fpeg_spec_build(fpeg_spec_ctx *c, yaml_node_t *root, int expect)
                                 "this is an optimize spec ('optimize:'); run "
                                 "it with fpeg optimize, or give a sweep "
                                 "(axes, design or cases)");
-        return fpeg_spec_sec_optimize(c, sec_key, sec_val);
+        return fpeg_spec_sec_optimize(c, sec_key, sec_val) ||
+                       fpeg_spec_check_model(c, root)
+                   ? -1
+                   : 0;
     }
     if (!(expect & FPEG_SPEC_EXPECT_SWEEP))
         return fpeg_sy_fail(c, sec_key,
                             "this is a sweep spec ('%s:'); run it with fpeg "
                             "sweep, or give an 'optimize:' section",
                             fpeg_sy_text(sec_key));
+    int rc;
     if (!strcmp(fpeg_sy_text(sec_key), "axes"))
-        return fpeg_spec_sec_axes(c, sec_key, sec_val);
-    if (!strcmp(fpeg_sy_text(sec_key), "design"))
-        return fpeg_spec_sec_design(c, sec_key, sec_val);
-    return fpeg_spec_sec_cases(c, sec_val);
+        rc = fpeg_spec_sec_axes(c, sec_key, sec_val);
+    else if (!strcmp(fpeg_sy_text(sec_key), "design"))
+        rc = fpeg_spec_sec_design(c, sec_key, sec_val);
+    else
+        rc = fpeg_spec_sec_cases(c, sec_val);
+    return rc || fpeg_spec_check_model(c, root) ? -1 : 0;
 }
 
 /* Line and column (1-based, in characters) of byte offset off. */

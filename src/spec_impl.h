@@ -93,6 +93,12 @@ size_t fpeg_sy_mapping_size(const yaml_node_t *n);
  * a seed, a boolean, a non-empty string (copied). */
 int fpeg_sy_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
                      const char *what, double *out);
+/* Parameter id's value from node n: a quantity, or a choice's name. */
+int fpeg_sy_value(const fpeg_spec_ctx *c, yaml_node_t *n, int id, double *out);
+/* -1 with a message at n when parameter id is a sub-model choice, which
+ * has no range (what: "axis", "range", "variable"). */
+int fpeg_sy_not_choice(const fpeg_spec_ctx *c, yaml_node_t *n, int id,
+                       const char *what);
 int fpeg_sy_integer(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
                     long lo, long hi, long *out);
 int fpeg_sy_seed(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,

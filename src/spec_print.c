@@ -36,7 +36,16 @@ static void print_dimension(FILE *f, int param, size_t n, const double *v,
     }
     const char *si = pi->dim == FPEG_DIM_NONE ? "" : fpeg_dim_si_unit(pi->dim);
     char range[160], disp[160] = "";
-    if (n == 1)
+    if (pi->dim == FPEG_DIM_CHOICE) { /* the names, in the axis order */
+        range[0] = '\0';
+        for (size_t i = 0; i < n && i < 8; i++) {
+            const char *name =
+                fpeg_param_choice_str((fpeg_param_id)param, v[i * stride]);
+            size_t used = strlen(range);
+            snprintf(range + used, sizeof range - used, "%s%s", i ? ", " : "",
+                     name ? name : "?");
+        }
+    } else if (n == 1)
         snprintf(range, sizeof range, "%.6g %s", lo, si);
     else
         snprintf(range, sizeof range, "%.6g .. %.6g %s", lo, hi, si);
@@ -116,9 +125,15 @@ void fpeg_spec_print_plan(const fpeg_spec *s, FILE *f)
         if (s->fixed[i]) {
             const fpeg_param_info *pi = fpeg_param_info_get((fpeg_param_id)i);
             const char *u = fpeg_dim_si_unit(pi->dim);
-            fprintf(f, "%s%s = %.6g%s%s", nfixed ? ", " : "fixed       ",
-                    pi->name, fpeg_param_value(&s->base, (fpeg_param_id)i),
-                    strcmp(u, "1") ? " " : "", strcmp(u, "1") ? u : "");
+            double v = fpeg_param_value(&s->base, (fpeg_param_id)i);
+            const char *choice = fpeg_param_choice_str((fpeg_param_id)i, v);
+            if (choice)
+                fprintf(f, "%s%s = %s", nfixed ? ", " : "fixed       ",
+                        pi->name, choice);
+            else
+                fprintf(f, "%s%s = %.6g%s%s", nfixed ? ", " : "fixed       ",
+                        pi->name, v, strcmp(u, "1") ? " " : "",
+                        strcmp(u, "1") ? u : "");
             nfixed++;
         }
     if (nfixed)

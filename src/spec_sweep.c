@@ -93,7 +93,7 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
              it < vvals->data.sequence.items.top; it++) {
             yaml_node_t *e = fpeg_sy_node(c, *it);
             double x;
-            if (fpeg_sy_quantity(c, e, info->dim, info->name, &x))
+            if (fpeg_sy_value(c, e, ax->param, &x))
                 return -1;
             ax->values[ax->n++] = x;
         }
@@ -146,7 +146,8 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
                             !vfrom ? "from"
                             : !vto ? "to"
                                    : "num");
-    if (fpeg_sy_quantity(c, vfrom, info->dim, info->name, &from) ||
+    if (fpeg_sy_not_choice(c, key, ax->param, "axis") ||
+        fpeg_sy_quantity(c, vfrom, info->dim, info->name, &from) ||
         fpeg_sy_quantity(c, vto, info->dim, info->name, &to))
         return -1;
     if (fpeg_sy_integer(c, vnum, "num", 1, (long)FPEG_SPEC_MAX_CASES, &num))

@@ -270,6 +270,38 @@ int fpeg_sy_quantity(const fpeg_spec_ctx *c, yaml_node_t *n, fpeg_dim dim,
     return 0;
 }
 
+/* Parameter id's value: a quantity, or for a sub-model choice its name. */
+int fpeg_sy_value(const fpeg_spec_ctx *c, yaml_node_t *n, int id, double *out)
+{
+    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
+    char msg[256];
+    const char *t;
+    if (info->dim != FPEG_DIM_CHOICE)
+        return fpeg_sy_quantity(c, n, info->dim, info->name, out);
+    t = fpeg_sy_scalar(c, n, info->name);
+    if (!t)
+        return -1;
+    if (fpeg_param_parse_value((fpeg_param_id)id, t, out, msg, sizeof msg))
+        return fpeg_sy_fail(c, n, "%s: %s", info->name, msg);
+    return 0;
+}
+
+/* A choice is no range: it is swept through a values list. */
+int fpeg_sy_not_choice(const fpeg_spec_ctx *c, yaml_node_t *n, int id,
+                       const char *what)
+{
+    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
+    if (info->dim != FPEG_DIM_CHOICE)
+        return 0;
+    return fpeg_sy_fail(c, n,
+                        "%s '%s' is a sub-model choice, not a number: it "
+                        "cannot be %s (sweep it as axes: {%s: {values: "
+                        "[...]}})",
+                        what, info->name,
+                        !strcmp(what, "variable") ? "optimized" : "a range",
+                        info->name);
+}
+
 int fpeg_sy_integer(const fpeg_spec_ctx *c, yaml_node_t *n, const char *what,
                     long lo, long hi, long *out)
 {
@@ -466,7 +498,7 @@ int fpeg_sy_param_range(fpeg_spec_ctx *c, const yaml_node_pair_t *p,
         return -1;
     info = fpeg_param_info_get((fpeg_param_id)id);
     snprintf(where, sizeof where, "%s '%s'", noun, info->name);
-    if (fpeg_sy_claim(c, id, k, role) ||
+    if (fpeg_sy_not_choice(c, k, id, noun) || fpeg_sy_claim(c, id, k, role) ||
         fpeg_sy_check_mapping(c, val, where, keys, nkeys))
         return -1;
     vfrom = fpeg_sy_find(c, val, "from", NULL);

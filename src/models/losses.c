@@ -156,6 +156,7 @@ static void ignite(fpeg_lanes *L, int l, double *y, int side)
     L->mp[LOSS_QB][l] = side * rate;
     y[Y_u4] = 0.0;
     c->md[LOSS_BSIDE] = side;
+    c->md[LOSS_NOSPARK] = 0.0;
     /* the end of the burn: t >= t_ign + D */
     L->ev_x[l] = 0.0;
     L->ev_t[l] = 1.0;
@@ -208,6 +209,7 @@ fpeg_status fpeg_losses_start(fpeg_lanes *L, int l, double *y)
     y[Y_u4] = 0.0;
     L->mp[LOSS_QB][l] = 0.0;
     L->ctl[l].md[LOSS_BSIDE] = 0.0;
+    L->ctl[l].md[LOSS_NOSPARK] = 0.0;
     L->ctl[l].md[LOSS_HBASE] = L->h[l];
     fpeg_lane_disarm(L, l);
     if (loss_wiebe(&L->ctl[l].p))
@@ -238,6 +240,9 @@ fpeg_status fpeg_losses_fire(fpeg_lanes *L, int l, double *y, int side)
         }
         /* a cylinder that did not come within ignition_gap has not sparked:
          * a misfire */
+        c->md[LOSS_NOSPARK] += 1.0;
+        if (c->md[LOSS_NOSPARK] >= FPEG_LOSS_MISFIRE_STALL)
+            return FPEG_STATUS_STALLED;
         if ((int)c->md[LOSS_BSIDE] == 0)
             arm_spark(L, l, -side);
         else

@@ -51,9 +51,13 @@ enum {
 };
 _Static_assert(LOSS_NROWS <= FPEG_MP_MAX, "loss rows exceed FPEG_MP_MAX");
 
-/* Lane scalars after the gas's: the burning side (+1, -1, 0 none) and the
- * step outside burns. */
-enum { LOSS_BSIDE = TGAS_NMD, LOSS_HBASE, LOSS_NMD };
+/* Lane scalars after the gas's: the burning side (+1, -1, 0 none), the
+ * step outside burns, turning points since the last spark. */
+enum { LOSS_BSIDE = TGAS_NMD, LOSS_HBASE, LOSS_NOSPARK, LOSS_NMD };
+/* Turning points in a row without a spark that mean the engine has stopped
+ * firing (both cylinders misfire): stalled, even where a hot wall keeps
+ * the rod swinging. */
+#define FPEG_LOSS_MISFIRE_STALL 3
 /* Steps at least per burn duration, per step of the cycle (3/16: 48 at the
  * default 256 steps per cycle): a burn shorter than the cycle's step would
  * be sampled, not integrated (its heat then is not Q).  Scaled with the
