@@ -143,11 +143,12 @@ static void order(void)
         }
 }
 
-static void table_at(double eta)
+/* At half fuel the engine with losses turns 8-10 mm before the head: a
+ * spark at the default 4 mm would never come (a misfire). */
+static void table_at(double eta, double gap)
 {
-    printf("\neta_comb = %g (Q = %s):\n\n", eta, eta == 1.0 ? "268.5 J, the "
-                                                             "prototype"
-                                                           : "134 J");
+    printf("\neta_comb = %g (Q = %s), ignition_gap %g mm:\n\n", eta,
+           eta == 1.0 ? "268.5 J, the prototype" : "134 J", 1e3 * gap);
     printf("| cv | sub-models | status | f [Hz] | amplitude [mm] | gap [mm] "
            "| power [kW] | efficiency | eta_indicated | wall | exhaust | "
            "friction | copper | load | friction / indicated |\n"
@@ -158,6 +159,7 @@ static void table_at(double eta)
             fpeg_params p;
             fpeg_params_default(&p);
             p.eta_comb = eta;
+            p.ignition_gap = gap;
             subs[k].set(&p);
             fpeg_result r;
             run(&p, cv, 0, 0.0, &r);
@@ -258,8 +260,8 @@ int main(int argc, char **argv)
     else if (!strcmp(what, "speed"))
         speed();
     else {
-        table_at(1.0);
-        table_at(0.5);
+        table_at(1.0, 0.004);
+        table_at(0.5, 0.010);
     }
     return 0;
 }
