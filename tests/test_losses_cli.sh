@@ -51,5 +51,108 @@ assert d["burn_fraction"] == 1
 PY
 "$BIN" run --help | grep -q "combustion *instant .*(instant | wiebe)" && ok || bad "help lists the choices"
 
+# specs: choices by name, model checks at load naming file:line:col
+TMP=${FPEG_TEST_TMP:-/tmp/fpeg_losses_cli}
+mkdir -p "$TMP"
+spec() { printf '%s\n' "$2" > "$TMP/$1.yaml"; }
+spec linear 'model: linear
+parameters:
+  mass: 5 kg
+  combustion: wiebe
+axes:
+  load: {values: [300, 400]}'
+expect_fail 2 "linear.yaml:4:3: combustion = wiebe: the loss sub-models apply to models otto and realgas; model linear has none" \
+    sweep "$TMP/linear.yaml" -o "$TMP/x.h5" --force
+spec load 'model: realgas
+parameters:
+  load: 300
+  generator: circuit
+axes:
+  mass: {values: [4, 5]}'
+expect_fail 2 "load.yaml:3:3: load: not an input with generator: circuit" \
+    sweep "$TMP/load.yaml" -o "$TMP/x.h5" --force
+spec typo 'model: realgas
+axes:
+  combustion: {values: [instant, wibe]}'
+expect_fail 2 "typo.yaml:3:34: combustion: unknown choice 'wibe' (did you mean 'wiebe'?" \
+    sweep "$TMP/typo.yaml" -o "$TMP/x.h5" --force
+spec ideal 'model: ideal
+axes:
+  heat_transfer: {values: [none, hohenberg]}'
+expect_fail 2 "ideal.yaml:3:3: heat_transfer = hohenberg: the loss sub-models apply" \
+    sweep "$TMP/ideal.yaml" -o "$TMP/x.h5" --force
+spec range 'model: realgas
+axes:
+  heat_transfer: {from: 0, to: 2, num: 3}'
+expect_fail 2 "range.yaml:3:3: axis 'heat_transfer' is a sub-model choice, not a number" \
+    sweep "$TMP/range.yaml" -o "$TMP/x.h5" --force
+spec burn 'model: realgas
+parameters:
+  combustion: wiebe
+  burn_duration: 40 ms
+axes:
+  mass: {values: [4, 5]}'
+expect_fail 2 "burn.yaml:4:3: burn_duration = 0.04 s is longer than half a cycle" \
+    sweep "$TMP/burn.yaml" -o "$TMP/x.h5" --force
+spec var 'model: realgas
+optimize:
+  maximize: power
+  variables:
+    combustion: {from: 0, to: 1}'
+expect_fail 2 "var.yaml:5:5: variable 'combustion' is a sub-model choice, not a number: it cannot be optimized" \
+    optimize "$TMP/var.yaml" -o "$TMP/x.h5" --force
+
+# a sweep over a choice: an int8 coordinate with CF flags; the cells match
+# fpeg run
+spec choice 'model: realgas
+parameters:
+  eta_comb: 0.5
+  heat_transfer: hohenberg
+  ignition_gap: 10 mm
+axes:
+  combustion: {values: [instant, wiebe]}
+  mass: {values: [4, 5]}'
+"$BIN" sweep "$TMP/choice.yaml" -o "$TMP/choice.h5" --force -q || bad "choice sweep exited $?"
+run=$("$BIN" run --model realgas --set eta_comb=0.5 --set heat_transfer=hohenberg \
+      --set ignition_gap=10mm --set combustion=wiebe --set mass=5 --json)
+/usr/bin/python3 - "$TMP/choice.h5" "$run" <<'PY' && ok || bad "choice axis in HDF5"
+import json, sys
+import h5py
+f = h5py.File(sys.argv[1], "r")
+c = f["combustion"]
+assert c.dtype == "int8", c.dtype
+assert list(c[()]) == [0, 1]
+assert list(c.attrs["flag_values"]) == [0, 1]
+m = c.attrs["flag_meanings"]
+assert (m.decode() if isinstance(m, bytes) else m) == "instant wiebe", m
+d = json.loads(sys.argv[2])
+assert f["power"][1, 1] == d["power"], (f["power"][1, 1], d["power"])
+assert f["status"][1, 1] == 0
+PY
+
+# i_peak as a constraint: a coil current limit the optimizer respects
+spec ipeak 'model: realgas
+parameters:
+  eta_comb: 0.5
+  generator: circuit
+optimize:
+  maximize: power
+  variables:
+    k_e: {from: 60, to: 200}
+    r_load: {from: 5 ohm, to: 60 ohm}
+  constraints:
+    i_peak: {max: 12 A}
+    gap: {min: 1 mm}
+  max_evals: 120'
+out=$("$BIN" optimize "$TMP/ipeak.yaml" -o "$TMP/ipeak.h5" --force --json) || bad "i_peak optimize exited $?"
+/usr/bin/python3 - "$out" <<'PY' && ok || bad "i_peak constraint: $out"
+import json, sys
+d = json.loads(sys.argv[1])
+assert d["feasible"]
+o = d["outputs"]
+assert o["i_peak"] <= 12.0 * (1 + 1e-6), o["i_peak"]
+assert "i_peak" in d["active_constraints"], d["active_constraints"]
+PY
+
 echo "test_losses_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
