@@ -487,8 +487,62 @@ static void test_inputs(void)
           fpeg_status_str(r.status));
 }
 
+/* otto's sub-models are the constant-cv gas of realgas: the same kernels
+ * and hooks, so the same numbers bit for bit; every sub-model balances on
+ * otto too; loss-free otto reports the energy outputs. */
+static void test_otto(void)
+{
+    for (int k = 0; k < NSUBS; k++) {
+        fpeg_params p;
+        base(&p);
+        subs[k].set(&p);
+        fpeg_integrator in;
+        fpeg_integrator_default(&in);
+        fpeg_result ro, rr;
+        fpeg_run_case(FPEG_MODEL_OTTO, &in, &p, &ro);
+        run(&p, 1, 0, &rr);
+        CHECK(ro.status == FPEG_STATUS_OK, "otto %s: %s", subs[k].name,
+              fpeg_status_str(ro.status));
+        int same = 1;
+        for (int i = 0; i < FPEG_OUT_COUNT; i++)
+            if (i != FPEG_OUT_T_max && i != FPEG_OUT_gamma_eff &&
+                memcmp(&ro.v[i], &rr.v[i], sizeof ro.v[i]))
+                same = 0;
+        CHECK(same, "otto %s differs from realgas constant cv", subs[k].name);
+        double g, d;
+        balances(&ro, &g, &d);
+        CHECK(g < 1e-6 && d < 1e-6, "otto %s: balances %.3g %.3g",
+              subs[k].name, g, d);
+    }
+    fpeg_params p;
+    base(&p);
+    fpeg_integrator in;
+    fpeg_integrator_default(&in);
+    const fpeg_model models[] = {FPEG_MODEL_OTTO, FPEG_MODEL_IDEAL};
+    for (int m = 0; m < 2; m++) {
+        fpeg_result r;
+        fpeg_run_case(models[m], &in, &p, &r);
+        double g, d;
+        balances(&r, &g, &d);
+        CHECK(r.status == FPEG_STATUS_OK && g < 1e-12 && d < 1e-6 &&
+                  r.v[FPEG_OUT_p_wall] == 0.0 &&
+                  r.v[FPEG_OUT_p_copper] == 0.0 &&
+                  r.v[FPEG_OUT_burn_fraction] == 1.0 &&
+                  isnan(r.v[FPEG_OUT_i_rms]),
+              "%s loss-free: balances %.3g %.3g", fpeg_model_str(models[m]), g,
+              d);
+    }
+    fpeg_result r;
+    fpeg_run_case(FPEG_MODEL_LINEAR, &in, &p, &r);
+    CHECK_REL(r.v[FPEG_OUT_p_indicated],
+              r.v[FPEG_OUT_power] + r.v[FPEG_OUT_p_friction], 1e-15);
+    CHECK(isnan(r.v[FPEG_OUT_p_exhaust]) && isnan(r.v[FPEG_OUT_burn_fraction]),
+          "linear: no gas");
+}
+
 int main(void)
 {
+    test_otto();
     test_balances();
     test_circuit_is_damper();
     test_short_burn();

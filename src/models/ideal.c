@@ -5,6 +5,7 @@
  * the head (a collision status, never numbers). */
 #include <math.h>
 
+#include "models/losses.h"
 #include "models/polytropic.h"
 
 /* s dp (Vc/V)^gamma = (V0/V)^gamma dp (Lc/Ls)^gamma */
@@ -19,6 +20,17 @@ static fpeg_status ideal_fire(fpeg_lanes *L, int l, double *y, int side,
     return FPEG_STATUS_OK;
 }
 
+/* The energy outputs (losses.h): no sub-models here, and the polytropic gas
+ * books no internal energy, so a cycle's heat not turned into work leaves
+ * with the exhaust. */
+static void ideal_cycle_outputs(const fpeg_lanes *L, int l, const double *y,
+                                double period, fpeg_result *r)
+{
+    (void)y;
+    r->u_scav = r->q_added - r->w_gas;
+    fpeg_energy_outputs(r, period, L->ctl[l].p.q_comb);
+}
+
 const fpeg_model_type fpeg_model_ideal = {
     .name = "ideal",
     .nkernels = FPEG_POLY_NKERNELS,
@@ -27,4 +39,5 @@ const fpeg_model_type fpeg_model_ideal = {
     .load = fpeg_poly_load,
     .fire = ideal_fire,
     .pressures = fpeg_poly_pressures,
+    .cycle_outputs = ideal_cycle_outputs,
 };

@@ -65,6 +65,15 @@ static fpeg_status linear_closed_form(const fpeg_lanes *L, int l,
     r->v[FPEG_OUT_power] = 0.5 * c->p.load * w * w * X * X;
     r->v[FPEG_OUT_efficiency] =
         r->v[FPEG_OUT_power] / (2.0 * d->f_drive * c->p.q_comb);
+    /* the forcing's work goes to the load and the viscous loss; no gas, so
+     * no wall, exhaust or burn (NaN), no coil (0) */
+    r->v[FPEG_OUT_p_friction] = 0.5 * c->p.c_visc * w * w * X * X;
+    r->v[FPEG_OUT_p_indicated] =
+        r->v[FPEG_OUT_power] + r->v[FPEG_OUT_p_friction];
+    r->v[FPEG_OUT_p_wall] = 0.0;
+    r->v[FPEG_OUT_p_copper] = 0.0;
+    r->v[FPEG_OUT_eta_indicated] =
+        r->v[FPEG_OUT_p_indicated] / (2.0 * d->f_drive * c->p.q_comb);
     r->w_gas = 0.0;
     r->e_load = r->e_visc = NAN;
     r->q_added = r->u_scav = NAN;

@@ -2,6 +2,7 @@
 #include <math.h>
 
 #include "engine/kernel.h"
+#include "models/losses.h"
 #include "models/polytropic.h"
 #include "vmath.h"
 
@@ -61,12 +62,19 @@ FPEG_KERNEL(polyc, polyc_st, POLYC_STATE, polyc_rhs)
 
 enum { POLY_V_STATE, POLY_V_CLOSED };
 
-const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS] = {
+/* otto's sub-models: the constant-cv gas with temperature as state */
+FPEG_LOSS_KERNELS(poly_loss, FPEG_LOSS_CV_CONSTANT)
+_Static_assert(FPEG_POLY_NKERNELS_LOSSES ==
+                   FPEG_POLY_NKERNELS + FPEG_LOSS_NVARIANTS,
+               "otto's loss kernels");
+
+const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS_LOSSES] = {
     /* 1.25x the steps: the integrated pressures have a larger error
      * constant than the closed form at heavy damping and high compression
      * (bench/RESULTS.md, "Speed"); the step is 3x cheaper. */
     [POLY_V_STATE] = FPEG_KERNEL_ENTRY_F(poly, 0, 1.25),
     [POLY_V_CLOSED] = FPEG_KERNEL_ENTRY(polyc),
+    FPEG_LOSS_ENTRIES(poly_loss),
 };
 
 /* Above this damping ratio most of a cycle is a slow creep into the

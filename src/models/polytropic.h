@@ -18,7 +18,10 @@
 /* The compiled right-hand sides (src/models/polytropic.c): pressures as
  * states (the default), or the closed form in physical time. */
 #define FPEG_POLY_NKERNELS 2
-extern const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS];
+/* ... followed by the loss kernels of the constant-cv gas (losses.h), for
+ * otto: variants FPEG_POLY_NKERNELS + 0 .. FPEG_LOSS_NVARIANTS-1. */
+#define FPEG_POLY_NKERNELS_LOSSES (FPEG_POLY_NKERNELS + 8)
+extern const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS_LOSSES];
 int fpeg_poly_variant(const fpeg_params *p, const fpeg_integrator *in);
 
 fpeg_status fpeg_poly_load(fpeg_lanes *L, int l);
