@@ -364,7 +364,7 @@ double fpeg_api_opt_number(const fpeg_opt_result *r, const char *key)
 {
     static const char *const best_keys[] = {
         "best_start", "best_eval", "steps_per_cycle", "refined_steps_per_cycle",
-        "refine_rel"};
+        "refine_rel", "objective_value"};
     if (!r || !key)
         return NAN;
     for (size_t i = 0; i < sizeof best_keys / sizeof best_keys[0]; i++)
@@ -378,6 +378,8 @@ double fpeg_api_opt_number(const fpeg_opt_result *r, const char *key)
         return r->opt.sense;
     if (!strcmp(key, "objective"))
         return r->opt.objective;
+    if (!strcmp(key, "objective_value"))
+        return fpeg_opt_objective_value(&r->opt, &r->best);
     if (!strcmp(key, "nvars"))
         return r->opt.nvars;
     if (!strcmp(key, "ncons"))

@@ -244,10 +244,13 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
     if (fpeg_opt_algo_parse(o->algorithm, &al, msg, sizeof msg))
         return fpeg_opt_check_fail(s, "optimize/algorithm", 0, err, errlen,
                                    msg);
-    if (o->objective < 0 || o->objective >= FPEG_OUT_COUNT)
+    if (o->objective == FPEG_OPT_FIT ? o->nfit < 1
+                                     : (o->objective < 0 ||
+                                        o->objective >= FPEG_OUT_COUNT))
         return fpeg_opt_fail(err, errlen, "%s: optimize: no objective",
                              s->path);
-    if (!fpeg_opt_output_usable(s->model, o->objective)) {
+    if (o->objective != FPEG_OPT_FIT &&
+        !fpeg_opt_output_usable(s->model, o->objective)) {
         const char *name =
             fpeg_output_info_get((fpeg_output_id)o->objective)->name;
         snprintf(msg, sizeof msg,
@@ -263,10 +266,13 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
             fpeg_output_info_get((fpeg_output_id)o->con_output[j])->name;
         if (fpeg_opt_output_usable(s->model, o->con_output[j]))
             continue;
+        int fit = fpeg_opt_is_fit_entry(o, j);
         snprintf(msg, sizeof msg,
-                 "constraint '%s': output not defined for model '%s'", name,
+                 "%s '%s': output not defined for model '%s'",
+                 fit ? "fit output" : "constraint", name,
                  fpeg_model_str(s->model));
-        snprintf(path, sizeof path, "optimize/constraints/%s", name);
+        snprintf(path, sizeof path, "optimize/%s/%s",
+                 fit ? "fit" : "constraints", name);
         return fpeg_opt_check_fail(s, path, 1, err, errlen, msg);
     }
     if (o->nvars < 1 || o->nvars > FPEG_SPEC_SOBOL_MAX_DIM) {

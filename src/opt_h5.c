@@ -43,7 +43,7 @@ static int fpeg_opt_h5_root(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r,
     rc |= fpeg_h5u_provenance(u, f, m, "optimize", r->model, "fpeg optimize");
     rc |= fpeg_h5u_attr_str(
         u, f, "objective",
-        fpeg_output_info_get((fpeg_output_id)o->objective)->name);
+        fpeg_opt_output_info(o->objective)->name);
     rc |= fpeg_h5u_attr_str(u, f, "sense",
                             o->sense > 0 ? "maximize" : "minimize");
     rc |= fpeg_h5u_attr_str(u, f, "variables", vars);
@@ -105,8 +105,7 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
 {
     const fpeg_opt_evals *e = &r->evals;
     const fpeg_spec_opt *o = &r->opt;
-    const fpeg_output_info *oi =
-        fpeg_output_info_get((fpeg_output_id)o->objective);
+    const fpeg_output_info *oi = fpeg_opt_output_info(o->objective);
     size_t n = e->n, i;
     int64_t *idx = malloc((n ? n : 1) * sizeof *idx);
     double *col = malloc((n ? n : 1) * sizeof *col);
@@ -178,8 +177,11 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
             fpeg_output_info_get((fpeg_output_id)o->con_output[j]);
         for (i = 0; i < n; i++)
             col[i] = e->cons[i * (size_t)e->ncons + (size_t)j];
-        snprintf(name, sizeof name, "constraint_%s", ci->name);
-        snprintf(lname, sizeof lname, "constrained output: %s", ci->long_name);
+        int fit = fpeg_opt_is_fit_entry(o, j);
+        snprintf(name, sizeof name, "%s_%s", fit ? "fit" : "constraint",
+                 ci->name);
+        snprintf(lname, sizeof lname, "%s: %s",
+                 fit ? "fitted output" : "constrained output", ci->long_name);
         if (fpeg_opt_h5_var(u, f, scale, name, H5T_IEEE_F64LE,
                             H5T_NATIVE_DOUBLE, n, col,
                             fpeg_dim_si_unit(ci->dim), lname, &ds) < 0)
@@ -190,6 +192,13 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
             (!isnan(o->con_max[j]) &&
              fpeg_h5u_attr_double(u, ds, "constraint_max", o->con_max[j]) <
                  0) ||
+            (fit &&
+             (fpeg_h5u_attr_double(
+                  u, ds, "fit_target",
+                  o->fit_target[j - (o->ncons - o->nfit)]) < 0 ||
+              fpeg_h5u_attr_double(
+                  u, ds, "fit_weight",
+                  o->fit_weight[j - (o->ncons - o->nfit)]) < 0)) ||
             fpeg_h5u_attr_str(u, ds, "output", ci->name) < 0 ||
             fpeg_opt_h5_finish(u, ds, scale, name) < 0)
             goto done;

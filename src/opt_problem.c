@@ -209,12 +209,37 @@ int fpeg_opt_evals_append(fpeg_opt_evals *d, const fpeg_opt_evals *s)
     return 0;
 }
 
+double fpeg_opt_objective_value(const fpeg_spec_opt *o, const fpeg_result *r)
+{
+    if (o->objective != FPEG_OPT_FIT)
+        return r->v[o->objective];
+    double sum = 0.0;
+    for (int k = 0; k < o->nfit; k++) {
+        double e = (r->v[o->fit_output[k]] - o->fit_target[k]) / o->fit_target[k];
+        sum += o->fit_weight[k] * e * e;
+    }
+    return isfinite(sum) ? sum : NAN;
+}
+
+const fpeg_output_info *fpeg_opt_output_info(int id)
+{
+    static const fpeg_output_info fit = {
+        "fit", FPEG_DIM_NONE,
+        "weighted squared relative misfit to the fit targets"};
+    return id == FPEG_OPT_FIT ? &fit : fpeg_output_info_get((fpeg_output_id)id);
+}
+
+int fpeg_opt_is_fit_entry(const fpeg_spec_opt *o, int j)
+{
+    return o->nfit > 0 && j >= o->ncons - o->nfit && j < o->ncons;
+}
+
 /* One result's row: objective and constrained outputs. */
 void fpeg_opt_row(const fpeg_opt_problem *P, const fpeg_result *r, double *obj,
                   double *cons)
 {
     int j;
-    *obj = r->v[P->o->objective];
+    *obj = fpeg_opt_objective_value(P->o, r);
     for (j = 0; j < P->o->ncons; j++)
         cons[j] = r->v[P->o->con_output[j]];
 }

@@ -373,7 +373,9 @@ static void fpeg_opt_refine(fpeg_opt_driver *D, const fpeg_spec *s)
     fpeg_opt_row(P, &R->best, &a[0], a + 1);
     fpeg_opt_row(P, &R->refined, &b[0], b + 1);
     R->refine_output = o->objective;
-    for (int j = 0; j <= o->ncons; j++) {
+    /* A fit's misfit tends to 0, where a relative change means nothing: its
+     * outputs (in the constraint list) are compared instead. */
+    for (int j = o->objective == FPEG_OPT_FIT ? 1 : 0; j <= o->ncons; j++) {
         double d = fabs(a[j] - b[j]), m = fabs(b[j]);
         double rel = d == 0.0 ? 0.0 : d / (m > DBL_MIN ? m : DBL_MIN);
         if (isnan(rel))

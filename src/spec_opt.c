@@ -100,14 +100,77 @@ static int fpeg_spec_constraints(fpeg_spec_ctx *c, yaml_node_t *v)
     return 0;
 }
 
+/* fit: {output: {target: T, weight: W}, ...}: the outputs to match; each
+ * is appended to the constraint list unbounded (its value is logged per
+ * evaluation). */
+static int fpeg_spec_fit(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
+{
+    static const char *const keys[] = {"target", "weight"};
+    fpeg_spec_opt *o = &c->s->opt;
+    yaml_node_pair_t *p;
+    if (fpeg_sy_check_keys(c, v, "fit", NULL, 0, fpeg_sy_output_key))
+        return -1;
+    if (fpeg_sy_mapping_size(v) == 0)
+        return fpeg_sy_fail(c, key,
+                            "fit: at least one output is needed, e.g. f: "
+                            "{target: 20.8 Hz}");
+    for (p = v->data.mapping.pairs.start; p < v->data.mapping.pairs.top; p++) {
+        yaml_node_t *k = fpeg_sy_node(c, p->key),
+                    *val = fpeg_sy_node(c, p->value), *vt, *vw;
+        int id = fpeg_sy_output(c, k, "fit output"), j = o->nfit;
+        const fpeg_output_info *info;
+        char where[96];
+        if (id < 0)
+            return -1;
+        info = fpeg_output_info_get((fpeg_output_id)id);
+        snprintf(where, sizeof where, "fit output '%s'", info->name);
+        if (fpeg_sy_check_mapping(c, val, where, keys, 2))
+            return -1;
+        for (int i = 0; i < o->ncons; i++)
+            if (o->con_output[i] == id)
+                return fpeg_sy_fail(c, k,
+                                    "fit output '%s' is also a constraint: "
+                                    "give it one role",
+                                    info->name);
+        vt = fpeg_sy_find(c, val, "target", NULL);
+        vw = fpeg_sy_find(c, val, "weight", NULL);
+        if (!vt)
+            return fpeg_sy_fail(c, k,
+                                "%s: missing key 'target' (e.g. {target: "
+                                "20.8 Hz, weight: 1})",
+                                where);
+        if (fpeg_sy_quantity(c, vt, info->dim, info->name, &o->fit_target[j]))
+            return -1;
+        if (!(o->fit_target[j] != 0.0))
+            return fpeg_sy_fail(c, vt,
+                                "%s: the target must not be 0 (the misfit is "
+                                "relative to it)",
+                                where);
+        o->fit_weight[j] = 1.0;
+        if (vw && fpeg_sy_quantity(c, vw, FPEG_DIM_NONE, "weight",
+                                   &o->fit_weight[j]))
+            return -1;
+        if (!(o->fit_weight[j] > 0.0))
+            return fpeg_sy_fail(c, vw, "%s: weight must be positive", where);
+        o->fit_output[o->nfit++] = id;
+    }
+    for (int j = 0; j < o->nfit; j++) {
+        o->con_output[o->ncons] = o->fit_output[j];
+        o->con_min[o->ncons] = o->con_max[o->ncons] = NAN;
+        o->ncons++;
+    }
+    return 0;
+}
+
 int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
 {
-    static const char *const keys[] = {"maximize",    "minimize",  "variables",
-                                       "constraints", "algorithm", "starts",
-                                       "max_evals",   "max_time",  "xtol_rel",
-                                       "ftol_rel",    "seed"};
+    static const char *const keys[] = {"maximize",    "minimize",  "fit",
+                                       "variables",   "constraints",
+                                       "algorithm",   "starts",    "max_evals",
+                                       "max_time",    "xtol_rel",  "ftol_rel",
+                                       "seed"};
     fpeg_spec_opt *o = &c->s->opt;
-    yaml_node_t *kmax, *kmin, *vmax, *vmin, *kvars, *vvars, *x;
+    yaml_node_t *kmax, *kmin, *vmax, *vmin, *kfit, *vfit, *kvars, *vvars, *x;
     long l;
     if (fpeg_sy_check_mapping(c, v, "optimize", keys,
                               (int)(sizeof keys / sizeof keys[0])))
@@ -115,22 +178,36 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
     c->s->kind = FPEG_SPEC_OPTIMIZE;
     vmax = fpeg_sy_find(c, v, "maximize", &kmax);
     vmin = fpeg_sy_find(c, v, "minimize", &kmin);
-    if (vmax && vmin) {
-        yaml_node_t *later =
-            kmin->start_mark.index > kmax->start_mark.index ? kmin : kmax;
+    vfit = fpeg_sy_find(c, v, "fit", &kfit);
+    if ((vmax != NULL) + (vmin != NULL) + (vfit != NULL) > 1) {
+        yaml_node_t *later = NULL;
+        yaml_node_t *ks[3] = {vmax ? kmax : NULL, vmin ? kmin : NULL,
+                              vfit ? kfit : NULL};
+        for (int i = 0; i < 3; i++)
+            if (ks[i] && (!later || ks[i]->start_mark.index >
+                                        later->start_mark.index))
+                later = ks[i];
         return fpeg_sy_fail(c, later,
-                            "optimize: give maximize or minimize, not both");
+                            vfit ? "optimize: give one of maximize, minimize "
+                                   "or fit"
+                                 : "optimize: give maximize or minimize, not "
+                                   "both");
     }
-    if (!vmax && !vmin)
+    if (!vmax && !vmin && !vfit)
         return fpeg_sy_fail(c, key,
                             "optimize: missing key 'maximize' or "
                             "'minimize' (the output to optimise, e.g. "
-                            "maximize: power)");
-    o->sense = vmax ? 1 : -1;
-    o->objective =
-        fpeg_sy_output(c, vmax ? vmax : vmin, vmax ? "maximize" : "minimize");
-    if (o->objective < 0)
-        return -1;
+                            "maximize: power; or 'fit', outputs to match)");
+    if (vfit) {
+        o->sense = -1;
+        o->objective = FPEG_OPT_FIT;
+    } else {
+        o->sense = vmax ? 1 : -1;
+        o->objective = fpeg_sy_output(c, vmax ? vmax : vmin,
+                                      vmax ? "maximize" : "minimize");
+        if (o->objective < 0)
+            return -1;
+    }
     vvars = fpeg_sy_find(c, v, "variables", &kvars);
     if (!vvars)
         return fpeg_sy_fail(c, key,
@@ -140,6 +217,8 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
         return -1;
     if ((x = fpeg_sy_find(c, v, "constraints", NULL)) &&
         fpeg_spec_constraints(c, x))
+        return -1;
+    if (vfit && fpeg_spec_fit(c, kfit, vfit))
         return -1;
     if ((x = fpeg_sy_find(c, v, "algorithm", NULL))) {
         const char *t = fpeg_sy_scalar(c, x, "algorithm");

@@ -154,5 +154,52 @@ assert o["i_peak"] <= 12.0 * (1 + 1e-6), o["i_peak"]
 assert "i_peak" in d["active_constraints"], d["active_constraints"]
 PY
 
+# calibration: fit: instead of maximize/minimize
+out=$("$BIN" optimize "$FPEG_SOURCE_DIR/sweeps/calibrate_prototype.yaml" -o "$TMP/cal.h5" --force --json) \
+    || bad "calibrate_prototype exited $?"
+/usr/bin/python3 - "$out" "$TMP/cal.h5" <<'PY' && ok || bad "fit: $out"
+import json, sys
+import h5py
+d = json.loads(sys.argv[1])
+assert d["objective"] == "fit" and d["sense"] == "minimize", d["objective"]
+fit = d["fit"]["f"]
+assert fit["target"] == 20.8 and fit["weight"] == 1, fit
+assert abs(fit["rel_error"]) < 1e-4, fit
+assert abs(fit["value"] - d["outputs"]["f"]) == 0
+assert abs(d["objective_value"] - fit["rel_error"] ** 2) <= 1e-12 * max(1e-30, fit["rel_error"] ** 2) + 1e-300
+assert d["active_constraints"] == [] or "f" not in d["active_constraints"]
+f = h5py.File(sys.argv[2], "r")
+h = f["fit_f"]
+assert h.attrs["fit_target"] == 20.8 and h.attrs["fit_weight"] == 1.0
+a = f.attrs["objective"]
+assert (a.decode() if isinstance(a, bytes) else a) == "fit"
+assert h.shape == f["objective"].shape
+PY
+spec fit2 'model: realgas
+optimize:
+  maximize: power
+  fit:
+    f: {target: 20 Hz}
+  variables:
+    mass: {from: 3, to: 6}'
+expect_fail 2 "fit2.yaml:4:3: optimize: give one of maximize, minimize or fit" \
+    optimize "$TMP/fit2.yaml" -o "$TMP/x.h5" --force
+spec fit0 'model: realgas
+optimize:
+  fit:
+    f: {target: 0 Hz}
+  variables:
+    mass: {from: 3, to: 6}'
+expect_fail 2 "fit0.yaml:4:17: fit output 'f': the target must not be 0" \
+    optimize "$TMP/fit0.yaml" -o "$TMP/x.h5" --force
+spec fit3 'model: realgas
+optimize:
+  fit:
+    frequency: {target: 20 Hz}
+  variables:
+    mass: {from: 3, to: 6}'
+expect_fail 2 "fit3.yaml:4:5: unknown output 'frequency'" \
+    optimize "$TMP/fit3.yaml" -o "$TMP/x.h5" --force
+
 echo "test_losses_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -190,6 +190,16 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *o,
 
 void fpeg_opt_result_destroy(fpeg_opt_result *r); /* NULL is a no-op */
 
+/* The objective of spec o for result r: the output, or for a `fit:` the
+ * weighted misfit sum w ((out - target) / target)^2 (NAN when an output is
+ * not finite). */
+double fpeg_opt_objective_value(const fpeg_spec_opt *o, const fpeg_result *r);
+/* Name, dimension and long name of output id, or of the objective `fit`
+ * when id is FPEG_OPT_FIT. */
+const fpeg_output_info *fpeg_opt_output_info(int id);
+/* Whether constraint j of o is a fit output (unbounded, logged only). */
+int fpeg_opt_is_fit_entry(const fpeg_spec_opt *o, int j);
+
 /* Constraint j (0 .. opt.ncons-1) against a result: bit 1 when its min and
  * bit 2 when its max is within active_rtol of the bound (relative to the
  * bound's magnitude; both bounds' span when that is 0). */

@@ -52,10 +52,20 @@ typedef struct {
     int log_spacing; /* 1 for spacing: log */
 } fpeg_spec_axis;
 
+/* The objective id of a `fit:` (no output of its own). */
+#define FPEG_OPT_FIT (-2)
+
 /* The optimize: section.  Bounds and limits are SI. */
 typedef struct fpeg_spec_opt {
-    int objective; /* fpeg_output_id */
+    int objective; /* fpeg_output_id, or FPEG_OPT_FIT */
     int sense;     /* +1 maximize, -1 minimize */
+    /* fit: (objective FPEG_OPT_FIT, sense -1) minimise
+     * sum fit_weight ((output - fit_target) / fit_target)^2 over the nfit
+     * outputs.  Each is also the last nfit entries of the constraint list,
+     * unbounded (both NAN), so the optimizer logs its value per evaluation. */
+    int nfit;
+    int fit_output[FPEG_OUT_COUNT];
+    double fit_target[FPEG_OUT_COUNT], fit_weight[FPEG_OUT_COUNT];
     int nvars;
     int var_param[FPEG_PARAM_COUNT];
     double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT];

@@ -303,7 +303,8 @@ def _opt_dict(r, output):
     L = _lib.lib()
     num = lambda k: L.fpeg_api_opt_number(r, k.encode())  # noqa: E731
     txt = lambda k: _lib.text(L.fpeg_api_opt_text(r, k.encode()))  # noqa: E731
-    out = {"objective": t.outputs[int(num("objective"))],
+    oid = int(num("objective"))  # -2: a fit (no output of its own)
+    out = {"objective": "fit" if oid < 0 else t.outputs[oid],
            "sense": "maximize" if num("sense") > 0 else "minimize",
            "algorithm": txt("algorithm"),
            "plan": txt("plan"),
@@ -316,7 +317,8 @@ def _opt_dict(r, output):
             best[t.params[pid]] = _num(x.value)
         out["best"] = best
         outputs = _opt_outputs(r, 0)
-        out["objective_value"] = outputs[out["objective"]]
+        out["objective_value"] = (_num(num("objective_value")) if oid < 0
+                                  else outputs[out["objective"]])
         out["outputs"] = outputs
         out["refined"] = _opt_outputs(r, 1)
         out["steps_per_cycle"] = int(num("steps_per_cycle"))

@@ -94,7 +94,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
     const fpeg_spec_opt *o = &r->opt;
     int j, first = 1;
     fprintf(f, "{\n  \"objective\": ");
-    json_string(f, fpeg_output_info_get((fpeg_output_id)o->objective)->name);
+    json_string(f, fpeg_opt_output_info(o->objective)->name);
     fprintf(f, ",\n  \"sense\": \"%s\",\n  \"algorithm\": ",
             o->sense > 0 ? "maximize" : "minimize");
     json_string(f, o->algorithm);
@@ -110,7 +110,28 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
             fpeg_cli_json_number(f, r->best_x[j]);
         }
         fprintf(f, "\n  },\n  \"objective_value\": ");
-        fpeg_cli_json_number(f, r->best.v[o->objective]);
+        fpeg_cli_json_number(f, fpeg_opt_objective_value(o, &r->best));
+        if (o->nfit) {
+            /* each fitted output against its target */
+            fprintf(f, ",\n  \"fit\": {");
+            for (j = 0; j < o->nfit; j++) {
+                double v = r->best.v[o->fit_output[j]], t = o->fit_target[j];
+                fprintf(f, "%s\n    ", j ? "," : "");
+                json_string(
+                    f, fpeg_output_info_get((fpeg_output_id)o->fit_output[j])
+                           ->name);
+                fputs(": {\"target\": ", f);
+                fpeg_cli_json_number(f, t);
+                fputs(", \"weight\": ", f);
+                fpeg_cli_json_number(f, o->fit_weight[j]);
+                fputs(", \"value\": ", f);
+                fpeg_cli_json_number(f, v);
+                fputs(", \"rel_error\": ", f);
+                fpeg_cli_json_number(f, (v - t) / t);
+                fputs("}", f);
+            }
+            fputs("\n  }", f);
+        }
         fprintf(f, ",\n  \"outputs\": ");
         fpeg_cli_json_result(f, r->model, &r->best, "  ");
         fprintf(f, ",\n  \"refined\": ");
@@ -121,7 +142,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
                 r->best_steps, r->refine_steps);
         fpeg_cli_json_number(f, r->refine_rel);
         fprintf(f, ",\n  \"active_constraints\": [");
-        for (j = 0; j < o->ncons; j++)
+        for (j = 0; j < o->ncons - o->nfit; j++)
             if (fpeg_opt_active(r, j, &r->best, active_rtol)) {
                 fputs(first ? "" : ", ", f);
                 json_string(f, con_name(r, j));
@@ -154,10 +175,21 @@ static void print_constraints(FILE *f, const fpeg_opt_result *r,
 {
     const fpeg_spec_opt *o = &r->opt;
     int j;
-    if (o->ncons == 0)
+    for (j = 0; j < o->nfit; j++) {
+        const fpeg_output_info *ci =
+            fpeg_output_info_get((fpeg_output_id)o->fit_output[j]);
+        char v[64], t[64];
+        double val = r->best.v[o->fit_output[j]], tg = o->fit_target[j];
+        fprintf(f, "%s  %-12s %-16s target %-16s %+.3g %% (weight %g)\n",
+                j ? "" : "fit:\n", ci->name,
+                fpeg_opt_format(v, sizeof v, ci->dim, val),
+                fpeg_opt_format(t, sizeof t, ci->dim, tg),
+                100.0 * (val - tg) / tg, o->fit_weight[j]);
+    }
+    if (o->ncons - o->nfit == 0)
         return;
     fprintf(f, "constraints:\n");
-    for (j = 0; j < o->ncons; j++) {
+    for (j = 0; j < o->ncons - o->nfit; j++) {
         const fpeg_output_info *ci =
             fpeg_output_info_get((fpeg_output_id)o->con_output[j]);
         char v[64], lo[64], hi[64], bounds[160];
@@ -182,8 +214,7 @@ static void print_constraints(FILE *f, const fpeg_opt_result *r,
 static void print_starts(FILE *f, const fpeg_opt_result *r)
 {
     const fpeg_spec_opt *o = &r->opt;
-    const fpeg_output_info *oi =
-        fpeg_output_info_get((fpeg_output_id)o->objective);
+    const fpeg_output_info *oi = fpeg_opt_output_info(o->objective);
     int i;
     size_t sample = 0, k;
     for (k = 0; k < r->evals.n; k++)
@@ -207,8 +238,7 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
                         double active_rtol, int verbose)
 {
     const fpeg_spec_opt *o = &r->opt;
-    const fpeg_output_info *oi =
-        fpeg_output_info_get((fpeg_output_id)o->objective);
+    const fpeg_output_info *oi = fpeg_opt_output_info(o->objective);
     char a[64], b[64];
     size_t sample = 0, k;
     int j;
@@ -224,9 +254,11 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
         fprintf(
             f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
             o->sense > 0 ? "maximum" : "minimum", oi->name,
-            fpeg_opt_format(a, sizeof a, oi->dim, r->best.v[o->objective]),
+            fpeg_opt_format(a, sizeof a, oi->dim,
+                            fpeg_opt_objective_value(o, &r->best)),
             r->best_steps,
-            fpeg_opt_format(b, sizeof b, oi->dim, r->refined.v[o->objective]),
+            fpeg_opt_format(b, sizeof b, oi->dim,
+                            fpeg_opt_objective_value(o, &r->refined)),
             r->refine_steps);
         fprintf(f, "best design:\n");
         for (j = 0; j < o->nvars; j++) {
@@ -441,8 +473,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     fflush(stdout);
 
     if (r->found && r->refine_warn) {
-        const fpeg_output_info *oi =
-            fpeg_output_info_get((fpeg_output_id)r->refine_output);
+        const fpeg_output_info *oi = fpeg_opt_output_info(r->refine_output);
         if (r->refined.status != r->best.status)
             fprintf(stderr,
                     "fpeg: optimize: warning: the best design's status "
