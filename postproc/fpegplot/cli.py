@@ -7,7 +7,7 @@ import sys
 
 from .errors import PlotError
 
-COMMANDS = ("map", "trace", "phase", "opt", "summary")
+COMMANDS = ("map", "trace", "phase", "opt", "summary", "energy")
 
 DESCRIPTION = """\
 Plots and summaries of fpeg's output files.  Values are SI in the files and
@@ -27,7 +27,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser():
-    from . import map as map_cmd, opt, phase, summary, trace
+    from . import energy, map as map_cmd, opt, phase, summary, trace
 
     parser = _Parser(prog="fpeg-plot", description=DESCRIPTION, epilog=EPILOG,
                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -37,7 +37,7 @@ def build_parser():
     sub = parser.add_subparsers(dest="command", metavar="COMMAND",
                                 parser_class=_Parser)
     sub.required = True
-    for module in (map_cmd, trace, phase, opt, summary):
+    for module in (map_cmd, trace, phase, opt, summary, energy):
         module.add_parser(sub)
     return parser
 
