@@ -59,7 +59,10 @@ void fpeg_lane_finish(fpeg_lanes *L, int l, fpeg_status st)
      * (set at load); an integrated transient changes nothing. */
     if (closed && st != FPEG_STATUS_INVALID)
         st = c->closed_status;
+    if (!c->finished)
+        L->nwait++;
     c->finished = 1;
+    L->active[l] = 0.0;
     c->status = st;
     c->res.status = st;
     if (!closed && st != FPEG_STATUS_OK && st != FPEG_STATUS_INVALID) {
@@ -164,6 +167,10 @@ static void handle_flags(fpeg_lanes *L, int l, int fl)
         }
         c->colliding = 1;
         L->xlim[l] = L->ls[l];
+        /* a rod that reaches the head still moving approaches it only
+         * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there */
+        if (L->ils2[l] > 0.0)
+            L->ghead[l] = 1e-9;
         return;
     }
     if (fl & FPEG_F_STALL) {
@@ -188,6 +195,10 @@ static void lane_idle(fpeg_lanes *L, int l)
     L->tstall[l] = INFINITY;
     L->tmaxv[l] = INFINITY;
     L->dirv[l] = 1.0;
+    L->active[l] = 0.0;
+    L->nhalf[l] = 0.0;
+    L->nhalf_max[l] = INFINITY;
+    L->ghead[l] = -INFINITY;
     fpeg_lane_disarm(L, l);
     for (int k = 0; k < FPEG_MP_MAX; k++)
         L->mp[k][l] = 1.0;
@@ -223,19 +234,16 @@ void fpeg_lanes_destroy(fpeg_lanes *L)
 
 int fpeg_lanes_busy(const fpeg_lanes *L)
 {
-    int n = 0;
-    for (int l = 0; l < W; l++)
-        n += L->ctl[l].busy;
-    return n;
+    return L->nbusy;
 }
 
 int fpeg_lanes_variant(const fpeg_lanes *L, const fpeg_params *p)
 {
-    return fpeg_model_variant(L->type, p, &L->in);
+    return fpeg_model_variant_raw(L->type, p, &L->in);
 }
 
-/* Sets up lane l for the resolved case in its control block: the common
- * coefficients, then the model's.  Returns 0 when the case is to be
+/* Sets up lane l for the resolved case in its control block (c->p, c->d):
+ * the common coefficients, then the model's.  Returns 0 when the case is to be
  * integrated, 1 when it finished at load. */
 static int lane_setup(fpeg_lanes *L, int l)
 {
@@ -243,7 +251,6 @@ static int lane_setup(fpeg_lanes *L, int l)
     const fpeg_params *p = &c->p;
     fpeg_derived *d = &c->d;
     int closed = fpeg_lanes_closed_form(L);
-    fpeg_derived_compute(p, d);
     c->res.v[FPEG_OUT_f_n] = d->f_n;
     c->res.v[FPEG_OUT_f_air] = d->f_air;
     c->res.v[FPEG_OUT_f_d] = d->f_d;
@@ -320,10 +327,21 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
             break;
     if (l == W)
         return -1;
-    /* All lanes of a set run one kernel: the first case of an empty set
-     * picks the variant, a case of another variant waits for its own set. */
-    int v = fpeg_lanes_variant(L, pin);
-    if (fpeg_lanes_busy(L) == 0) {
+    /* Resolve first: the kernel variant depends on the resolved case.  All
+     * lanes of a set run one kernel: the first case of an empty set picks
+     * the variant, a case of another variant waits for its own set (a case
+     * that does not resolve ends at load, in any set). */
+    fpeg_params q = *pin;
+    fpeg_derived d;
+    char err[256];
+    int valid = fpeg_params_resolve(&q, err, sizeof err) == 0 &&
+                !(L->type->check && L->type->check(&q, err, sizeof err) != 0);
+    int v = L->variant >= 0 ? L->variant : 0;
+    if (valid) {
+        fpeg_derived_compute(&q, &d);
+        v = fpeg_model_variant(L->type, &q, &d, &L->in);
+    }
+    if (L->nbusy == 0) {
         L->variant = v;
         L->kern = &L->type->kernels[v];
     } else if (v != L->variant) {
@@ -332,8 +350,15 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     fpeg_lane_ctl *c = &L->ctl[l];
     memset(c, 0, sizeof *c);
     c->busy = 1;
+    L->nbusy++;
+    L->active[l] = 1.0;
+    L->nhalf[l] = 0.0;
+    L->nhalf_max[l] = FPEG_MAX_HALF_STEPS * (double)L->in.steps_per_cycle;
+    L->ghead[l] = -INFINITY;
     c->tag = tag;
-    c->p = *pin;
+    c->p = valid ? q : *pin;
+    if (valid)
+        c->d = d;
     fpeg_result_clear(&c->res);
     /* Nothing of the lane's previous case may reach this one's outputs. */
     for (int j = 0; j < NY; j++)
@@ -341,9 +366,7 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
     L->tlast[l] = 0.0;
     L->dirv[l] = 1.0;
     fpeg_lane_disarm(L, l);
-    char err[256];
-    if (fpeg_params_resolve(&c->p, err, sizeof err) != 0 ||
-        (L->type->check && L->type->check(&c->p, err, sizeof err) != 0)) {
+    if (!valid) {
         fpeg_lane_finish(L, l, FPEG_STATUS_INVALID);
         return l;
     }
@@ -354,40 +377,28 @@ int fpeg_lanes_load(fpeg_lanes *L, const fpeg_params *pin, int64_t tag)
 int fpeg_lanes_step(fpeg_lanes *L)
 {
     L->kern->step(L);
-    int nfin = 0;
+    /* The kernel raised every per-step condition as a flag (and none for
+     * lanes without a running case): most steps touch no lane here. */
     for (int l = 0; l < W; l++) {
-        fpeg_lane_ctl *c = &L->ctl[l];
-        if (!c->busy || c->finished) {
-            nfin += c->busy && c->finished;
+        if (L->flag[l] == 0.0)
             continue;
-        }
-        c->steps_half++;
-        if (c->colliding) {
-            /* A rod that reaches the head still moving approaches it only
-             * asymptotically in s (dt/ds -> 0): at g < 1e-9 it is there. */
-            double x = L->y[Y_x][l], ls = L->ls[l];
-            if (L->ils2[l] > 0.0 && 1.0 - L->ils2[l] * x * x < 1e-9) {
-                c->res.v[FPEG_OUT_gap] = ls - fabs(x);
-                fpeg_lane_finish(L, l, FPEG_STATUS_COLLISION);
-                nfin++;
-                continue;
-            }
-        }
-        if (c->steps_half > FPEG_MAX_HALF_STEPS * L->in.steps_per_cycle) {
+        fpeg_lane_ctl *c = &L->ctl[l];
+        int fl = (int)L->flag[l];
+        if (fl & FPEG_F_HEAD) {
+            c->res.v[FPEG_OUT_gap] = L->ls[l] - fabs(L->y[Y_x][l]);
+            fpeg_lane_finish(L, l, FPEG_STATUS_COLLISION);
+        } else if (fl & FPEG_F_GUARD) {
             /* No turning point for far longer than any cycle takes: the
              * motion has stopped resolving (time frozen near a head, or a
              * creep toward rest).  A guard, so no case can spin forever. */
             fpeg_lane_finish(L, l,
                              c->colliding ? FPEG_STATUS_COLLISION
                                           : FPEG_STATUS_STALLED);
-            nfin++;
-            continue;
+        } else {
+            handle_flags(L, l, fl);
         }
-        if (L->flag[l] != 0.0)
-            handle_flags(L, l, (int)L->flag[l]);
-        nfin += c->finished;
     }
-    return nfin;
+    return L->nwait;
 }
 
 int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r)
@@ -401,6 +412,8 @@ int fpeg_lanes_harvest(fpeg_lanes *L, int64_t *tag, fpeg_result *r)
                 *r = c->res;
             c->busy = 0;
             c->finished = 0;
+            L->nbusy--;
+            L->nwait--;
             L->h[l] = 0.0;
             return l;
         }

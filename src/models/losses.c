@@ -338,8 +338,10 @@ int fpeg_model_check(fpeg_model m, const fpeg_params *pin, char *err,
         off.heat_transfer = FPEG_HEAT_TRANSFER_NONE;
         off.generator = FPEG_GENERATOR_DAMPER;
         off.f_coulomb = 0.0;
-        if (fpeg_model_variant(t, &p, &in) ==
-            fpeg_model_variant(t, &off, &in)) {
+        fpeg_derived d;
+        fpeg_derived_compute(&p, &d);
+        if (fpeg_model_variant(t, &p, &d, &in) ==
+            fpeg_model_variant(t, &off, &d, &in)) {
             fpeg_param_id id = p.combustion != FPEG_COMBUSTION_INSTANT
                                    ? FPEG_PARAM_COMBUSTION
                                : p.heat_transfer != FPEG_HEAT_TRANSFER_NONE

@@ -21,10 +21,11 @@ static int otto_losses(const fpeg_lanes *L)
     return L->variant >= FPEG_POLY_NKERNELS;
 }
 
-static int otto_variant(const fpeg_params *p, const fpeg_integrator *in)
+static int otto_variant(const fpeg_params *p, const fpeg_derived *d,
+                        const fpeg_integrator *in)
 {
     int lv = fpeg_losses_variant(p);
-    return lv < 0 ? fpeg_poly_variant(p, in) : FPEG_POLY_NKERNELS + lv;
+    return lv < 0 ? fpeg_poly_variant(p, d, in) : FPEG_POLY_NKERNELS + lv;
 }
 
 static fpeg_status otto_load(fpeg_lanes *L, int l)

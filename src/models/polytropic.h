@@ -22,7 +22,8 @@
  * otto: variants FPEG_POLY_NKERNELS + 0 .. FPEG_LOSS_NVARIANTS-1. */
 #define FPEG_POLY_NKERNELS_LOSSES (FPEG_POLY_NKERNELS + 8)
 extern const fpeg_kernel fpeg_poly_kernels[FPEG_POLY_NKERNELS_LOSSES];
-int fpeg_poly_variant(const fpeg_params *p, const fpeg_integrator *in);
+int fpeg_poly_variant(const fpeg_params *p, const fpeg_derived *d,
+                      const fpeg_integrator *in);
 
 fpeg_status fpeg_poly_load(fpeg_lanes *L, int l);
 void fpeg_poly_pressures(const fpeg_lanes *L, int l, const double *y,

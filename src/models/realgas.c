@@ -72,8 +72,10 @@ static const fpeg_kernel rg_kernels[RG_NVARIANTS] = {
     FPEG_LOSS_ENTRIES(rg_loss_constant),
 };
 
-static int rg_variant(const fpeg_params *p, const fpeg_integrator *in)
+static int rg_variant(const fpeg_params *p, const fpeg_derived *d,
+                      const fpeg_integrator *in)
 {
+    (void)d;
     int lv = fpeg_losses_variant(p);
     if (lv < 0)
         return in->gamma_constant ? RG_CONSTANT : RG_NASA;
