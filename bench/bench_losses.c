@@ -129,8 +129,8 @@ static void order(void)
             double e[NS];
             for (int i = 0; i < NS; i++) {
                 run(&p, cv, steps[i], 1e-13, &r[i]);
-                e[i] = fabs(r[i].v[FPEG_OUT_power] / ref.v[FPEG_OUT_power] -
-                            1.0);
+                e[i] =
+                    fabs(r[i].v[FPEG_OUT_power] / ref.v[FPEG_OUT_power] - 1.0);
                 printf(" %.1e", e[i]);
             }
             printf(" | %.1f |", log2(e[NS - 2] / e[NS - 1]));
@@ -164,8 +164,8 @@ static void table_at(double eta, double gap)
             fpeg_result r;
             run(&p, cv, 0, 0.0, &r);
             const double *v = r.v;
-            printf("| %s | %s | %s |", cv ? "constant" : "cv(T)",
-                   subs[k].name, fpeg_status_str(r.status));
+            printf("| %s | %s | %s |", cv ? "constant" : "cv(T)", subs[k].name,
+                   fpeg_status_str(r.status));
             if (r.status != FPEG_STATUS_OK) {
                 printf(" | | | | | | | | | | | |\n");
                 continue;

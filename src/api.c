@@ -363,8 +363,9 @@ int fpeg_api_optimize(const char *path, const char *text, const char *out_path,
 double fpeg_api_opt_number(const fpeg_opt_result *r, const char *key)
 {
     static const char *const best_keys[] = {
-        "best_start", "best_eval", "steps_per_cycle", "refined_steps_per_cycle",
-        "refine_rel", "objective_value"};
+        "best_start",      "best_eval",
+        "steps_per_cycle", "refined_steps_per_cycle",
+        "refine_rel",      "objective_value"};
     if (!r || !key)
         return NAN;
     for (size_t i = 0; i < sizeof best_keys / sizeof best_keys[0]; i++)

@@ -171,15 +171,17 @@ static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
                 signed char idx[16];
                 int id = fpeg_param_find(c[k].name);
                 if (id < 0 || c[k].n > sizeof idx) {
-                    fpeg_h5u_failf(u, FPEG_EINVAL, "coordinate '%s': not a "
-                                  "choice parameter", c[k].name);
+                    fpeg_h5u_failf(u, FPEG_EINVAL,
+                                   "coordinate '%s': not a "
+                                   "choice parameter",
+                                   c[k].name);
                     goto done;
                 }
                 for (size_t j = 0; j < c[k].n; j++)
                     idx[j] = (signed char)c[k].values[j];
-                scales[k] = fpeg_h5u_coord(u, f, c[k].name, H5T_STD_I8LE,
-                                           H5T_NATIVE_SCHAR, c[k].n, idx, "1",
-                                           lname);
+                scales[k] =
+                    fpeg_h5u_coord(u, f, c[k].name, H5T_STD_I8LE,
+                                   H5T_NATIVE_SCHAR, c[k].n, idx, "1", lname);
                 if (scales[k] >= 0 && fpeg_h5u_choice_flags(u, scales[k], id)) {
                     H5Dclose(scales[k]);
                     goto done;

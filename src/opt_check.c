@@ -244,9 +244,9 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
     if (fpeg_opt_algo_parse(o->algorithm, &al, msg, sizeof msg))
         return fpeg_opt_check_fail(s, "optimize/algorithm", 0, err, errlen,
                                    msg);
-    if (o->objective == FPEG_OPT_FIT ? o->nfit < 1
-                                     : (o->objective < 0 ||
-                                        o->objective >= FPEG_OUT_COUNT))
+    if (o->objective == FPEG_OPT_FIT
+            ? o->nfit < 1
+            : (o->objective < 0 || o->objective >= FPEG_OUT_COUNT))
         return fpeg_opt_fail(err, errlen, "%s: optimize: no objective",
                              s->path);
     if (o->objective != FPEG_OPT_FIT &&
@@ -267,8 +267,7 @@ int fpeg_opt_check(const fpeg_spec *s, char *err, size_t errlen)
         if (fpeg_opt_output_usable(s->model, o->con_output[j]))
             continue;
         int fit = fpeg_opt_is_fit_entry(o, j);
-        snprintf(msg, sizeof msg,
-                 "%s '%s': output not defined for model '%s'",
+        snprintf(msg, sizeof msg, "%s '%s': output not defined for model '%s'",
                  fit ? "fit output" : "constraint", name,
                  fpeg_model_str(s->model));
         snprintf(path, sizeof path, "optimize/%s/%s",

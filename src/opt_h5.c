@@ -41,9 +41,8 @@ static int fpeg_opt_h5_root(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r,
     }
     snprintf(seed, sizeof seed, "%llu", (unsigned long long)o->seed);
     rc |= fpeg_h5u_provenance(u, f, m, "optimize", r->model, "fpeg optimize");
-    rc |= fpeg_h5u_attr_str(
-        u, f, "objective",
-        fpeg_opt_output_info(o->objective)->name);
+    rc |= fpeg_h5u_attr_str(u, f, "objective",
+                            fpeg_opt_output_info(o->objective)->name);
     rc |= fpeg_h5u_attr_str(u, f, "sense",
                             o->sense > 0 ? "maximize" : "minimize");
     rc |= fpeg_h5u_attr_str(u, f, "variables", vars);
@@ -192,13 +191,12 @@ static int fpeg_opt_h5_body(fpeg_h5u *u, hid_t f, const fpeg_opt_result *r)
             (!isnan(o->con_max[j]) &&
              fpeg_h5u_attr_double(u, ds, "constraint_max", o->con_max[j]) <
                  0) ||
-            (fit &&
-             (fpeg_h5u_attr_double(
-                  u, ds, "fit_target",
-                  o->fit_target[j - (o->ncons - o->nfit)]) < 0 ||
-              fpeg_h5u_attr_double(
-                  u, ds, "fit_weight",
-                  o->fit_weight[j - (o->ncons - o->nfit)]) < 0)) ||
+            (fit && (fpeg_h5u_attr_double(
+                         u, ds, "fit_target",
+                         o->fit_target[j - (o->ncons - o->nfit)]) < 0 ||
+                     fpeg_h5u_attr_double(
+                         u, ds, "fit_weight",
+                         o->fit_weight[j - (o->ncons - o->nfit)]) < 0)) ||
             fpeg_h5u_attr_str(u, ds, "output", ci->name) < 0 ||
             fpeg_opt_h5_finish(u, ds, scale, name) < 0)
             goto done;

@@ -215,7 +215,8 @@ double fpeg_opt_objective_value(const fpeg_spec_opt *o, const fpeg_result *r)
         return r->v[o->objective];
     double sum = 0.0;
     for (int k = 0; k < o->nfit; k++) {
-        double e = (r->v[o->fit_output[k]] - o->fit_target[k]) / o->fit_target[k];
+        double e =
+            (r->v[o->fit_output[k]] - o->fit_target[k]) / o->fit_target[k];
         sum += o->fit_weight[k] * e * e;
     }
     return isfinite(sum) ? sum : NAN;

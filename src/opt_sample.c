@@ -240,8 +240,8 @@ void fpeg_opt_explain(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
                  fpeg_status_str((fpeg_status)best), why, count[best], e->n);
     } else if (best == FPEG_STATUS_COUNT) {
         snprintf(buf, len, "objective '%s' undefined (%zu of %zu evaluations)",
-                 fpeg_opt_output_info(P->o->objective)->name,
-                 count[best], e->n);
+                 fpeg_opt_output_info(P->o->objective)->name, count[best],
+                 e->n);
     } else {
         int k = best - FPEG_STATUS_COUNT - 1, j = P->g_con[k];
         const fpeg_output_info *info =

@@ -404,16 +404,15 @@ static int fpeg_resolve_combustion(fpeg_params *p, char *err, size_t errlen)
  * choices, signs, and the circuit's equivalent load. */
 static int fpeg_resolve_submodels(fpeg_params *p, char *err, size_t errlen)
 {
-    static const fpeg_param_id choice[] = {FPEG_PARAM_COMBUSTION,
-                                           FPEG_PARAM_HEAT_TRANSFER,
-                                           FPEG_PARAM_GENERATOR};
+    static const fpeg_param_id choice[] = {
+        FPEG_PARAM_COMBUSTION, FPEG_PARAM_HEAT_TRANSFER, FPEG_PARAM_GENERATOR};
     static const fpeg_param_id positive[] = {
         FPEG_PARAM_IGNITION_GAP, FPEG_PARAM_BURN_DURATION, FPEG_PARAM_WIEBE_A,
         FPEG_PARAM_T_WALL};
     static const fpeg_param_id nonneg[] = {
-        FPEG_PARAM_WIEBE_M, FPEG_PARAM_HT_SCALE,  FPEG_PARAM_H_WALL,
-        FPEG_PARAM_F_COULOMB, FPEG_PARAM_K_E,   FPEG_PARAM_R_COIL,
-        FPEG_PARAM_L_COIL,  FPEG_PARAM_R_LOAD};
+        FPEG_PARAM_WIEBE_M,   FPEG_PARAM_HT_SCALE, FPEG_PARAM_H_WALL,
+        FPEG_PARAM_F_COULOMB, FPEG_PARAM_K_E,      FPEG_PARAM_R_COIL,
+        FPEG_PARAM_L_COIL,    FPEG_PARAM_R_LOAD};
     for (size_t i = 0; i < sizeof choice / sizeof choice[0]; i++) {
         double v = fpeg_param_value(p, choice[i]);
         if (!fpeg_param_choice_str(choice[i], v))

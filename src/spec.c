@@ -245,8 +245,8 @@ static int fpeg_spec_check_model(fpeg_spec_ctx *c, yaml_node_t *root)
             if (fpeg_model_check(s->model, &q, msg, sizeof msg)) {
                 int id = fpeg_spec_msg_param(msg);
                 return fpeg_sy_fail(
-                    c, fpeg_spec_blame(c, root, id >= 0 ? id : ax->param),
-                    "%s", msg);
+                    c, fpeg_spec_blame(c, root, id >= 0 ? id : ax->param), "%s",
+                    msg);
             }
         }
     }

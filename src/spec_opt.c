@@ -147,8 +147,8 @@ static int fpeg_spec_fit(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
                                 "relative to it)",
                                 where);
         o->fit_weight[j] = 1.0;
-        if (vw && fpeg_sy_quantity(c, vw, FPEG_DIM_NONE, "weight",
-                                   &o->fit_weight[j]))
+        if (vw &&
+            fpeg_sy_quantity(c, vw, FPEG_DIM_NONE, "weight", &o->fit_weight[j]))
             return -1;
         if (!(o->fit_weight[j] > 0.0))
             return fpeg_sy_fail(c, vw, "%s: weight must be positive", where);
@@ -164,11 +164,10 @@ static int fpeg_spec_fit(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
 
 int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
 {
-    static const char *const keys[] = {"maximize",    "minimize",  "fit",
-                                       "variables",   "constraints",
-                                       "algorithm",   "starts",    "max_evals",
-                                       "max_time",    "xtol_rel",  "ftol_rel",
-                                       "seed"};
+    static const char *const keys[] = {"maximize",  "minimize",    "fit",
+                                       "variables", "constraints", "algorithm",
+                                       "starts",    "max_evals",   "max_time",
+                                       "xtol_rel",  "ftol_rel",    "seed"};
     fpeg_spec_opt *o = &c->s->opt;
     yaml_node_t *kmax, *kmin, *vmax, *vmin, *kfit, *vfit, *kvars, *vvars, *x;
     long l;
@@ -184,8 +183,8 @@ int fpeg_spec_sec_optimize(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
         yaml_node_t *ks[3] = {vmax ? kmax : NULL, vmin ? kmin : NULL,
                               vfit ? kfit : NULL};
         for (int i = 0; i < 3; i++)
-            if (ks[i] && (!later || ks[i]->start_mark.index >
-                                        later->start_mark.index))
+            if (ks[i] &&
+                (!later || ks[i]->start_mark.index > later->start_mark.index))
                 later = ks[i];
         return fpeg_sy_fail(c, later,
                             vfit ? "optimize: give one of maximize, minimize "

@@ -61,9 +61,12 @@ static void set_all(fpeg_params *p)
 }
 
 static const sub_case subs[] = {
-    {"hohenberg", set_hohenberg}, {"constant", set_constant},
-    {"wiebe", set_wiebe},         {"friction", set_friction},
-    {"circuit", set_circuit},     {"coil", set_coil},
+    {"hohenberg", set_hohenberg},
+    {"constant", set_constant},
+    {"wiebe", set_wiebe},
+    {"friction", set_friction},
+    {"circuit", set_circuit},
+    {"coil", set_coil},
     {"all", set_all},
 };
 #define NSUBS ((int)(sizeof subs / sizeof subs[0]))
@@ -511,8 +514,8 @@ static void test_otto(void)
         CHECK(same, "otto %s differs from realgas constant cv", subs[k].name);
         double g, d;
         balances(&ro, &g, &d);
-        CHECK(g < 1e-6 && d < 1e-6, "otto %s: balances %.3g %.3g",
-              subs[k].name, g, d);
+        CHECK(g < 1e-6 && d < 1e-6, "otto %s: balances %.3g %.3g", subs[k].name,
+              g, d);
     }
     fpeg_params p;
     base(&p);

@@ -36,13 +36,15 @@ static void expect_invalid(const fpeg_params *in, const char *name,
 static void test_table(void)
 {
     static const char *const names[] = {
-        "bore", "stroke",        "clearance", "compression_ratio", "mass",
-        "load", "c_visc",        "p_intake",  "T_intake",          "gamma",
-        "afr",  "lhv",           "eta_comb",  "dp_comb",           "q_comb",
-        "x0",   "min_clearance", "f_drive", "combustion", "heat_transfer",
-        "generator", "ignition_gap", "burn_duration", "wiebe_a", "wiebe_m",
-        "T_wall", "ht_scale", "h_wall", "f_coulomb", "k_e", "r_coil",
-        "l_coil", "r_load"};
+        "bore",          "stroke",       "clearance",     "compression_ratio",
+        "mass",          "load",         "c_visc",        "p_intake",
+        "T_intake",      "gamma",        "afr",           "lhv",
+        "eta_comb",      "dp_comb",      "q_comb",        "x0",
+        "min_clearance", "f_drive",      "combustion",    "heat_transfer",
+        "generator",     "ignition_gap", "burn_duration", "wiebe_a",
+        "wiebe_m",       "T_wall",       "ht_scale",      "h_wall",
+        "f_coulomb",     "k_e",          "r_coil",        "l_coil",
+        "r_load"};
     CHECK(sizeof names / sizeof names[0] == FPEG_PARAM_COUNT, "count %d",
           (int)FPEG_PARAM_COUNT);
     for (int i = 0; i < FPEG_PARAM_COUNT; i++) {

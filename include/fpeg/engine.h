@@ -77,7 +77,7 @@ int fpeg_status_find(const char *name);
     X(gamma_eff, NONE, "cycle-mean effective ratio of heat capacities")        \
     X(p_indicated, POWER, "net gas work rate (indicated power)")               \
     X(p_wall, POWER, "wall heat loss rate")                                    \
-    X(p_exhaust, POWER, "energy rate leaving with the exhaust")               \
+    X(p_exhaust, POWER, "energy rate leaving with the exhaust")                \
     X(p_friction, POWER, "friction power (viscous and Coulomb)")               \
     X(p_copper, POWER, "coil resistance loss")                                 \
     X(i_rms, CURRENT, "coil current, root mean square")                        \

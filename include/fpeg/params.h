@@ -65,7 +65,8 @@ const char *fpeg_dim_si_unit(fpeg_dim dim);
     X(X0, x0, LENGTH, NAN, "initial rod offset")                               \
     X(MIN_CLEARANCE, min_clearance, LENGTH, 0.0005,                            \
       "smallest allowed piston-head gap")                                      \
-    X(F_DRIVE, f_drive, FREQUENCY, NAN, "forcing frequency of the linear model")\
+    X(F_DRIVE, f_drive, FREQUENCY, NAN,                                        \
+      "forcing frequency of the linear model")                                 \
     X(COMBUSTION, combustion, CHOICE, 0, "combustion sub-model")               \
     X(HEAT_TRANSFER, heat_transfer, CHOICE, 0, "wall heat transfer sub-model") \
     X(GENERATOR, generator, CHOICE, 0, "generator sub-model")                  \
@@ -77,7 +78,7 @@ const char *fpeg_dim_si_unit(fpeg_dim dim);
     X(T_WALL, T_wall, TEMPERATURE, 450.0, "cylinder wall temperature")         \
     X(HT_SCALE, ht_scale, NONE, 1.0, "scale on the Hohenberg coefficient")     \
     X(H_WALL, h_wall, HEAT_TRANSFER_COEFF, 500.0,                              \
-      "constant wall heat-transfer coefficient")                              \
+      "constant wall heat-transfer coefficient")                               \
     X(F_COULOMB, f_coulomb, FORCE, 0.0, "Coulomb friction force")              \
     X(K_E, k_e, EMF_CONSTANT, 90.0, "generator EMF (force) constant")          \
     X(R_COIL, r_coil, RESISTANCE, 2.0, "coil resistance")                      \

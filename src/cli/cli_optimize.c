@@ -251,15 +251,14 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     if (verbose)
         print_starts(f, r);
     if (r->found) {
-        fprintf(
-            f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
-            o->sense > 0 ? "maximum" : "minimum", oi->name,
-            fpeg_opt_format(a, sizeof a, oi->dim,
-                            fpeg_opt_objective_value(o, &r->best)),
-            r->best_steps,
-            fpeg_opt_format(b, sizeof b, oi->dim,
-                            fpeg_opt_objective_value(o, &r->refined)),
-            r->refine_steps);
+        fprintf(f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
+                o->sense > 0 ? "maximum" : "minimum", oi->name,
+                fpeg_opt_format(a, sizeof a, oi->dim,
+                                fpeg_opt_objective_value(o, &r->best)),
+                r->best_steps,
+                fpeg_opt_format(b, sizeof b, oi->dim,
+                                fpeg_opt_objective_value(o, &r->refined)),
+                r->refine_steps);
         fprintf(f, "best design:\n");
         for (j = 0; j < o->nvars; j++) {
             const fpeg_param_info *pi =

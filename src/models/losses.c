@@ -87,8 +87,8 @@ fpeg_status fpeg_losses_load(fpeg_lanes *L, int l)
     L->mp[LOSS_FC][l] = p->f_coulomb;
     switch ((int)p->heat_transfer) {
     case FPEG_HEAT_TRANSFER_HOHENBERG:
-        L->mp[LOSS_HT][l] = fpeg_heat_hohenberg_coef(p->ht_scale, c->d.area,
-                                                     p->bore, bg, mg);
+        L->mp[LOSS_HT][l] =
+            fpeg_heat_hohenberg_coef(p->ht_scale, c->d.area, p->bore, bg, mg);
         break;
     case FPEG_HEAT_TRANSFER_CONSTANT:
         L->mp[LOSS_HT][l] = fpeg_heat_constant_coef(p->h_wall, p->bore, mg);
@@ -125,8 +125,9 @@ static void arm_spark(fpeg_lanes *L, int l, int side)
 }
 
 /* The step while a burn runs: at least FPEG_LOSS_BURN_STEPS x
- * steps_per_cycle steps per burn duration (in s: dt = g ds, g at the spark; g only falls toward the head).
- * The lane's own step, the engine's, is kept in LOSS_HBASE. */
+ * steps_per_cycle steps per burn duration (in s: dt = g ds, g at the spark; g
+ * only falls toward the head). The lane's own step, the engine's, is kept in
+ * LOSS_HBASE. */
 static void burn_step(fpeg_lanes *L, int l, const double *y)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
@@ -149,10 +150,10 @@ static void ignite(fpeg_lanes *L, int l, double *y, int side)
 {
     fpeg_lane_ctl *c = &L->ctl[l];
     const fpeg_params *p = &c->p;
-    double rate = p->q_comb *
-                  fpeg_wiebe_rate_scale(p->wiebe_a, p->wiebe_m,
-                                        p->burn_duration) /
-                  c->md[TGAS_MG];
+    double rate =
+        p->q_comb *
+        fpeg_wiebe_rate_scale(p->wiebe_a, p->wiebe_m, p->burn_duration) /
+        c->md[TGAS_MG];
     L->mp[LOSS_QB][l] = side * rate;
     y[Y_u4] = 0.0;
     c->md[LOSS_BSIDE] = side;
@@ -298,8 +299,7 @@ void fpeg_losses_outputs(const fpeg_lanes *L, int l, const double *y,
     const double *y1 = c->y_start;
     double fuel = 2.0 * p->q_comb / period;
     r->v[FPEG_OUT_p_wall] = (y[Y_u0] - y1[Y_u0]) / period;
-    r->v[FPEG_OUT_p_friction] =
-        (r->e_visc + (y[Y_u1] - y1[Y_u1])) / period;
+    r->v[FPEG_OUT_p_friction] = (r->e_visc + (y[Y_u1] - y1[Y_u1])) / period;
     if (p->generator != FPEG_GENERATOR_CIRCUIT)
         return;
     double rt = p->r_coil + p->r_load, i2; /* int i^2 dt over the cycle */
@@ -342,15 +342,15 @@ int fpeg_model_check(fpeg_model m, const fpeg_params *pin, char *err,
         fpeg_derived_compute(&p, &d);
         if (fpeg_model_variant(t, &p, &d, &in) ==
             fpeg_model_variant(t, &off, &d, &in)) {
-            fpeg_param_id id = p.combustion != FPEG_COMBUSTION_INSTANT
-                                   ? FPEG_PARAM_COMBUSTION
-                               : p.heat_transfer != FPEG_HEAT_TRANSFER_NONE
-                                   ? FPEG_PARAM_HEAT_TRANSFER
-                               : p.generator != FPEG_GENERATOR_DAMPER
-                                   ? FPEG_PARAM_GENERATOR
-                                   : FPEG_PARAM_F_COULOMB;
+            fpeg_param_id id =
+                p.combustion != FPEG_COMBUSTION_INSTANT ? FPEG_PARAM_COMBUSTION
+                : p.heat_transfer != FPEG_HEAT_TRANSFER_NONE
+                    ? FPEG_PARAM_HEAT_TRANSFER
+                : p.generator != FPEG_GENERATOR_DAMPER ? FPEG_PARAM_GENERATOR
+                                                       : FPEG_PARAM_F_COULOMB;
             const char *name = fpeg_param_info_get(id)->name;
-            const char *val = fpeg_param_choice_str(id, fpeg_param_value(&p, id));
+            const char *val =
+                fpeg_param_choice_str(id, fpeg_param_value(&p, id));
             char num[32];
             if (!val) {
                 snprintf(num, sizeof num, "%g N", p.f_coulomb);

@@ -91,9 +91,9 @@ FPEG_STATE(fpeg_loss_st, FPEG_LOSS_STATE)
         double f = L->area[l] * (bg * tl * il - bg * tr * ir);                 \
         double ql = 0.0, qr = 0.0, wl, wr;                                     \
         if (WIEBE) {                                                           \
-            double qb = L->mp[LOSS_QB][l] *                                    \
-                        fpeg_wiebe_shape(L->mp[LOSS_WS][l],                    \
-                                         L->mp[LOSS_WM][l], y.u4);             \
+            double qb =                                                        \
+                L->mp[LOSS_QB][l] *                                            \
+                fpeg_wiebe_shape(L->mp[LOSS_WS][l], L->mp[LOSS_WM][l], y.u4);  \
             qr = qb > 0.0 ? qb : 0.0;                                          \
             ql = qb < 0.0 ? -qb : 0.0;                                         \
         }                                                                      \

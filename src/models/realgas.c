@@ -26,7 +26,7 @@ _Static_assert(RG_DU_START < FPEG_MD_MAX, "realgas scalars");
 enum {
     RG_NASA,
     RG_CONSTANT,
-    RG_LOSS_NASA,                                      /* + loss variant */
+    RG_LOSS_NASA,                                          /* + loss variant */
     RG_LOSS_CONSTANT = RG_LOSS_NASA + FPEG_LOSS_NVARIANTS, /* + loss variant */
     RG_NVARIANTS = RG_LOSS_CONSTANT + FPEG_LOSS_NVARIANTS
 };

@@ -23,8 +23,8 @@
 #define FPEG_HOH_EXP_P 0.8
 #define FPEG_HOH_EXP_T (-0.4)
 #define FPEG_HOH_EXP_W 0.8
-#define FPEG_HOH_W0    1.4   /* m/s added to the piston speed */
-#define FPEG_HOH_PREF  1e5   /* Pa */
+#define FPEG_HOH_W0    1.4 /* m/s added to the piston speed */
+#define FPEG_HOH_PREF  1e5 /* Pa */
 #define FPEG_PI_       3.14159265358979323846
 
 /* Row HT for a case: charge mass mg, piston area, bore, m_g R / A (bgas). */
@@ -43,8 +43,8 @@ static inline double fpeg_heat_constant_coef(double h, double bore, double mg)
 
 /* Loss rate per unit charge mass [W/kg] of a cylinder of length len at
  * temperature T, rod speed v; rb = bore / 2, tw = T_wall. */
-FPEG_INLINE double fpeg_heat_hohenberg(double ht, double rb, double tw, double len, double T,
-                    double lnw)
+FPEG_INLINE double fpeg_heat_hohenberg(double ht, double rb, double tw,
+                                       double len, double T, double lnw)
 {
     double e = (FPEG_HOH_EXP_P + FPEG_HOH_EXP_T) * log(T) +
                (FPEG_HOH_EXP_V - FPEG_HOH_EXP_P) * log(len) + lnw;
@@ -57,7 +57,8 @@ FPEG_INLINE double fpeg_heat_speed_log(double v)
     return FPEG_HOH_EXP_W * log(fabs(v) + FPEG_HOH_W0);
 }
 
-FPEG_INLINE double fpeg_heat_constant(double ht, double rb, double tw, double len, double T)
+FPEG_INLINE double fpeg_heat_constant(double ht, double rb, double tw,
+                                      double len, double T)
 {
     return ht * (len + rb) * (T - tw);
 }

@@ -34,7 +34,8 @@ static inline double fpeg_wiebe_rate_scale(double a, double m, double dur)
 FPEG_INLINE double fpeg_wiebe_shape(double ws, double wm, double tau)
 {
     double y = ws * tau;
-    double ly = log(y > DBL_MIN ? y : DBL_MIN); /* fmax defeats the vectoriser */
+    double ly =
+        log(y > DBL_MIN ? y : DBL_MIN); /* fmax defeats the vectoriser */
     return exp(wm * ly - exp((wm + 1.0) * ly));
 }
 

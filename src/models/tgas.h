@@ -49,8 +49,7 @@ static inline int fpeg_tgas_isentrope(const fpeg_lanes *L, int l, double len,
 /* Specific internal energy [J/kg]. */
 static inline double fpeg_tgas_u(const fpeg_lanes *L, int l, double T)
 {
-    return fpeg_tgas_constant_cv(L, l) ? L->mp[TGAS_CVC][l] * T
-                                       : fpeg_air_u(T);
+    return fpeg_tgas_constant_cv(L, l) ? L->mp[TGAS_CVC][l] * T : fpeg_air_u(T);
 }
 
 /* The temperature after heat q [J] is added to a charge mg at constant
