@@ -281,6 +281,17 @@ static int fpeg_check_sign(const fpeg_params *p, fpeg_param_id id,
     return 0;
 }
 
+/* The rule for each of n parameters; the first that breaks it fails. */
+static int fpeg_check_signs(const fpeg_params *p, const fpeg_param_id *ids,
+                            size_t n, enum fpeg_rule rule, char *err,
+                            size_t errlen)
+{
+    for (size_t i = 0; i < n; i++)
+        if (fpeg_check_sign(p, ids[i], rule, err, errlen))
+            return -1;
+    return 0;
+}
+
 /* +/-inf is never valid; NaN means "not given" only where the default is. */
 static int fpeg_check_finite(const fpeg_params *p, char *err, size_t errlen)
 {
@@ -302,12 +313,11 @@ static int fpeg_check_ranges(const fpeg_params *p, char *err, size_t errlen)
     static const fpeg_param_id nonneg[] = {FPEG_PARAM_LOAD, FPEG_PARAM_C_VISC,
                                            FPEG_PARAM_LHV,
                                            FPEG_PARAM_MIN_CLEARANCE};
-    for (size_t i = 0; i < sizeof positive / sizeof positive[0]; i++)
-        if (fpeg_check_sign(p, positive[i], FPEG_RULE_POSITIVE, err, errlen))
-            return -1;
-    for (size_t i = 0; i < sizeof nonneg / sizeof nonneg[0]; i++)
-        if (fpeg_check_sign(p, nonneg[i], FPEG_RULE_NONNEG, err, errlen))
-            return -1;
+    if (fpeg_check_signs(p, positive, sizeof positive / sizeof positive[0],
+                         FPEG_RULE_POSITIVE, err, errlen) ||
+        fpeg_check_signs(p, nonneg, sizeof nonneg / sizeof nonneg[0],
+                         FPEG_RULE_NONNEG, err, errlen))
+        return -1;
     if (!(p->gamma > 1.0))
         return fpeg_fail(err, errlen, "gamma must be greater than 1 (got %g)",
                          p->gamma);
@@ -419,12 +429,11 @@ static int fpeg_resolve_submodels(fpeg_params *p, char *err, size_t errlen)
             return fpeg_fail(err, errlen, "%s: %g names no choice",
                              fpeg_param_table[choice[i]].name, v);
     }
-    for (size_t i = 0; i < sizeof positive / sizeof positive[0]; i++)
-        if (fpeg_check_sign(p, positive[i], FPEG_RULE_POSITIVE, err, errlen))
-            return -1;
-    for (size_t i = 0; i < sizeof nonneg / sizeof nonneg[0]; i++)
-        if (fpeg_check_sign(p, nonneg[i], FPEG_RULE_NONNEG, err, errlen))
-            return -1;
+    if (fpeg_check_signs(p, positive, sizeof positive / sizeof positive[0],
+                         FPEG_RULE_POSITIVE, err, errlen) ||
+        fpeg_check_signs(p, nonneg, sizeof nonneg / sizeof nonneg[0],
+                         FPEG_RULE_NONNEG, err, errlen))
+        return -1;
     if (!(p->ignition_gap < p->stroke))
         return fpeg_fail(err, errlen,
                          "ignition_gap = %g m must be less than stroke = %g m",
