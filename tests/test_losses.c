@@ -480,6 +480,18 @@ static void test_inputs(void)
     CHECK(fpeg_params_resolve(&p, err, sizeof err) == -1 &&
               strstr(err, "combustion"),
           "choice index: %s", err);
+    /* a sub-model on linear or ideal in a batch ends invalid */
+    base(&p);
+    set_hohenberg(&p);
+    const fpeg_model refuse[] = {FPEG_MODEL_LINEAR, FPEG_MODEL_IDEAL};
+    for (int m = 0; m < 2; m++) {
+        fpeg_result rr;
+        fpeg_integrator in;
+        fpeg_integrator_default(&in);
+        fpeg_run_batch(refuse[m], &in, &p, &rr, 1, 1);
+        CHECK(rr.status == FPEG_STATUS_INVALID, "%s with hohenberg: %s",
+              fpeg_model_str(refuse[m]), fpeg_status_str(rr.status));
+    }
     /* an invalid case in a batch reads as invalid */
     fpeg_result r;
     base(&p);

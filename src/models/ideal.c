@@ -33,6 +33,7 @@ static void ideal_cycle_outputs(const fpeg_lanes *L, int l, const double *y,
 
 const fpeg_model_type fpeg_model_ideal = {
     .name = "ideal",
+    .check = fpeg_losses_refuse,
     .nkernels = FPEG_POLY_NKERNELS,
     .kernels = fpeg_poly_kernels,
     .variant = fpeg_poly_variant,

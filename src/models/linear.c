@@ -8,6 +8,7 @@
 #include <math.h>
 
 #include "engine/kernel.h"
+#include "models/losses.h"
 #include "vmath.h"
 
 /* Coefficient rows: stiffness, forcing amplitude, forcing frequency. */
@@ -87,6 +88,7 @@ static fpeg_status linear_closed_form(const fpeg_lanes *L, int l,
 
 const fpeg_model_type fpeg_model_linear = {
     .name = "linear",
+    .check = fpeg_losses_refuse,
     .flags = FPEG_MT_CLOSED_FORM,
     .own_outputs = NULL,
     .nkernels = 1,

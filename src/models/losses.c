@@ -69,6 +69,16 @@ int fpeg_losses_check(const fpeg_params *p, char *err, size_t errlen)
     return 0;
 }
 
+int fpeg_losses_refuse(const fpeg_params *p, char *err, size_t errlen)
+{
+    if (!fpeg_losses_on(p))
+        return 0;
+    return loss_fail(err, errlen,
+                     "the loss sub-models (combustion, heat_transfer, "
+                     "f_coulomb, generator) apply to models otto and realgas "
+                     "only");
+}
+
 fpeg_status fpeg_losses_load(fpeg_lanes *L, int l)
 {
     fpeg_lane_ctl *c = &L->ctl[l];

@@ -160,6 +160,9 @@ int fpeg_losses_on(const fpeg_params *p);
 int fpeg_losses_variant(const fpeg_params *p);
 /* Checks of a resolved case beyond fpeg_params_resolve. */
 int fpeg_losses_check(const fpeg_params *p, char *err, size_t errlen);
+/* The check of a model without sub-models (linear, ideal): -1 when one is
+ * on, so such a case ends invalid in a batch too. */
+int fpeg_losses_refuse(const fpeg_params *p, char *err, size_t errlen);
 /* Lane l's rows for its case; call after fpeg_tgas_load. */
 fpeg_status fpeg_losses_load(fpeg_lanes *L, int l);
 /* After fpeg_tgas_start: no current, the first burn in the right
