@@ -533,13 +533,16 @@ static void test_otto(void)
     base(&p);
     fpeg_integrator in;
     fpeg_integrator_default(&in);
+    /* the polytropic gas's exhaust is 2 f Q - p_indicated by construction;
+     * the engine's secant interpolation of the last two cycles then moves
+     * f (and w_gas) by ~rtol after the model's outputs were taken */
     const fpeg_model models[] = {FPEG_MODEL_OTTO, FPEG_MODEL_IDEAL};
     for (int m = 0; m < 2; m++) {
         fpeg_result r;
         fpeg_run_case(models[m], &in, &p, &r);
         double g, d;
         balances(&r, &g, &d);
-        CHECK(r.status == FPEG_STATUS_OK && g < 1e-12 && d < 1e-6 &&
+        CHECK(r.status == FPEG_STATUS_OK && g < 1e-9 && d < 1e-6 &&
                   r.v[FPEG_OUT_p_wall] == 0.0 &&
                   r.v[FPEG_OUT_p_copper] == 0.0 &&
                   r.v[FPEG_OUT_burn_fraction] == 1.0 &&
