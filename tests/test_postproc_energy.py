@@ -91,6 +91,22 @@ class Energy(unittest.TestCase):
         self.assertEqual(need.returncode, 2)
         self.assertIn("--select mass=VALUE is needed", need.stderr)
 
+    def test_map_selects_a_choice_by_name(self):
+        spec = os.path.join(self.dir, "m.yaml")
+        with open(spec, "w") as f:
+            f.write("model: realgas\nparameters:\n  eta_comb: 0.5\naxes:\n"
+                    "  heat_transfer: {values: [none, hohenberg]}\n"
+                    "  mass: {values: [4, 5]}\n  load: {values: [300, 400]}\n")
+        h5 = os.path.join(self.dir, "m.h5")
+        subprocess.run([BIN, "sweep", spec, "-o", h5, "-q"], check=True)
+        r = subprocess.run([PYTHON, TOOL, "map", h5, "--var", "p_wall", "--x",
+                            "mass", "--y", "load", "--select",
+                            "heat_transfer=hohenberg", "-o",
+                            os.path.join(self.dir, "m.png")],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertIn("heat_transfer = hohenberg", r.stdout)
+
     def test_stalled_case(self):
         case = subprocess.run(
             [BIN, "run", "--model", "realgas", "--set", "eta_comb=0.5",

@@ -87,6 +87,17 @@ class Slice:
         self.notes = []                # lines for stdout
 
 
+class _ChoiceDisplay:
+    """Formats a choice coordinate's index as its name."""
+
+    def __init__(self, names):
+        self.names = names
+
+    def fmt(self, v):
+        i = int(round(v))
+        return self.names[i] if 0 <= i < len(self.names) else "%g" % v
+
+
 def _plan_grid(ds, path, var, x, y, select):
     da = ds[var]
     axes = [str(d) for d in da.dims]
@@ -115,9 +126,17 @@ def _plan_grid(ds, path, var, x, y, select):
         coords = files.coord_values(ds, a)
         unit = files.units_of(ds, a)
         disp = units.display_for(unit, a, coords)
+        # a sub-model choice (CF flags): selected and shown by name
+        names = (files.attr_str(ds[a], "flag_meanings") or "").split() \
+            if a in ds.variables else []
+        if names:
+            disp = _ChoiceDisplay(names)
         if a in select:
             text = select[a]
-            want = units.parse_value(text, unit, "--select %s=%s" % (a, text), a)
+            if text in names:
+                want = float(names.index(text))
+            else:
+                want = units.parse_value(text, unit, "--select %s=%s" % (a, text), a)
             i = int(np.nanargmin(np.abs(coords - want)))
             got = disp.fmt(coords[i])
             if math.isclose(coords[i], want, rel_tol=1e-9, abs_tol=1e-300):
