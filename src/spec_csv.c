@@ -229,6 +229,13 @@ static int fpeg_csv_number(const fpeg_csv_ctx *c, size_t line,
                              name);
     if (fpeg_csv_copy(c, line, cell, buf))
         return -1;
+    if (fpeg_param_info_get((fpeg_param_id)col->param)->dim ==
+        FPEG_DIM_CHOICE) { /* a sub-model choice, by name */
+        if (fpeg_param_parse_value((fpeg_param_id)col->param, buf, out, msg,
+                                   sizeof msg))
+            return fpeg_csv_fail(c, line, cell->col, "%s: %s", name, msg);
+        return 0;
+    }
     v = strtod(buf, &end);
     if (end == buf || *end != '\0')
         return fpeg_csv_fail(c, line, cell->col,

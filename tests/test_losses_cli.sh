@@ -130,6 +130,13 @@ assert f["power"][1, 1] == d["power"], (f["power"][1, 1], d["power"])
 assert f["status"][1, 1] == 0
 PY
 
+# a cases CSV names choices too
+printf 'combustion,mass\ninstant,4\nwibe,5\n' > "$TMP/c.csv"
+spec csv 'model: realgas
+cases: c.csv'
+expect_fail 2 "c.csv:3:1: combustion: unknown choice 'wibe' (did you mean 'wiebe'?" \
+    sweep "$TMP/csv.yaml" -o "$TMP/x.h5" --force
+
 # i_peak as a constraint: a coil current limit the optimizer respects
 spec ipeak 'model: realgas
 parameters:
