@@ -25,6 +25,34 @@ set(HDF5_INCLUDE_DIRS ${HDF5S_INCLUDE_DIRS})
 set(HDF5_C_LIBRARIES PkgConfig::HDF5S)
 set(HDF5_HL_LIBRARIES ${FPEG_HDF5_HL})
 set(HDF5_DEFINITIONS "")
+# --- MPI build (issue 12) -------------------------------------------------
+# FPEG_MPI: AUTO (the default) builds the MPI sweep driver when MPI and the
+# MPI flavour of HDF5 (Debian: libopenmpi-dev libhdf5-openmpi-dev, found as
+# hdf5-openmpi.pc) are both there; ON requires them; OFF never looks.  The
+# MPI build links that flavour instead of the serial one (hdf5.h of the MPI
+# flavour includes mpi.h); rank 0 alone makes HDF5 calls (src/mpi/).
+set(FPEG_MPI AUTO CACHE STRING "MPI sweep driver: AUTO, ON or OFF")
+set_property(CACHE FPEG_MPI PROPERTY STRINGS AUTO ON OFF)
+set(FPEG_MPI_ENABLED OFF)
+if(NOT FPEG_MPI STREQUAL "OFF")
+  find_package(MPI COMPONENTS C QUIET)
+  pkg_check_modules(HDF5P QUIET IMPORTED_TARGET hdf5-openmpi)
+  if(MPI_C_FOUND AND HDF5P_FOUND)
+    find_library(FPEG_HDF5P_HL NAMES hdf5_hl HINTS ${HDF5P_LIBRARY_DIRS}
+                 NO_DEFAULT_PATH)
+  endif()
+  if(MPI_C_FOUND AND HDF5P_FOUND AND FPEG_HDF5P_HL)
+    set(FPEG_MPI_ENABLED ON)
+    set(HDF5_INCLUDE_DIRS ${HDF5P_INCLUDE_DIRS})
+    set(HDF5_C_LIBRARIES PkgConfig::HDF5P MPI::MPI_C)
+    set(HDF5_HL_LIBRARIES ${FPEG_HDF5P_HL})
+  elseif(FPEG_MPI STREQUAL "ON")
+    message(FATAL_ERROR "FPEG_MPI=ON needs MPI (libopenmpi-dev) and the MPI "
+            "flavour of HDF5 (libhdf5-openmpi-dev: hdf5-openmpi.pc)")
+  endif()
+endif()
+message(STATUS "fpeg: MPI build ${FPEG_MPI_ENABLED} (FPEG_MPI=${FPEG_MPI})")
+# ---------------------------------------------------------------------------
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
@@ -70,6 +98,11 @@ target_compile_options(fpeg_lib PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
 target_link_libraries(fpeg_lib PUBLIC OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES}
   ${HDF5_C_LIBRARIES} PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m)
 
+if(FPEG_MPI_ENABLED) # MPI build (issue 12): the rank driver
+  target_sources(fpeg_lib PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/sweep_mpi.c)
+  target_compile_definitions(fpeg_lib PUBLIC FPEG_HAVE_MPI=1)
+endif()
+
 file(GLOB FPEG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(fpeg ${FPEG_CLI_SOURCES})
 target_include_directories(fpeg PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
@@ -78,6 +111,9 @@ target_link_libraries(fpeg PRIVATE fpeg_lib)
 
 enable_testing()
 add_subdirectory(tests)
+if(FPEG_MPI_ENABLED) # MPI build (issue 12): tests labelled mpi
+  add_subdirectory(tests/mpi)
+endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

@@ -25,30 +25,9 @@ _Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
 _Static_assert(sizeof fpeg_h5_flag_values == FPEG_STATUS_COUNT,
                "one flag value per status");
 
-typedef struct {
-    const fpeg_result *r;
-    int out; /* output id, or -1 for the status */
-} fpeg_h5_gather;
-
-static void fpeg_h5_fill_output(void *user, size_t first, size_t count,
-                                void *buf)
-{
-    const fpeg_h5_gather *g = user;
-    double *d = buf;
-    size_t i;
-    for (i = 0; i < count; i++)
-        d[i] = g->r[first + i].v[g->out];
-}
-
-static void fpeg_h5_fill_status(void *user, size_t first, size_t count,
-                                void *buf)
-{
-    const fpeg_h5_gather *g = user;
-    signed char *s = buf;
-    size_t i;
-    for (i = 0; i < count; i++)
-        s[i] = (signed char)g->r[first + i].status;
-}
+/* How many cases go through one slab of the writer: the results of a slab
+ * (~220 bytes a case) and one variable's values are all it holds. */
+#define FPEG_H5_SLAB_CASES ((size_t)32768)
 
 static void fpeg_h5_fill_index(void *user, size_t first, size_t count,
                                void *buf)
@@ -68,7 +47,7 @@ static int fpeg_h5_name_ok(const char *name)
 
 /* Checks the layout and gives the shape of the output variables. */
 static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
-                         const fpeg_result *results, int *rank, hsize_t *shape)
+                         fpeg_h5_read_fn read, int *rank, hsize_t *shape)
 {
     const fpeg_h5_coord *c;
     int i, j, nc;
@@ -124,7 +103,7 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
             if (strcmp(c[i].name, c[j].name) == 0)
                 return fpeg_h5u_failf(u, "'%s' appears twice", c[i].name);
     }
-    if (total > 0 && !results)
+    if (total > 0 && !read)
         return fpeg_h5u_failf(u, "no results given for %zu cases", total);
     return 0;
 }
@@ -153,16 +132,59 @@ static int fpeg_h5_coord_name_taken(const fpeg_h5_coord *c, int nc,
     return 0;
 }
 
+/* The results, slab by slab, into every output variable and `status`
+ * (open in vars, nvars of them, status last): each case is read once. */
+static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars,
+                             const int *outs, const char *const *names,
+                             int nvars, fpeg_h5_read_fn read, void *user,
+                             fpeg_result *res, void *buf)
+{
+    fpeg_h5u_slabs it;
+    size_t first, count;
+    char msg[512];
+    if (fpeg_h5u_slabs_init(u, &it, vars[0], FPEG_H5_SLAB_CASES, names[0]) <
+        0)
+        return -1;
+    while (fpeg_h5u_slabs_next(&it, &first, &count)) {
+        msg[0] = '\0';
+        if (read(user, first, count, res, msg, sizeof msg) != 0)
+            return fpeg_h5u_failf(u, "reading results %zu..%zu: %s", first,
+                                  first + count - 1,
+                                  msg[0] ? msg : "failed");
+        for (int v = 0; v < nvars; v++) {
+            hid_t memtype;
+            if (outs[v] < 0) {
+                signed char *st = buf;
+                for (size_t i = 0; i < count; i++)
+                    st[i] = (signed char)res[i].status;
+                memtype = H5T_NATIVE_SCHAR;
+            } else {
+                double *d = buf;
+                for (size_t i = 0; i < count; i++)
+                    d[i] = res[i].v[outs[v]];
+                memtype = H5T_NATIVE_DOUBLE;
+            }
+            if (fpeg_h5u_write_slab(u, vars[v], memtype, &it, buf,
+                                    names[v]) < 0)
+                return -1;
+        }
+    }
+    return 0;
+}
+
 static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
-                        const fpeg_result *results, int rank,
-                        const hsize_t *shape, void *buf)
+                        fpeg_h5_read_fn read, void *user, int rank,
+                        const hsize_t *shape, void *buf, fpeg_result *res)
 {
     hid_t scales[H5S_MAX_RANK];
     const char *scale_names[H5S_MAX_RANK];
     const fpeg_h5_coord *c = lay->kind == FPEG_H5_GRID ? lay->dims : lay->vars;
     int nc = lay->kind == FPEG_H5_GRID ? lay->ndims : lay->nvars;
-    fpeg_h5_gather g;
-    int i, k, nscales = 0, rc = -1;
+    /* the output variables and status, created in this order */
+    hid_t vars[FPEG_OUT_COUNT + 1];
+    int outs[FPEG_OUT_COUNT + 1];
+    const char *var_names[FPEG_OUT_COUNT + 1];
+    int i, k, nscales = 0, nvars = 0, rc = -1;
     hid_t ds;
 
     /* Coordinates first: netCDF numbers dimensions in creation order. */
@@ -206,7 +228,6 @@ static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
         }
     }
 
-    g.r = results;
     for (i = 0; i < FPEG_OUT_COUNT; i++) {
         const fpeg_output_info *info = fpeg_output_info_get((fpeg_output_id)i);
         if (!fpeg_output_defined(lay->model, (fpeg_output_id)i))
@@ -217,52 +238,83 @@ static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
                               fpeg_dim_si_unit(info->dim), info->long_name);
         if (ds < 0)
             goto done;
-        g.out = i;
-        if (fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_DOUBLE, fpeg_h5_fill_output,
-                                 &g, buf, FPEG_H5U_SLAB_BYTES,
-                                 info->name) < 0) {
-            H5Dclose(ds);
-            goto done;
-        }
-        if (fpeg_h5_finish_var(u, ds, info->name, rank, scales, scale_names) <
-            0)
-            goto done;
+        vars[nvars] = ds;
+        outs[nvars] = i;
+        var_names[nvars++] = info->name;
     }
-
     ds = fpeg_h5u_dataset(u, f, "status", H5T_STD_I8LE, rank, shape, NULL,
                           "case status");
     if (ds < 0)
         goto done;
-    g.out = -1;
+    vars[nvars] = ds;
+    outs[nvars] = -1;
+    var_names[nvars++] = "status";
     if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
                             H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
                             fpeg_h5_flag_values) < 0 ||
         fpeg_h5u_attr_str(u, ds, "flag_meanings", fpeg_h5_flag_meanings + 1) <
-            0 ||
-        fpeg_h5u_write_slabs(u, ds, H5T_NATIVE_SCHAR, fpeg_h5_fill_status, &g,
-                             buf, FPEG_H5U_SLAB_BYTES, "status") < 0) {
-        H5Dclose(ds);
+            0)
         goto done;
+    /* Every variable filled in one pass over the results (none for an
+     * empty layout). */
+    if (fpeg_h5_fill_vars(u, vars, outs, var_names, nvars, read, user, res,
+                          buf) < 0)
+        goto done;
+    /* Scales attached in creation order, as before the data were written. */
+    for (k = 0; k < nvars; k++) {
+        int r = fpeg_h5_finish_var(u, vars[k], var_names[k], rank, scales,
+                                   scale_names);
+        vars[k] = -1;
+        if (r < 0) {
+            for (k = k + 1; k < nvars; k++)
+                H5Dclose(vars[k]);
+            nvars = 0;
+            goto done;
+        }
     }
-    if (fpeg_h5_finish_var(u, ds, "status", rank, scales, scale_names) < 0)
-        goto done;
+    nvars = 0;
     rc = 0;
 done:
+    for (k = 0; k < nvars; k++)
+        if (vars[k] >= 0)
+            H5Dclose(vars[k]);
     for (k = 0; k < nscales; k++)
         if (H5Dclose(scales[k]) < 0 && rc == 0)
             rc = fpeg_h5u_fail(u, "H5Dclose", scale_names[k]);
     return rc;
 }
 
+/* fpeg_h5_read_fn over a results array. */
+static int fpeg_h5_read_array(void *user, size_t first, size_t count,
+                              fpeg_result *out, char *err, size_t errlen)
+{
+    (void)err;
+    (void)errlen;
+    memcpy(out, (const fpeg_result *)user + first, count * sizeof *out);
+    return 0;
+}
+
 int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
                         const fpeg_result *results, const fpeg_h5_meta *meta,
                         char *err, size_t errlen)
+{
+    return fpeg_h5_write_sweep_from(path, lay,
+                                    results ? fpeg_h5_read_array : NULL,
+                                    (void *)(uintptr_t)results, meta, err,
+                                    errlen);
+}
+
+int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
+                             fpeg_h5_read_fn read, void *user,
+                             const fpeg_h5_meta *meta, char *err,
+                             size_t errlen)
 {
     fpeg_h5u u;
     hsize_t shape[H5S_MAX_RANK];
     int rank = 0, rc = -1;
     char *tmp = NULL;
     void *buf = NULL;
+    fpeg_result *res = NULL;
     hid_t f = -1;
 
     fpeg_h5u_begin(&u, path, err, errlen);
@@ -270,11 +322,14 @@ int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
         fpeg_h5u_failf(&u, "no output path given");
         goto done;
     }
-    if (fpeg_h5_check(&u, lay, results, &rank, shape) < 0)
+    if (fpeg_h5_check(&u, lay, read, &rank, shape) < 0)
         goto done;
-    buf = malloc(FPEG_H5U_SLAB_BYTES);
+    buf = malloc(FPEG_H5U_SLAB_BYTES > FPEG_H5_SLAB_CASES * sizeof(double)
+                     ? FPEG_H5U_SLAB_BYTES
+                     : FPEG_H5_SLAB_CASES * sizeof(double));
+    res = malloc(FPEG_H5_SLAB_CASES * sizeof *res);
     tmp = fpeg_h5u_tmp_path(&u, path);
-    if (!buf || !tmp) {
+    if (!buf || !res || !tmp) {
         fpeg_h5u_failf(&u, "out of memory");
         goto done;
     }
@@ -284,7 +339,7 @@ int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
     if (fpeg_h5u_provenance(&u, f, meta,
                             lay->kind == FPEG_H5_GRID ? "grid" : "cases",
                             lay->model, "fpeg sweep") < 0 ||
-        fpeg_h5_body(&u, f, lay, results, rank, shape, buf) < 0) {
+        fpeg_h5_body(&u, f, lay, read, user, rank, shape, buf, res) < 0) {
         fpeg_h5u_discard(f, tmp);
         goto done;
     }
@@ -292,6 +347,7 @@ int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
 done:
     fpeg_h5u_end(&u);
     free(buf);
+    free(res);
     free(tmp);
     return rc;
 }

@@ -278,6 +278,8 @@ int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
         rc |= fpeg_h5u_attr_integrator(u, f, m->integ);
     if (m)
         rc |= fpeg_h5u_attr_int(u, f, "threads", m->threads);
+    if (m && m->ranks > 0)
+        rc |= fpeg_h5u_attr_int(u, f, "mpi_ranks", m->ranks);
     if (m && m->start_time)
         rc |= fpeg_h5u_attr_str(u, f, "start_time", m->start_time);
     if (m && m->end_time)
@@ -413,37 +415,29 @@ int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
     return 0;
 }
 
-int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
-                         fpeg_h5u_fill_fn fill, void *user, void *buf,
-                         size_t bufbytes, const char *name)
+int fpeg_h5u_slabs_init(fpeg_h5u *u, fpeg_h5u_slabs *it, hid_t ds,
+                        size_t maxel, const char *name)
 {
-    hsize_t dims[H5S_MAX_RANK], chunk[H5S_MAX_RANK];
-    hsize_t start[H5S_MAX_RANK], count[H5S_MAX_RANK];
-    hsize_t total = 1, inner = 1, maxel, per, step, done, nel;
-    hid_t space = -1, dcpl = -1, mem = -1;
-    size_t elsize = H5Tget_size(memtype);
-    int rank, s, k, rc = -1;
-
+    hsize_t chunk[H5S_MAX_RANK];
+    hid_t space, dcpl = -1;
+    int k, rc = -1;
+    memset(it, 0, sizeof *it);
     space = H5Dget_space(ds);
     if (space < 0)
         return fpeg_h5u_fail(u, "H5Dget_space", name);
-    rank = H5Sget_simple_extent_dims(space, dims, NULL);
-    if (rank < 1) {
+    it->rank = H5Sget_simple_extent_dims(space, it->dims, NULL);
+    if (it->rank < 1) {
         fpeg_h5u_fail(u, "H5Sget_simple_extent_dims", name);
         goto done;
     }
-    if (elsize == 0 || bufbytes < elsize) {
+    if (maxel == 0) {
         fpeg_h5u_failf(u, "dataset '%s': slab buffer too small", name);
         goto done;
     }
-    maxel = bufbytes / elsize;
-    for (k = 0; k < rank; k++) {
-        total *= dims[k];
+    it->total = 1;
+    for (k = 0; k < it->rank; k++) {
+        it->total *= it->dims[k];
         chunk[k] = 1;
-    }
-    if (total == 0) {
-        rc = 0;
-        goto done;
     }
     dcpl = H5Dget_create_plist(ds);
     if (dcpl < 0) {
@@ -451,64 +445,111 @@ int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
         goto done;
     }
     if (H5Pget_layout(dcpl) == H5D_CHUNKED &&
-        H5Pget_chunk(dcpl, rank, chunk) < 0) {
+        H5Pget_chunk(dcpl, it->rank, chunk) < 0) {
         fpeg_h5u_fail(u, "H5Pget_chunk", name);
         goto done;
     }
     /* A slab: axes after s whole, a run of axis s (a multiple of its chunk
      * extent where that fits), one index of each axis before s.  In C order
      * such a slab is a contiguous run of flat indices. */
-    s = rank - 1;
-    while (s > 0 && dims[s] <= maxel / inner) {
-        inner *= dims[s];
+    int s = it->rank - 1;
+    hsize_t inner = 1, per, step;
+    while (s > 0 && it->dims[s] <= (hsize_t)maxel / inner) {
+        inner *= it->dims[s];
         s--;
     }
-    per = maxel / inner;
+    per = (hsize_t)maxel / inner;
     step = chunk[s] > 0 ? chunk[s] : 1;
     if (per >= step)
         per = per / step * step;
-    if (per > dims[s])
-        per = dims[s];
-    for (k = 0; k < rank; k++) {
-        start[k] = 0;
-        count[k] = k > s ? dims[k] : 1;
+    if (per > it->dims[s])
+        per = it->dims[s];
+    it->s = s;
+    it->inner = inner;
+    it->per = per;
+    for (k = 0; k < it->rank; k++) {
+        it->start[k] = 0;
+        it->count[k] = k > s ? it->dims[k] : 1;
     }
-    for (done = 0; done < total;) {
-        count[s] = dims[s] - start[s] < per ? dims[s] - start[s] : per;
-        nel = count[s] * inner;
-        fill(user, (size_t)done, (size_t)nel, buf);
-        mem = H5Screate_simple(1, &nel, NULL);
-        if (mem < 0) {
-            fpeg_h5u_fail(u, "H5Screate_simple", name);
-            goto done;
-        }
-        if (H5Sselect_hyperslab(space, H5S_SELECT_SET, start, NULL, count,
-                                NULL) < 0) {
-            fpeg_h5u_fail(u, "H5Sselect_hyperslab", name);
-            goto done;
-        }
-        if (H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
-            fpeg_h5u_fail(u, "H5Dwrite", name);
-            goto done;
-        }
-        H5Sclose(mem);
-        mem = -1;
-        done += nel;
-        start[s] += count[s];
+    rc = 0;
+done:
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    H5Sclose(space);
+    return rc;
+}
+
+int fpeg_h5u_slabs_next(fpeg_h5u_slabs *it, size_t *first, size_t *count)
+{
+    int s = it->s, k;
+    if (it->done >= it->total)
+        return 0;
+    if (it->started) {
+        it->start[s] += it->count[s];
         /* Odometer over the axes before s. */
-        for (k = s; k > 0 && start[k] == dims[k]; k--) {
-            start[k] = 0;
-            start[k - 1]++;
+        for (k = s; k > 0 && it->start[k] == it->dims[k]; k--) {
+            it->start[k] = 0;
+            it->start[k - 1]++;
         }
+    }
+    it->started = 1;
+    it->count[s] = it->dims[s] - it->start[s] < it->per
+                       ? it->dims[s] - it->start[s]
+                       : it->per;
+    *first = (size_t)it->done;
+    *count = (size_t)(it->count[s] * it->inner);
+    it->done += it->count[s] * it->inner;
+    return 1;
+}
+
+int fpeg_h5u_write_slab(fpeg_h5u *u, hid_t ds, hid_t memtype,
+                        const fpeg_h5u_slabs *it, const void *buf,
+                        const char *name)
+{
+    hsize_t nel = it->count[it->s] * it->inner;
+    hid_t space = -1, mem = -1;
+    int rc = -1;
+    space = H5Dget_space(ds);
+    if (space < 0)
+        return fpeg_h5u_fail(u, "H5Dget_space", name);
+    mem = H5Screate_simple(1, &nel, NULL);
+    if (mem < 0) {
+        fpeg_h5u_fail(u, "H5Screate_simple", name);
+        goto done;
+    }
+    if (H5Sselect_hyperslab(space, H5S_SELECT_SET, it->start, NULL, it->count,
+                            NULL) < 0) {
+        fpeg_h5u_fail(u, "H5Sselect_hyperslab", name);
+        goto done;
+    }
+    if (H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
+        fpeg_h5u_fail(u, "H5Dwrite", name);
+        goto done;
     }
     rc = 0;
 done:
     if (mem >= 0)
         H5Sclose(mem);
-    if (dcpl >= 0)
-        H5Pclose(dcpl);
     H5Sclose(space);
     return rc;
+}
+
+int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
+                         fpeg_h5u_fill_fn fill, void *user, void *buf,
+                         size_t bufbytes, const char *name)
+{
+    fpeg_h5u_slabs it;
+    size_t elsize = H5Tget_size(memtype), first, count;
+    if (elsize == 0 || bufbytes < elsize)
+        return fpeg_h5u_failf(u, "dataset '%s': slab buffer too small", name);
+    if (fpeg_h5u_slabs_init(u, &it, ds, bufbytes / elsize, name) < 0)
+        return -1;
+    while (fpeg_h5u_slabs_next(&it, &first, &count)) {
+        fill(user, first, count, buf);
+        if (fpeg_h5u_write_slab(u, ds, memtype, &it, buf, name) < 0)
+            return -1;
+    }
+    return 0;
 }
 
 int fpeg_h5u_set_scale(fpeg_h5u *u, hid_t ds, const char *name)

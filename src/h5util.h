@@ -101,6 +101,26 @@ int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
                          fpeg_h5u_fill_fn fill, void *user, void *buf,
                          size_t bufbytes, const char *name);
 
+/* The slabs fpeg_h5u_write_slabs writes, for a writer that fills several
+ * datasets of one shape slab by slab: each a hyperslab of at most maxel
+ * elements that is a contiguous run [first, first + count) of flat (C order)
+ * indices, aligned to the dataset's chunks where the shape allows; together
+ * they cover the dataset once, in increasing order. */
+typedef struct {
+    int rank, s, started;
+    hsize_t dims[H5S_MAX_RANK], start[H5S_MAX_RANK], count[H5S_MAX_RANK];
+    hsize_t inner, per, total, done;
+} fpeg_h5u_slabs;
+int fpeg_h5u_slabs_init(fpeg_h5u *u, fpeg_h5u_slabs *it, hid_t ds,
+                        size_t maxel, const char *name);
+/* 1 with the next slab's flat range, 0 when all are given. */
+int fpeg_h5u_slabs_next(fpeg_h5u_slabs *it, size_t *first, size_t *count);
+/* Writes the current slab of it (count elements of memtype in buf) to ds,
+ * a dataset of the shape it was made for. */
+int fpeg_h5u_write_slab(fpeg_h5u *u, hid_t ds, hid_t memtype,
+                        const fpeg_h5u_slabs *it, const void *buf,
+                        const char *name);
+
 /* A 1-D coordinate variable of n values (filetype on disk, memtype in
  * values), with units and long_name, made a dimension scale named name.
  * Returns the dataset (the caller closes it after attaching) or -1. */

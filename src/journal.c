@@ -487,6 +487,40 @@ uint64_t fpeg_journal_dropped_bytes(const fpeg_journal *j)
     return j->dropped;
 }
 
+uint64_t fpeg_journal_tell(const fpeg_journal *j)
+{
+    return j->reading ? j->read_pos : j->end;
+}
+
+int fpeg_journal_read_at(fpeg_journal *j, uint64_t offset, size_t n,
+                         uint64_t *index, fpeg_result *results, char *err,
+                         size_t errlen)
+{
+    size_t done = 0;
+    while (done < n) {
+        size_t m =
+            n - done < FPEG_JOURNAL_CHUNK ? n - done : FPEG_JOURNAL_CHUNK;
+        size_t bytes = m * FPEG_JOURNAL_REC;
+        uint64_t at = offset + (uint64_t)done * FPEG_JOURNAL_REC;
+        ssize_t got = fpeg_pread_all(j->fd, j->buf, bytes, at);
+        if (got < 0)
+            return fpeg_journal_fail(err, errlen, FPEG_JOURNAL_EIO,
+                                     "cannot read journal '%s': %s", j->path,
+                                     strerror(errno));
+        for (size_t k = 0; k < m; k++)
+            if ((size_t)got < (k + 1) * FPEG_JOURNAL_REC ||
+                !fpeg_journal_decode(j->buf + k * FPEG_JOURNAL_REC,
+                                     &index[done + k], &results[done + k]))
+                return fpeg_journal_fail(
+                    err, errlen, FPEG_JOURNAL_EBAD,
+                    "journal '%s': record at byte %llu is damaged or missing",
+                    j->path,
+                    (unsigned long long)(at + (uint64_t)k * FPEG_JOURNAL_REC));
+        done += m;
+    }
+    return 0;
+}
+
 int fpeg_journal_append(fpeg_journal *j, const size_t *index,
                         const fpeg_result *results, size_t n, char *err,
                         size_t errlen)

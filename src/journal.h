@@ -56,6 +56,17 @@ int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
                       char *err, size_t errlen);
 /* Bytes after the last good record that fpeg_journal_next gave up on. */
 uint64_t fpeg_journal_dropped_bytes(const fpeg_journal *j);
+/* Offset of the next record fpeg_journal_next reads, or, once reading is
+ * over, of the next record fpeg_journal_append writes: a record's offset is
+ * the tell before the call that reads or writes it (records of one append
+ * follow each other, fpeg_journal_record_size bytes apart). */
+uint64_t fpeg_journal_tell(const fpeg_journal *j);
+/* Reads n whole records starting at byte offset (one read a few hundred
+ * records), checksums verified: FPEG_JOURNAL_EBAD for a damaged or missing
+ * one.  Used to read results back after they were written. */
+int fpeg_journal_read_at(fpeg_journal *j, uint64_t offset, size_t n,
+                         uint64_t *index, fpeg_result *results, char *err,
+                         size_t errlen);
 /* Appends n records (results[k] of case index[k]), then fsyncs. */
 int fpeg_journal_append(fpeg_journal *j, const size_t *index,
                         const fpeg_result *results, size_t n, char *err,

@@ -4,13 +4,19 @@
  * metadata in its cache while a file is open for writing, and a process
  * killed then leaves a file that cannot be opened at all (the single-writer
  * / multiple-reader mode of 1.10 does not make a writer crash-safe either).
- * So a sweep keeps its results in memory and, after each slab, appends them
- * to a small append-only journal "<OUT>.partial" (journal.c: checksummed
- * records, fsync'ed), which survives a kill -9 or a power cut minus the slab
- * in flight.  Only when every case is done is the HDF5 file written, by
- * fpeg_h5_write_sweep straight from the results array in slabs (no second
- * copy), to "<OUT>.tmp" and renamed over OUT; then the journal is removed.
- * No run leaves a half-written OUT.
+ * So after each slab a sweep appends its results to an append-only journal
+ * "<OUT>.partial" (journal.c: checksummed records, fsync'ed), which survives
+ * a kill -9 or a power cut minus the slab in flight, and keeps no results in
+ * memory.  Only when every case is done is the HDF5 file written, by
+ * fpeg_h5_write_sweep_from reading the results back from the journal a slab
+ * at a time in case order, to "<OUT>.tmp" and renamed over OUT; then the
+ * journal is removed.  No run leaves a half-written OUT.
+ *
+ * Memory is O(slab) plus one bit per case (which cases are done) and one
+ * small entry per run of journal records that are consecutive both in case
+ * order and on disk (one run for a serial sweep; one per slab at most when
+ * slabs finish out of order, as under MPI).  The journal needs
+ * fpeg_journal_record_size() bytes (224) per case on disk.
  *
  * Case inputs are generated per slab from the spec (fpeg_spec_case_params),
  * never for the whole sweep at once.  HDF5 is only ever called from the
@@ -23,6 +29,7 @@
 #include <math.h>
 #include <omp.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -33,14 +40,22 @@
 
 #define fpeg_sweep_fail fpeg_failf
 
+/* Journal records of cases first .. first + count - 1, at byte off on. */
+typedef struct {
+    uint64_t first, count, off;
+} fpeg_sweep_run;
+
 struct fpeg_sweep {
     const fpeg_spec *spec;
     char *out;
     char *journal_path;
     size_t n;
-    fpeg_result *results;
-    unsigned char *done; /* per case */
+    uint64_t *done; /* one bit per case */
     size_t ndone;
+    size_t status_count[FPEG_STATUS_COUNT];
+    fpeg_sweep_run *runs; /* disjoint; sorted by first unless unsorted */
+    size_t nruns, runs_cap;
+    int unsorted;
     size_t resumed;
     unsigned long long dropped;
     size_t cursor; /* no case below this is still to do */
@@ -79,12 +94,19 @@ static char *fpeg_strdup(const char *s)
     return d;
 }
 
-static void fpeg_result_blank(fpeg_result *r)
+static int fpeg_sweep_is_done(const fpeg_sweep *w, size_t i)
 {
-    for (int k = 0; k < FPEG_OUT_COUNT; k++)
-        r->v[k] = NAN;
-    r->status = FPEG_STATUS_INVALID;
-    r->w_gas = r->e_load = r->e_visc = r->q_added = r->u_scav = NAN;
+    return (int)((w->done[i / 64] >> (i % 64)) & 1u);
+}
+
+static void fpeg_sweep_forget(fpeg_sweep *w)
+{
+    memset(w->done, 0, (w->n + 63) / 64 * sizeof *w->done);
+    memset(w->status_count, 0, sizeof w->status_count);
+    w->ndone = 0;
+    w->nruns = 0;
+    w->unsorted = 0;
+    w->cursor = 0;
 }
 
 fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
@@ -113,14 +135,11 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
     w->n = n;
     w->out = fpeg_strdup(out_path);
     w->journal_path = malloc(strlen(out_path) + sizeof ".partial");
-    w->results = malloc(n * sizeof *w->results);
-    w->done = calloc(n, 1);
-    if (!w->out || !w->journal_path || !w->results || !w->done)
+    w->done = calloc((n + 63) / 64, sizeof *w->done);
+    if (!w->out || !w->journal_path || !w->done)
         goto oom;
     strcpy(w->journal_path, out_path);
     strcat(w->journal_path, ".partial");
-    for (size_t i = 0; i < n; i++)
-        fpeg_result_blank(&w->results[i]);
 
     fpeg_journal_info *in = &w->info;
     snprintf(in->spec_sha256, sizeof in->spec_sha256, "%s", spec->sha256);
@@ -133,7 +152,7 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
 oom:
     fpeg_sweep_destroy(w);
     fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
-                    "out of memory for the results of %zu cases", n);
+                    "out of memory for a sweep of %zu cases", n);
     return NULL;
 }
 
@@ -144,8 +163,8 @@ void fpeg_sweep_destroy(fpeg_sweep *w)
     fpeg_journal_close(w->journal);
     free(w->out);
     free(w->journal_path);
-    free(w->results);
     free(w->done);
+    free(w->runs);
     free(w->idx);
     free(w->params);
     free(w->slab);
@@ -155,6 +174,10 @@ void fpeg_sweep_destroy(fpeg_sweep *w)
 const char *fpeg_sweep_output(const fpeg_sweep *w)
 {
     return w->out;
+}
+const fpeg_spec *fpeg_sweep_spec(const fpeg_sweep *w)
+{
+    return w->spec;
 }
 const char *fpeg_sweep_journal_path(const fpeg_sweep *w)
 {
@@ -184,9 +207,39 @@ const char *fpeg_sweep_note(const fpeg_sweep *w)
 {
     return w->info.note;
 }
-const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w)
+size_t fpeg_sweep_status_count(const fpeg_sweep *w, fpeg_status status)
 {
-    return w->results;
+    return (int)status >= 0 && status < FPEG_STATUS_COUNT
+               ? w->status_count[status]
+               : 0;
+}
+
+/* Case i, journaled at byte off with status st, is done. */
+static int fpeg_sweep_mark(fpeg_sweep *w, size_t i, uint64_t off,
+                           fpeg_status st)
+{
+    fpeg_sweep_run *last = w->nruns ? &w->runs[w->nruns - 1] : NULL;
+    if (last && last->first + last->count == i &&
+        last->off + last->count * fpeg_journal_record_size() == off) {
+        last->count++;
+    } else {
+        if (w->nruns == w->runs_cap) {
+            size_t cap = w->runs_cap ? 2 * w->runs_cap : 16;
+            fpeg_sweep_run *r = realloc(w->runs, cap * sizeof *r);
+            if (!r)
+                return -1;
+            w->runs = r;
+            w->runs_cap = cap;
+        }
+        if (last && i < last->first)
+            w->unsorted = 1;
+        w->runs[w->nruns++] = (fpeg_sweep_run){i, 1, off};
+    }
+    w->done[i / 64] |= (uint64_t)1 << (i % 64);
+    w->ndone++;
+    if ((int)st >= 0 && st < FPEG_STATUS_COUNT)
+        w->status_count[st]++;
+    return 0;
 }
 
 static int fpeg_sweep_journal_rc(int rc)
@@ -267,7 +320,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
     if ((rc = fpeg_sweep_match(w, ji, err, errlen)) != 0)
         goto fail;
     for (;;) {
-        uint64_t i;
+        uint64_t i, off = fpeg_journal_tell(j);
         fpeg_result r;
         int got = fpeg_journal_next(j, &i, &r, err, errlen);
         if (got < 0) {
@@ -285,10 +338,13 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
                                  w->journal_path, (unsigned long long)i, w->n);
             goto fail;
         }
-        w->results[i] = r;
-        if (!w->done[i]) {
-            w->done[i] = 1;
-            w->ndone++;
+        /* A case journaled twice has the same result (bit for bit); the
+         * first record stands. */
+        if (!fpeg_sweep_is_done(w, (size_t)i) &&
+            fpeg_sweep_mark(w, (size_t)i, off, r.status) != 0) {
+            rc = fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+                                 "out of memory");
+            goto fail;
         }
     }
     w->resumed = w->ndone;
@@ -301,12 +357,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
 fail:
     fpeg_journal_close(j);
     free(ji);
-    for (size_t i = 0; i < w->n; i++)
-        if (w->done[i]) {
-            w->done[i] = 0;
-            fpeg_result_blank(&w->results[i]);
-        }
-    w->ndone = 0;
+    fpeg_sweep_forget(w);
     return rc;
 }
 
@@ -329,6 +380,63 @@ static int fpeg_sweep_reserve(fpeg_sweep *w, size_t m)
     return 0;
 }
 
+size_t fpeg_sweep_claim(fpeg_sweep *w, size_t max_cases, size_t *first)
+{
+    size_t i = w->cursor, m = 0;
+    while (i < w->n && fpeg_sweep_is_done(w, i)) {
+        if (i % 64 == 0 && w->done[i / 64] == UINT64_MAX)
+            i += 64;
+        else
+            i++;
+    }
+    if (i > w->n)
+        i = w->n;
+    *first = i;
+    while (m < max_cases && i + m < w->n && !fpeg_sweep_is_done(w, i + m))
+        m++;
+    w->cursor = i + m;
+    return m;
+}
+
+/* Journals results[k] of case idx[k] (k < m) and marks them done. */
+static int fpeg_sweep_commit(fpeg_sweep *w, const size_t *idx,
+                             const fpeg_result *results, size_t m, char *err,
+                             size_t errlen)
+{
+    uint64_t off = fpeg_journal_tell(w->journal);
+    size_t rs = fpeg_journal_record_size();
+    int rc = fpeg_journal_append(w->journal, idx, results, m, err, errlen);
+    if (rc != 0)
+        return fpeg_sweep_journal_rc(rc);
+    for (size_t k = 0; k < m; k++)
+        if (fpeg_sweep_mark(w, idx[k], off + k * rs, results[k].status) != 0)
+            return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+                                   "out of memory");
+    return 0;
+}
+
+int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
+                      const fpeg_result *results, char *err, size_t errlen)
+{
+    if (!w->journal)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' not begun", w->out);
+    if (first > w->n || count > w->n - first)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "cases %zu..%zu: the sweep has %zu", first,
+                               first + count - 1, w->n);
+    for (size_t k = 0; k < count; k++)
+        if (fpeg_sweep_is_done(w, first + k))
+            return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                                   "case %zu recorded twice", first + k);
+    if (fpeg_sweep_reserve(w, count) != 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+                               "out of memory for a slab of %zu cases", count);
+    for (size_t k = 0; k < count; k++)
+        w->idx[k] = first + k;
+    return fpeg_sweep_commit(w, w->idx, results, count, err, errlen);
+}
+
 int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
                     char *err, size_t errlen)
 {
@@ -346,29 +454,94 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
         return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
                                "out of memory for a slab of %zu cases",
                                max_cases);
-    while (m < max_cases && w->cursor < w->n) {
-        size_t i = w->cursor++;
-        if (w->done[i])
-            continue;
-        w->idx[m] = i;
-        fpeg_spec_case_params(w->spec, i, &w->params[m]);
-        m++;
+    while (m < max_cases) {
+        size_t first, got = fpeg_sweep_claim(w, max_cases - m, &first);
+        if (got == 0)
+            break;
+        for (size_t k = 0; k < got; k++, m++) {
+            w->idx[m] = first + k;
+            fpeg_spec_case_params(w->spec, first + k, &w->params[m]);
+        }
     }
     if (m == 0)
         return 0;
     fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab, m,
                    threads);
-    int rc = fpeg_journal_append(w->journal, w->idx, w->slab, m, err, errlen);
+    int rc = fpeg_sweep_commit(w, w->idx, w->slab, m, err, errlen);
     if (rc != 0)
-        return fpeg_sweep_journal_rc(rc);
-    for (size_t k = 0; k < m; k++) {
-        w->results[w->idx[k]] = w->slab[k];
-        w->done[w->idx[k]] = 1;
-    }
-    w->ndone += m;
+        return rc;
     if (ran)
         *ran = m;
     return 0;
+}
+
+static int fpeg_sweep_run_cmp(const void *a, const void *b)
+{
+    const fpeg_sweep_run *x = a, *y = b;
+    return x->first < y->first ? -1 : x->first > y->first;
+}
+
+int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
+                    fpeg_result *out, char *err, size_t errlen)
+{
+    uint64_t idx[256];
+    size_t rs = fpeg_journal_record_size();
+    if (!w->journal)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "sweep into '%s' not begun", w->out);
+    if (first > w->n || count > w->n - first)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "cases %zu..%zu: the sweep has %zu", first,
+                               first + count - 1, w->n);
+    if (w->unsorted) {
+        qsort(w->runs, w->nruns, sizeof *w->runs, fpeg_sweep_run_cmp);
+        w->unsorted = 0;
+    }
+    /* The run holding `first`: the last one starting at or before it. */
+    size_t lo = 0, hi = w->nruns;
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (w->runs[mid].first <= first)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    while (count > 0) {
+        const fpeg_sweep_run *r = lo < w->nruns ? &w->runs[lo] : NULL;
+        if (!r || r->first > first || first - r->first >= r->count)
+            return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                                   "case %zu of '%s' is not done", first,
+                                   w->out);
+        size_t m = (size_t)(r->first + r->count - first);
+        if (m > count)
+            m = count;
+        if (m > sizeof idx / sizeof idx[0])
+            m = sizeof idx / sizeof idx[0];
+        int rc = fpeg_journal_read_at(w->journal,
+                                      r->off + (first - r->first) * rs, m, idx,
+                                      out, err, errlen);
+        if (rc != 0)
+            return fpeg_sweep_journal_rc(rc);
+        for (size_t k = 0; k < m; k++)
+            if (idx[k] != first + k)
+                return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                                       "journal '%s' holds case %llu where "
+                                       "case %zu was written",
+                                       w->journal_path,
+                                       (unsigned long long)idx[k], first + k);
+        first += m;
+        count -= m;
+        out += m;
+        if (first - r->first == r->count)
+            lo++;
+    }
+    return 0;
+}
+
+static int fpeg_sweep_read_fn(void *user, size_t first, size_t count,
+                              fpeg_result *out, char *err, size_t errlen)
+{
+    return fpeg_sweep_read(user, first, count, out, err, errlen);
 }
 
 /* The file layout of the spec: its axes, or its varied parameters over
@@ -462,7 +635,8 @@ int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
     }
     if (fpeg_sweep_layout(s, &lay, coords, &cols) != 0)
         return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL, "out of memory");
-    rc = fpeg_h5_write_sweep(w->out, &lay, w->results, &m, err, errlen);
+    rc = fpeg_h5_write_sweep_from(w->out, &lay, fpeg_sweep_read_fn, w, &m, err,
+                                  errlen);
     free(cols);
     if (rc != 0)
         return FPEG_SWEEP_EFAIL;

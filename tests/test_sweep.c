@@ -328,7 +328,9 @@ static void test_sweep_runs(void)
             fpeg_sweep *w = run_all(s, out, slabs[k], t);
             if (!w)
                 continue;
-            const fpeg_result *r = fpeg_sweep_results(w);
+            fpeg_result r[12];
+            CHECK(fpeg_sweep_read(w, 0, n, r, err, sizeof err) == 0, "read: %s",
+                  err);
             for (size_t i = 0; i < n; i++)
                 CHECK(same_result(&r[i], &ref[i]),
                       "slab %zu, %d threads: case %zu differs from "
@@ -406,7 +408,8 @@ static void test_sweep_runs(void)
           fpeg_sweep_note(w));
     CHECK(fpeg_sweep_step(w, 100, 1, &ran, err, sizeof err) == 0 && ran == 2,
           "the rest: ran %zu: %s", ran, err);
-    const fpeg_result *r = fpeg_sweep_results(w);
+    fpeg_result r[12];
+    CHECK(fpeg_sweep_read(w, 0, n, r, err, sizeof err) == 0, "read: %s", err);
     for (size_t i = 0; i < n; i++)
         CHECK(same_result(&r[i], &ref[i]), "resumed: case %zu differs", i);
     CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == 0, "finish: %s", err);

@@ -54,6 +54,9 @@ typedef struct {
     const fpeg_integrator *integ;
     int threads;
     const char *start_time, *end_time;
+    /* MPI ranks of the run (attribute "mpi_ranks"); 0: not an MPI run, the
+     * attribute is left out. */
+    int ranks;
 } fpeg_h5_meta;
 
 /* Writes the sweep to path atomically: to "<path>.tmp", closed and synced,
@@ -62,12 +65,27 @@ typedef struct {
  * the product of the axis lengths, C order).  An output whose name equals an
  * axis or varied parameter (a sweep over dp_comb or q_comb) is not written
  * again: the coordinate holds it.  Data go out in slabs of at most 1 MiB, so
- * no second copy of the results is made.  meta may be NULL.
+ * no second copy of the results is made (all variables are
+ * filled in one pass, a slab of cases at a time).  meta may be NULL.
  * Returns 0, or -1 with a message naming the file and the failing call in err
  * (errlen bytes; err may be NULL). */
 int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
                         const fpeg_result *results, const fpeg_h5_meta *meta,
                         char *err, size_t errlen);
+
+/* Supplies the results of cases [first, first + count) in case order into
+ * out (count is at most 32768); 0, or nonzero with a message in err. */
+typedef int (*fpeg_h5_read_fn)(void *user, size_t first, size_t count,
+                               fpeg_result *out, char *err, size_t errlen);
+
+/* fpeg_h5_write_sweep with the results read through read, slab by slab:
+ * each case is asked for once, in increasing order, so the results never
+ * need to be in memory at once (a sweep reads them back from its journal).
+ * The file is the same as fpeg_h5_write_sweep's. */
+int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
+                             fpeg_h5_read_fn read, void *user,
+                             const fpeg_h5_meta *meta, char *err,
+                             size_t errlen);
 
 #ifdef __cplusplus
 }

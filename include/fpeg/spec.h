@@ -37,7 +37,12 @@ typedef enum {
 enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
 
 /* Upper bounds, checked at load time. */
-#define FPEG_SPEC_MAX_CASES     20000000u /* grid cases (results: ~4 GiB) */
+/* Grid cases.  A sweep holds no results in memory (1 bit a case, plus its
+ * slabs); its journal needs 224 bytes a case on disk and the output up to
+ * 8 bytes an output variable and 1 for status a case (less, compressed), so
+ * the practical limit is the disk's: 10^9 cases need about 224 GB of
+ * journal. */
+#define FPEG_SPEC_MAX_CASES 1000000000u
 #define FPEG_SPEC_MAX_ROWS      10000000u /* design samples, CSV rows */
 #define FPEG_OPT_MAX_EVALS      10000000L /* optimize: max_evals */
 #define FPEG_SPEC_SOBOL_MAX_DIM 40        /* GSL's Sobol generator */

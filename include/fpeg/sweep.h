@@ -41,8 +41,9 @@ extern "C" {
 typedef struct fpeg_sweep fpeg_sweep;
 
 /* A sweep of spec (a grid, design or cases spec; it must outlive the handle)
- * into out_path.  Allocates the results (one fpeg_result per case); touches
- * no file.  NULL on error (message in err). */
+ * into out_path.  Holds no results: they live in the journal, and memory is
+ * one bit per case plus the slab workspace.  Touches no file.  NULL on error
+ * (message in err). */
 fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
                               char *err, size_t errlen);
 /* Closes the journal, leaving it on disk unless finish removed it.  NULL is a
@@ -50,6 +51,7 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
 void fpeg_sweep_destroy(fpeg_sweep *w);
 
 const char *fpeg_sweep_output(const fpeg_sweep *w);
+const fpeg_spec *fpeg_sweep_spec(const fpeg_sweep *w);
 /* "<out_path>.partial" */
 const char *fpeg_sweep_journal_path(const fpeg_sweep *w);
 size_t fpeg_sweep_total(const fpeg_sweep *w);
@@ -62,8 +64,13 @@ unsigned long long fpeg_sweep_dropped_bytes(const fpeg_sweep *w);
 const char *fpeg_sweep_start_time(const fpeg_sweep *w);
 /* The note given to fpeg_sweep_begin (kept across resumes). */
 const char *fpeg_sweep_note(const fpeg_sweep *w);
-/* Per case, in case order; entries of cases not yet done are NAN/invalid. */
-const fpeg_result *fpeg_sweep_results(const fpeg_sweep *w);
+/* Finished cases (run or resumed) with this status. */
+size_t fpeg_sweep_status_count(const fpeg_sweep *w, fpeg_status status);
+/* Reads the results of cases [first, first + count), all done, back from
+ * the journal into out (while the sweep is begun and not finished).
+ * FPEG_SWEEP_EINVAL for a case not done or a damaged record. */
+int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
+                    fpeg_result *out, char *err, size_t errlen);
 
 /* Starts a fresh journal at fpeg_sweep_journal_path, replacing any there.
  * note (may be NULL; at most 4095 bytes are kept) is stored in the journal,
@@ -82,8 +89,21 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen);
 int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
                     char *err, size_t errlen);
 
-/* When all cases are done: writes the HDF5 file (fpeg_h5_write_sweep,
- * atomically) and removes the journal.  Fields of meta left NULL (or meta
+/* For a driver that runs cases elsewhere (other MPI ranks): claims the next
+ * run of at most max_cases consecutive cases that are neither done nor
+ * claimed, from the first such case on; *first gets its first case and the
+ * count is returned (0 once none is left).  A claimed run that is never
+ * recorded stays to do, for a resume. */
+size_t fpeg_sweep_claim(fpeg_sweep *w, size_t max_cases, size_t *first);
+/* Journals (and fsyncs) the results of cases first .. first + count - 1,
+ * results[k] for case first + k, as fpeg_sweep_step does for the cases it
+ * runs.  A case already done is FPEG_SWEEP_EINVAL. */
+int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
+                      const fpeg_result *results, char *err, size_t errlen);
+
+/* When all cases are done: writes the HDF5 file (fpeg_h5_write_sweep_from,
+ * atomically, reading the results back from the journal in slabs) and
+ * removes the journal.  Fields of meta left NULL (or meta
  * NULL) are filled from the spec: title ("fpeg sweep of <spec>"), spec
  * text, sha256 and path, the integrator, the start time (from the journal)
  * and the end time (now). */

@@ -16,6 +16,9 @@
 #include "cli.h"
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
+#ifdef FPEG_HAVE_MPI
+#include "mpi/sweep_mpi.h"
+#endif
 
 /* Seconds of work a slab should take: the run answers SIGINT within about
  * this long (plus an fsync). */
@@ -32,6 +35,22 @@ static volatile sig_atomic_t fpeg_sweep_signal = 0;
 static void fpeg_sweep_on_signal(int sig)
 {
     fpeg_sweep_signal = sig;
+}
+
+/* SIGINT and SIGTERM set fpeg_sweep_signal.  SA_RESETHAND: a second signal
+ * is not caught, so a second ^C stops at once (the journal is still good up
+ * to its last whole record). */
+static void catch_signals(struct sigaction *old_int,
+                          struct sigaction *old_term)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = fpeg_sweep_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART | SA_RESETHAND;
+    fpeg_sweep_signal = 0;
+    sigaction(SIGINT, &sa, old_int);
+    sigaction(SIGTERM, &sa, old_term);
 }
 
 static void sweep_usage(FILE *f)
@@ -286,13 +305,11 @@ static void progress_show(progress *p, size_t done, size_t total, int final)
 }
 
 /* "1200 ok, 71 collision" */
-static void status_summary(const fpeg_result *r, size_t n, char *buf,
-                           size_t len)
+static void status_summary(const fpeg_sweep *w, char *buf, size_t len)
 {
-    size_t count[FPEG_STATUS_COUNT] = {0};
-    for (size_t i = 0; i < n; i++)
-        if ((int)r[i].status >= 0 && r[i].status < FPEG_STATUS_COUNT)
-            count[r[i].status]++;
+    size_t count[FPEG_STATUS_COUNT];
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
+        count[k] = fpeg_sweep_status_count(w, (fpeg_status)k);
     buf[0] = '\0';
     for (int k = 0; k < FPEG_STATUS_COUNT; k++) {
         if (!count[k])
@@ -305,10 +322,11 @@ static void status_summary(const fpeg_result *r, size_t n, char *buf,
 
 /* Sizes the next slab from the rate of the last one: about
  * FPEG_SLAB_SECONDS of work, at least a block per lane set, growing at most
- * fourfold a step. */
+ * fourfold a step, and at most 2^16 cases (~40 MB of workspace: memory stays
+ * flat however many cases a sweep has). */
 static size_t next_slab(size_t last, size_t ran, double dt, int threads)
 {
-    size_t lo = (size_t)threads * FPEG_LANES * 8, hi = (size_t)1 << 20;
+    size_t lo = (size_t)threads * FPEG_LANES * 8, hi = (size_t)1 << 16;
     size_t want = last;
     if (ran > 0 && dt > 0)
         want = (size_t)((double)ran / dt * FPEG_SLAB_SECONDS);
@@ -321,6 +339,26 @@ static size_t next_slab(size_t last, size_t ran, double dt, int threads)
     return want;
 }
 
+#ifdef FPEG_HAVE_MPI
+static void lead_progress(void *user, size_t done, size_t total)
+{
+    progress_show(user, done, total, 0);
+}
+
+/* Ranks > 0: the slabs rank 0 hands out, until it says stop. */
+static int sweep_work(const fpeg_spec *s, int threads)
+{
+    struct sigaction old_int, old_term;
+    catch_signals(&old_int, &old_term);
+    int rc = fpeg_mpi_sweep_work(s, threads, &fpeg_sweep_signal);
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
+    return rc == 0                   ? FPEG_EXIT_OK
+           : rc == FPEG_SWEEP_EINVAL ? FPEG_EXIT_USAGE
+                                     : FPEG_EXIT_FAIL;
+}
+#endif
+
 typedef struct {
     const char *spec_path, *out_opt;
     int threads, resume, force, quiet;
@@ -332,6 +370,12 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     char err[1024], msg[512] = "";
     size_t n = fpeg_spec_case_count(s);
     int threads = fpeg_sweep_threads(o->threads);
+    int ranks = 0; /* 0: not an MPI build */
+#ifdef FPEG_HAVE_MPI
+    ranks = fpeg_mpi_size();
+    if (fpeg_mpi_rank() > 0)
+        return sweep_work(s, threads);
+#endif
 
     if (!fpeg_sweep_any_valid(s, msg, sizeof msg)) {
         fprintf(stderr,
@@ -412,23 +456,28 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         }
     }
 
-    struct sigaction sa, old_int, old_term;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = fpeg_sweep_on_signal;
-    sigemptyset(&sa.sa_mask);
-    /* SA_RESETHAND: a second signal is not caught, so a second ^C stops at
-     * once (the journal is still good up to its last whole record). */
-    sa.sa_flags = SA_RESTART | SA_RESETHAND;
-    fpeg_sweep_signal = 0;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
+    struct sigaction old_int, old_term;
+    catch_signals(&old_int, &old_term);
 
     progress pr = {isatty(STDERR_FILENO), o->quiet, now_s(), 0.0,
                    fpeg_sweep_done(w)};
     pr.last = pr.t0;
     size_t slab = (size_t)threads * FPEG_LANES * 8;
     int status = FPEG_EXIT_OK;
-    while (fpeg_sweep_done(w) < n) {
+#ifdef FPEG_HAVE_MPI
+    if (ranks > 1) {
+        int stopped = 0;
+        if (fpeg_mpi_sweep_lead(w, threads, &fpeg_sweep_signal, lead_progress,
+                                &pr, &stopped, err, sizeof err) != 0) {
+            fprintf(stderr, "%sfpeg: sweep: %s\n",
+                    pr.tty && !pr.quiet ? "\n" : "", err);
+            status = FPEG_EXIT_FAIL;
+        } else if (stopped) {
+            fpeg_sweep_signal = stopped;
+        }
+    }
+#endif
+    while (ranks <= 1 && fpeg_sweep_done(w) < n) {
         if (fpeg_sweep_signal)
             break;
         size_t ran;
@@ -448,6 +497,8 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         if (pr.tty && !pr.quiet)
             fputs("\r\033[K", stderr);
         char again[8192] = "fpeg sweep";
+        if (ranks > 1)
+            snprintf(again, sizeof again, "mpirun -np %d fpeg sweep", ranks);
         fpeg_cli_append_shell_word(again, sizeof again, o->spec_path);
         fpeg_cli_append_shell_word(again, sizeof again, "-o");
         fpeg_cli_append_shell_word(again, sizeof again, out);
@@ -475,12 +526,13 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         meta.title = s->title ? s->title : title;
         meta.history = history;
         meta.threads = threads;
+        meta.ranks = ranks;
         if (fpeg_sweep_finish(w, &meta, err, sizeof err) != 0) {
             fprintf(stderr, "fpeg: sweep: %s\n", err);
             status = FPEG_EXIT_FAIL;
         } else {
             char counts[512], el[32];
-            status_summary(fpeg_sweep_results(w), n, counts, sizeof counts);
+            status_summary(w, counts, sizeof counts);
             fmt_duration(now_s() - pr.t0, el, sizeof el);
             printf("wrote %s (%zu cases: %s) in %s\n", out, n, counts, el);
         }
@@ -491,7 +543,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     return status;
 }
 
-int fpeg_cli_sweep(int argc, char **argv)
+static int sweep_main(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, 'o'},
@@ -602,4 +654,21 @@ int fpeg_cli_sweep(int argc, char **argv)
     free(out);
     fpeg_spec_destroy(s);
     return rc;
+}
+
+int fpeg_cli_sweep(int argc, char **argv)
+{
+#ifdef FPEG_HAVE_MPI
+    /* Every rank runs the same command line; rank 0 speaks for the job
+     * (fpeg_mpi_begin sends the others' output to /dev/null). */
+    if (fpeg_mpi_begin() != 0) {
+        fprintf(stderr, "fpeg: sweep: MPI_Init failed\n");
+        return FPEG_EXIT_FAIL;
+    }
+    int rc = sweep_main(argc, argv);
+    fpeg_mpi_end();
+    return rc;
+#else
+    return sweep_main(argc, argv);
+#endif
 }
