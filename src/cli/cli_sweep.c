@@ -464,11 +464,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     pr.last = pr.t0;
     size_t slab = (size_t)threads * FPEG_LANES * 8;
     int status = FPEG_EXIT_OK;
+    size_t *per_rank = NULL;
 #ifdef FPEG_HAVE_MPI
     if (ranks > 1) {
         int stopped = 0;
+        per_rank = calloc((size_t)ranks, sizeof *per_rank);
         if (fpeg_mpi_sweep_lead(w, threads, &fpeg_sweep_signal, lead_progress,
-                                &pr, &stopped, err, sizeof err) != 0) {
+                                &pr, &stopped, per_rank, err,
+                                sizeof err) != 0) {
             fprintf(stderr, "%sfpeg: sweep: %s\n",
                     pr.tty && !pr.quiet ? "\n" : "", err);
             status = FPEG_EXIT_FAIL;
@@ -537,6 +540,19 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
             printf("wrote %s (%zu cases: %s) in %s\n", out, n, counts, el);
         }
     }
+    if (per_rank && !o->quiet) {
+        /* "fpeg: sweep: 3 ranks x 2 threads; cases run by rank: 700, ..." */
+        char line[4096];
+        int at = snprintf(line, sizeof line,
+                          "fpeg: sweep: %d ranks x %d thread%s; cases run by "
+                          "rank:",
+                          ranks, threads, threads == 1 ? "" : "s");
+        for (int k = 0; k < ranks && at > 0 && (size_t)at < sizeof line; k++)
+            at += snprintf(line + at, sizeof line - (size_t)at, "%s %zu",
+                           k ? "," : "", per_rank[k]);
+        fprintf(stderr, "%s\n", line);
+    }
+    free(per_rank);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
     fpeg_sweep_destroy(w);

@@ -3,10 +3,11 @@
  * The protocol, all point to point on MPI_COMM_WORLD, all bytes:
  *   0 -> k  HELLO {go, spec and cases sha256, case count}: once, first.
  *   0 -> k  WORK {first, count}: a slab of consecutive cases; count 0: stop.
- *   k -> 0  DONE {first, count, seconds, stop} + count fpeg_result: the
- *           slab's results (raw structs: the ranks of one job run one build
- *           on one architecture); stop != 0: the worker stopped on that
- *           signal and sends nothing more.
+ *   k -> 0  DONE {first, count, seconds, checksum, stop} + count
+ *           fpeg_result: the slab's results (raw structs: the ranks of one
+ *           job run one build on one architecture), refused unless the
+ *           checksum matches; stop != 0: the worker stopped on that signal
+ *           and sends nothing more.
  *   k -> 0  FAIL "text": the worker could not go on.
  * Rank 0 sends each worker two slabs up front and one more for each DONE,
  * so a worker always holds the next slab while its last result travels. */
@@ -40,6 +41,7 @@ typedef struct {
 typedef struct {
     uint64_t first, count;
     double seconds;
+    uint64_t sum; /* fpeg_mpi_hash of the results */
     int32_t stop, pad;
 } fpeg_mpi_done;
 
@@ -54,6 +56,21 @@ _Static_assert(sizeof(fpeg_mpi_done) % sizeof(double) == 0,
 
 static int fpeg_mpi_hello_sent = 0;
 static int fpeg_mpi_started = 0;
+
+/* FNV-1a over 64-bit words (then bytes): tells a slab damaged on its way
+ * from one it was sent as, at a few GB/s. */
+static uint64_t fpeg_mpi_hash(const unsigned char *p, size_t n)
+{
+    uint64_t h = 14695981039346656037u, x;
+    size_t i = 0;
+    for (; i + 8 <= n; i += 8) {
+        memcpy(&x, p + i, 8);
+        h = (h ^ x) * 1099511628211u;
+    }
+    for (; i < n; i++)
+        h = (h ^ p[i]) * 1099511628211u;
+    return h;
+}
 
 static double fpeg_mpi_clock(void)
 {
@@ -158,6 +175,7 @@ typedef struct {
     int gone;        /* sends nothing more */
     size_t chunk;    /* the last slab size handed out */
     double rate;     /* cases per second, measured */
+    size_t cases;    /* cases it ran */
 } fpeg_mpi_worker;
 
 typedef struct {
@@ -265,17 +283,21 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
     }
     fpeg_mpi_done h;
     memcpy(&h, L->buf, sizeof h);
-    if ((size_t)bytes != FPEG_MPI_HDR + h.count * sizeof(fpeg_result)) {
+    if ((size_t)bytes != FPEG_MPI_HDR + h.count * sizeof(fpeg_result) ||
+        h.sum != fpeg_mpi_hash(L->buf + FPEG_MPI_HDR,
+                               (size_t)bytes - FPEG_MPI_HDR)) {
         if (!L->failed)
             fpeg_failf(L->err, L->errlen, FPEG_SWEEP_EFAIL,
-                       "rank %d sent %d bytes for %llu results", src, bytes,
-                       (unsigned long long)h.count);
+                       "rank %d sent a damaged slab (%d bytes for %llu "
+                       "results)",
+                       src, bytes, (unsigned long long)h.count);
         fpeg_mpi_fail(L, FPEG_SWEEP_EFAIL);
         wk->gone = wk->stopped = 1;
         return;
     }
     if (h.count > 0) {
         wk->outstanding--;
+        wk->cases += (size_t)h.count;
         L->inflight -= (size_t)h.count;
         if (h.seconds > 0)
             wk->rate = (double)h.count / h.seconds;
@@ -304,7 +326,7 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
 
 int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
                         fpeg_mpi_progress_fn progress, void *user, int *stopped,
-                        char *err, size_t errlen)
+                        size_t *per_rank, char *err, size_t errlen)
 {
     fpeg_mpi_lead L;
     const fpeg_spec *s = fpeg_sweep_spec(w);
@@ -387,6 +409,7 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
                 fpeg_mpi_fail(&L, rc);
                 continue;
             }
+            L.wk[0].cases += m;
             if (progress)
                 progress(user, fpeg_sweep_done(w), fpeg_sweep_total(w));
             own = fpeg_mpi_chunk(&L, own, dt > 0 ? (double)m / dt : 0.0,
@@ -397,6 +420,9 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
         MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
         fpeg_mpi_handle(&L, &st);
     }
+    if (per_rank)
+        for (int k = 0; k < L.size; k++)
+            per_rank[k] = L.wk[k].cases;
     free(params);
     free(res);
     free(L.wk);
@@ -480,6 +506,8 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
         double t0 = fpeg_mpi_clock();
         fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
         fpeg_mpi_done d = {cur.first, cur.count, fpeg_mpi_clock() - t0,
+                           fpeg_mpi_hash((const unsigned char *)res,
+                                         m * sizeof *res),
                            (int32_t)*stop, 0};
         memcpy(buf[k], &d, sizeof d);
         MPI_Isend(buf[k], (int)bytes, MPI_BYTE, 0, FPEG_TAG_DONE,
@@ -494,7 +522,8 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
         cur = next;
         if (cur.count > 0 && *stop) {
             /* Stopped between slabs: this one is not started; say so. */
-            fpeg_mpi_done e = {cur.first, 0, 0.0, (int32_t)*stop, 0};
+            fpeg_mpi_done e = {cur.first, 0, 0.0, fpeg_mpi_hash(NULL, 0),
+                               (int32_t)*stop, 0};
             MPI_Wait(&sreq[k], MPI_STATUS_IGNORE);
             MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_DONE,
                      MPI_COMM_WORLD);

@@ -57,10 +57,11 @@ typedef void (*fpeg_mpi_progress_fn)(void *user, size_t done, size_t total);
  * Returns 0 when every case is done; 0 with *stopped set to the signal
  * number when a stop request (*stop, or a worker's) ended it first (the
  * journal holds every finished slab); FPEG_SWEEP_EFAIL (or the code of the
- * failing sweep call) with a message in err. */
+ * failing sweep call) with a message in err.  per_rank (NULL, or one entry
+ * per rank) gets the cases each rank ran. */
 int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
                         fpeg_mpi_progress_fn progress, void *user, int *stopped,
-                        char *err, size_t errlen);
+                        size_t *per_rank, char *err, size_t errlen);
 
 /* Ranks > 0: runs what rank 0 hands out until it says stop (or *stop is
  * set: then after the slab in flight).  Returns 0, or FPEG_SWEEP_EFAIL /

@@ -1,0 +1,199 @@
+"""`mpirun -np N fpeg sweep` (the MPI build; $FPEG_BIN, $FPEG_MPIEXEC):
+
+- a grid (sweeps/fig3.yaml) and a design (sweeps/lhs.yaml) on 2 ranks and
+  on 3 (--oversubscribe) are identical to the serial run: every dataset bit
+  for bit, every attribute but the run's own (times, history, threads,
+  mpi_ranks); mpi_ranks and threads are recorded; every rank ran cases;
+- 2 ranks x 2 threads: identical too;
+- kill -9 of rank 1 mid-run: mpirun ends the job, no output, the journal
+  stays; the same command with --resume writes the same file as the
+  uninterrupted run;
+- SIGTERM to every rank (what SLURM's scancel does; mpirun itself passes
+  a SIGTERM on but SIGKILLs 1 s later): the slabs in flight finish, rank 0
+  prints how to resume (an mpirun line) and exits 143, so does mpirun;
+  --resume then completes it, identical.
+Runs as root where CI does (OMPI_ALLOW_RUN_AS_ROOT*).  Scratch:
+$FPEG_TEST_TMP.
+"""
+import os
+import re
+import shlex
+import signal
+import subprocess
+import sys
+import time
+
+import h5py
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import h5same  # noqa: E402
+
+FAILS = []
+
+
+def check(cond, msg):
+    if not cond:
+        FAILS.append(msg)
+        print("FAILED:", msg, flush=True)
+    return cond
+
+
+BIN = os.environ["FPEG_BIN"]
+MPIEXEC = os.environ.get("FPEG_MPIEXEC") or "mpiexec"
+SRC = os.environ.get("FPEG_SOURCE_DIR") or os.path.dirname(
+    os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+TMP = os.environ.get("FPEG_TEST_TMP", "/tmp/fpeg_test_mpi_sweep")
+os.makedirs(TMP, exist_ok=True)
+ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
+           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+for k in ("OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"):
+    ENV.pop(k, None)
+
+
+def mpirun(n, args):
+    cmd = [MPIEXEC, "-np", str(n)] + (["--oversubscribe"] if n > 2 else [])
+    return cmd + [BIN] + args
+
+
+def run(cmd):
+    return subprocess.run(cmd, capture_output=True, text=True, env=ENV,
+                          cwd=TMP, timeout=300)
+
+
+def serial(spec, out):
+    p = run([BIN, "sweep", spec, "-o", out, "--force", "-q"])
+    check(p.returncode == 0, f"serial {spec}: {p.stderr}")
+    return out
+
+
+def same(what, a, b):
+    diff = h5same.differences(a, b)
+    check(not diff, f"{what}: {diff}")
+
+
+def attrs(path):
+    with h5py.File(path, "r") as f:
+        return {k: f.attrs[k] for k in f.attrs}
+
+
+def journal_records(path):
+    try:
+        return os.path.getsize(path) > 5000
+    except OSError:
+        return False
+
+
+grid = os.path.join(SRC, "sweeps", "fig3.yaml")
+design = os.path.join(SRC, "sweeps", "lhs.yaml")
+for spec, name in ((grid, "grid"), (design, "design")):
+    ref = serial(spec, os.path.join(TMP, f"{name}_serial.h5"))
+    runs = [(2, 1), (3, 1)] + ([(2, 2)] if name == "grid" else [])
+    for n, t in runs:
+        out = os.path.join(TMP, f"{name}_np{n}_t{t}.h5")
+        p = run(mpirun(n, ["sweep", spec, "-o", out, "--force", "-j", str(t)]))
+        if not check(p.returncode == 0,
+                     f"{name} -np {n}: rc {p.returncode}: {p.stderr}"):
+            continue
+        same(f"{name}: {n} ranks x {t} threads vs serial", ref, out)
+        a = attrs(out)
+        check(int(a.get("mpi_ranks", -1)) == n and int(a["threads"]) == t,
+              f"{name} -np {n}: mpi_ranks {a.get('mpi_ranks')} threads "
+              f"{a.get('threads')}")
+        m = re.search(r"(\d+) ranks x (\d+) threads?; cases run by rank: "
+                      r"([\d, ]+)", p.stderr)
+        if check(m is not None, f"{name} -np {n}: no per-rank line: "
+                 f"{p.stderr}"):
+            per = [int(x) for x in m.group(3).split(",")]
+            check(len(per) == n and all(c > 0 for c in per),
+                  f"{name} -np {n}: cases per rank {per}")
+            with h5py.File(ref, "r") as f:
+                check(sum(per) == f["status"].size,
+                      f"{name} -np {n}: {sum(per)} cases run of "
+                      f"{f['status'].size}")
+    print(f"-- {name}: identical on 2 and 3 ranks", flush=True)
+
+# Faults, on a spec that runs a few seconds.
+spec = os.path.join(SRC, "sweeps", "design4d.yaml")
+ref = serial(spec, os.path.join(TMP, "d4_serial.h5"))
+
+
+def start(out):
+    for p in (out, out + ".partial"):
+        if os.path.exists(p):
+            os.remove(p)
+    proc = subprocess.Popen(mpirun(3, ["sweep", spec, "-o", out, "-j", "1"]),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=ENV, cwd=TMP)
+    t = time.time()
+    while proc.poll() is None and time.time() - t < 120:
+        if journal_records(out + ".partial"):
+            break
+        time.sleep(0.01)
+    check(proc.poll() is None, "the sweep ended before it could be hit")
+    return proc
+
+
+def rank_pid(mpirun_pid, rank):
+    """The pid of one rank: a child of mpirun with that rank in its
+    environment."""
+    for _ in range(200):
+        for c in subprocess.run(["pgrep", "-P", str(mpirun_pid)],
+                                capture_output=True, text=True).stdout.split():
+            try:
+                with open(f"/proc/{c}/environ", "rb") as f:
+                    env = f.read().split(b"\0")
+            except OSError:
+                continue
+            if f"OMPI_COMM_WORLD_RANK={rank}".encode() in env:
+                return int(c)
+        time.sleep(0.01)
+    return None
+
+
+# kill -9 of rank 1
+out = os.path.join(TMP, "killed.h5")
+proc = start(out)
+pid = rank_pid(proc.pid, 1)
+if check(pid is not None, "no rank 1 found under mpirun"):
+    os.kill(pid, signal.SIGKILL)
+so, se = proc.communicate(timeout=120)
+check(proc.returncode != 0, f"kill -9 of rank 1: mpirun exit {proc.returncode}")
+check(not os.path.exists(out), "an output after kill -9")
+check(os.path.exists(out + ".partial"), "no journal after kill -9")
+p = run(mpirun(3, ["sweep", spec, "-o", out, "--resume", "-j", "1"]))
+if check(p.returncode == 0, f"resume after kill -9: {p.stderr}"):
+    check(re.search(r"resuming .*: [1-9]\d* of 21609 cases done", p.stderr),
+          f"resume note: {p.stderr}")
+    same("kill -9 of rank 1, then --resume", ref, out)
+    check(not os.path.exists(out + ".partial"), "journal left after resume")
+print("-- kill -9 and resume", flush=True)
+
+# SIGTERM to every rank
+out = os.path.join(TMP, "term.h5")
+proc = start(out)
+pids = [rank_pid(proc.pid, r) for r in range(3)]
+check(None not in pids, f"ranks under mpirun: {pids}")
+for pid in pids:
+    if pid is not None:
+        os.kill(pid, signal.SIGTERM)
+so, se = proc.communicate(timeout=120)
+check(proc.returncode == 143, f"SIGTERM: mpirun exit {proc.returncode}")
+m = re.search(r"interrupted after (\d+) of (\d+) cases; resume with: (.*)", se)
+if check(m is not None, f"SIGTERM: no resume message: {se}"):
+    check(0 < int(m.group(1)) < int(m.group(2)), f"SIGTERM: {m.group(0)}")
+    cmd = shlex.split(m.group(3))
+    check(cmd[:4] == [os.path.basename(cmd[0]), "-np", "3", "fpeg"]
+          and cmd[4:] == ["sweep", spec, "-o", out, "--resume"],
+          f"resume command {cmd}")
+    check(not os.path.exists(out), "an output after SIGTERM")
+    p = run(mpirun(3, cmd[4:] + ["-j", "1"]))
+    if check(p.returncode == 0, f"resume after SIGTERM: {p.stderr}"):
+        check(f"resuming '{out}': {m.group(1)} of 21609 cases done"
+              in p.stderr, f"resume note: {p.stderr}")
+        same("SIGTERM, then --resume", ref, out)
+print("-- SIGTERM and resume", flush=True)
+
+if FAILS:
+    print(f"{len(FAILS)} checks failed")
+    sys.exit(1)
+print("all checks passed")
