@@ -13,6 +13,18 @@ option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF
 option(FPEG_WERROR "Treat warnings as errors" OFF)
 
 include(GNUInstallDirs)
+# --- MPI build (issue 12) -------------------------------------------------
+# FPEG_MPI: AUTO (the default) builds the MPI sweep driver (src/mpi/) when MPI
+# and the MPI flavour of HDF5 (Debian: libopenmpi-dev libhdf5-openmpi-dev,
+# hdf5-openmpi.pc) are both there; ON requires them; OFF never looks.  The
+# MPI build links that flavour instead of the serial one (its hdf5.h
+# includes mpi.h); rank 0 alone makes HDF5 calls.
+set(FPEG_MPI AUTO CACHE STRING "MPI sweep driver: AUTO, ON or OFF")
+set_property(CACHE FPEG_MPI PROPERTY STRINGS AUTO ON OFF)
+if(NOT FPEG_MPI STREQUAL "OFF")
+  set(FPEG_DEPS_MPI ON) # fpegDependencies.cmake looks for them
+endif()
+# ---------------------------------------------------------------------------
 # OpenMP, HDF5 (serial + HL), NLopt, libyaml, GSL: the same file serves the
 # installed fpegConfig.cmake.
 set(FPEG_DEPS_REQUIRED REQUIRED)
@@ -21,35 +33,18 @@ set(HDF5_INCLUDE_DIRS ${HDF5S_INCLUDE_DIRS})
 set(HDF5_C_LIBRARIES PkgConfig::HDF5S)
 set(HDF5_HL_LIBRARIES fpeg::hdf5_hl)
 set(HDF5_DEFINITIONS "")
-# --- MPI build (issue 12) -------------------------------------------------
-# FPEG_MPI: AUTO (the default) builds the MPI sweep driver when MPI and the
-# MPI flavour of HDF5 (Debian: libopenmpi-dev libhdf5-openmpi-dev, found as
-# hdf5-openmpi.pc) are both there; ON requires them; OFF never looks.  The
-# MPI build links that flavour instead of the serial one (hdf5.h of the MPI
-# flavour includes mpi.h); rank 0 alone makes HDF5 calls (src/mpi/).
-set(FPEG_MPI AUTO CACHE STRING "MPI sweep driver: AUTO, ON or OFF")
-set_property(CACHE FPEG_MPI PROPERTY STRINGS AUTO ON OFF)
-set(FPEG_MPI_ENABLED OFF)
-if(NOT FPEG_MPI STREQUAL "OFF")
-  find_package(MPI COMPONENTS C QUIET)
-  pkg_check_modules(HDF5P QUIET IMPORTED_TARGET hdf5-openmpi)
-  if(MPI_C_FOUND AND HDF5P_FOUND)
-    find_library(FPEG_HDF5P_HL NAMES hdf5_hl HINTS ${HDF5P_LIBRARY_DIRS}
-                 NO_DEFAULT_PATH)
-  endif()
-  if(MPI_C_FOUND AND HDF5P_FOUND AND FPEG_HDF5P_HL)
-    set(FPEG_MPI_ENABLED ON)
-    set(HDF5_INCLUDE_DIRS ${HDF5P_INCLUDE_DIRS})
-    set(HDF5_C_LIBRARIES PkgConfig::HDF5P MPI::MPI_C)
-    set(HDF5_HL_LIBRARIES ${FPEG_HDF5P_HL})
-  elseif(FPEG_MPI STREQUAL "ON")
-    message(FATAL_ERROR "FPEG_MPI=ON needs MPI (libopenmpi-dev) and the MPI "
-            "flavour of HDF5 (libhdf5-openmpi-dev: hdf5-openmpi.pc)")
-  endif()
+set(FPEG_MPI_ENABLED OFF) # MPI build (issue 12)
+set(FPEG_PC_HDF5 hdf5-serial)
+if(FPEG_DEPS_MPI AND NOT fpeg_deps_MPI_MISSING)
+  set(FPEG_MPI_ENABLED ON)
+  set(HDF5_INCLUDE_DIRS ${HDF5P_INCLUDE_DIRS})
+  set(HDF5_C_LIBRARIES PkgConfig::HDF5P MPI::MPI_C)
+  set(HDF5_HL_LIBRARIES fpeg::hdf5p_hl)
+  set(FPEG_PC_HDF5 "hdf5-openmpi ompi-c")
+elseif(FPEG_MPI STREQUAL "ON")
+  message(FATAL_ERROR "FPEG_MPI=ON needs ${fpeg_deps_MPI_MISSING}")
 endif()
 message(STATUS "fpeg: MPI build ${FPEG_MPI_ENABLED} (FPEG_MPI=${FPEG_MPI})")
-# ---------------------------------------------------------------------------
-
 # Git description for provenance (fpeg_git_describe()).
 execute_process(COMMAND git describe --always --dirty --tags
                 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -165,7 +160,11 @@ install(FILES ${CMAKE_BINARY_DIR}/fpegConfig.cmake
 
 file(RELATIVE_PATH FPEG_PC_PREFIX_REL "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
 string(REGEX REPLACE "/$" "" FPEG_PC_PREFIX_REL "${FPEG_PC_PREFIX_REL}")
-list(GET HDF5S_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+if(FPEG_MPI_ENABLED)
+  list(GET HDF5P_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+else()
+  list(GET HDF5S_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+endif()
 configure_file(${CMAKE_SOURCE_DIR}/src/cmake/fpeg.pc.in
                ${CMAKE_BINARY_DIR}/fpeg.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/fpeg.pc

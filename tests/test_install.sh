@@ -96,8 +96,11 @@ else
     bad "pkg-config --static: the program did not build against libfpeg.a"
 fi
 check_run "pkg-config static" "$TMP/pc_static" static
-pkg-config --print-requires-private fpeg | grep -q "^hdf5-serial" && ok \
-    || bad "fpeg.pc does not require the serial HDF5 (hdf5-serial)"
+# The HDF5 flavour libfpeg links: serial, or MPI in the MPI build (issue 12).
+flavour=hdf5-serial
+ldd "$LIBDIR"/libfpeg.so | grep -q "libhdf5_openmpi" && flavour=hdf5-openmpi
+pkg-config --print-requires-private fpeg | grep -q "^$flavour" && ok \
+    || bad "fpeg.pc does not require the HDF5 libfpeg links ($flavour)"
 
 # 3. fpeg-plot from the prefix, with the package installed beside it (run
 # from elsewhere, so the source tree's postproc/ cannot be what it finds).

@@ -53,3 +53,31 @@ endforeach()
 unset(_fpeg_dep)
 unset(_fpeg_prefix)
 unset(_fpeg_module)
+
+# The MPI build (issue 12; FPEG_DEPS_MPI set, never required here): MPI::MPI_C
+# and HDF5's MPI flavour, PkgConfig::HDF5P (hdf5-openmpi.pc) with its
+# high-level library fpeg::hdf5p_hl.  fpeg_deps_MPI_MISSING lists what was
+# not found.
+if(FPEG_DEPS_MPI)
+  set(fpeg_deps_MPI_MISSING "")
+  find_package(MPI QUIET COMPONENTS C)
+  if(NOT MPI_C_FOUND)
+    list(APPEND fpeg_deps_MPI_MISSING "MPI (libopenmpi-dev)")
+  endif()
+  pkg_check_modules(HDF5P QUIET IMPORTED_TARGET hdf5-openmpi)
+  if(HDF5P_FOUND)
+    find_library(FPEG_HDF5P_HL NAMES hdf5_hl HINTS ${HDF5P_LIBRARY_DIRS}
+                 NO_DEFAULT_PATH)
+  endif()
+  if(HDF5P_FOUND AND FPEG_HDF5P_HL)
+    if(NOT TARGET fpeg::hdf5p_hl)
+      add_library(fpeg::hdf5p_hl UNKNOWN IMPORTED)
+      set_target_properties(fpeg::hdf5p_hl PROPERTIES
+        IMPORTED_LOCATION "${FPEG_HDF5P_HL}"
+        INTERFACE_LINK_LIBRARIES PkgConfig::HDF5P)
+    endif()
+  else()
+    list(APPEND fpeg_deps_MPI_MISSING
+         "HDF5 MPI flavour (libhdf5-openmpi-dev: hdf5-openmpi.pc, libhdf5_hl)")
+  endif()
+endif()
