@@ -190,6 +190,9 @@ typedef struct {
     size_t bufcap;
     fpeg_mpi_progress_fn progress;
     void *user;
+    /* what the lead spent on workers' slabs (FPEG_MPI_STATS=1 prints it) */
+    size_t slabs;
+    double bytes, t_recv, t_journal;
 } fpeg_mpi_lead;
 
 static size_t fpeg_mpi_lo(int threads)
@@ -197,8 +200,10 @@ static size_t fpeg_mpi_lo(int threads)
     return (size_t)threads * FPEG_LANES * 8;
 }
 
-/* About `seconds` of work at the measured rate, at most fourfold the last,
- * at least a block per lane set, and no more than a share of what is left
+/* About `seconds` of work at the measured rate, at most 16 times the last
+ * (a worker's first slabs are small and answered only between the lead's
+ * own, so they must grow fast), at least a block per lane set, and no more
+ * than a share of what is left
  * (guided self-scheduling: slabs shrink towards the end, so no rank is left
  * with a long one while the others idle). */
 static size_t fpeg_mpi_chunk(const fpeg_mpi_lead *L, size_t last, double rate,
@@ -208,8 +213,8 @@ static size_t fpeg_mpi_chunk(const fpeg_mpi_lead *L, size_t last, double rate,
     size_t left = fpeg_sweep_total(L->w) - fpeg_sweep_done(L->w) - L->inflight;
     if (rate > 0)
         want = (size_t)(rate * seconds);
-    if (want > 4 * last)
-        want = 4 * last;
+    if (want > 16 * last)
+        want = 16 * last;
     if (want > left / (2 * (size_t)L->size))
         want = left / (2 * (size_t)L->size);
     if (want < lo)
@@ -270,8 +275,11 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
      * FPEG_MPI_MAX_SLAB cases); one that were would be an MPI error. */
     if ((size_t)bytes >= L->bufcap)
         bytes = (int)L->bufcap - 1;
+    double t0 = fpeg_mpi_clock();
     MPI_Recv(L->buf, bytes, MPI_BYTE, src, st->MPI_TAG, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
+    L->t_recv += fpeg_mpi_clock() - t0;
+    L->bytes += bytes;
     if (st->MPI_TAG == FPEG_TAG_FAIL) {
         L->buf[bytes] = '\0';
         if (!L->failed)
@@ -302,10 +310,13 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
         if (h.seconds > 0)
             wk->rate = (double)h.count / h.seconds;
         if (!L->failed) {
+            t0 = fpeg_mpi_clock();
             int rc = fpeg_sweep_record(
                 L->w, (size_t)h.first, (size_t)h.count,
                 (const fpeg_result *)(const void *)(L->buf + FPEG_MPI_HDR),
                 L->err, L->errlen);
+            L->t_journal += fpeg_mpi_clock() - t0;
+            L->slabs++;
             if (rc != 0)
                 fpeg_mpi_fail(L, rc);
             else if (L->progress)
@@ -423,6 +434,16 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     if (per_rank)
         for (int k = 0; k < L.size; k++)
             per_rank[k] = L.wk[k].cases;
+    if (getenv("FPEG_MPI_STATS") && L.slabs)
+        fprintf(stderr,
+                "fpeg: sweep: lead: %zu worker slabs, %.1f MB received; "
+                "per slab %.0f cases, %.0f kB, receive %.3f ms, journal "
+                "%.3f ms\n",
+                L.slabs, L.bytes / 1e6,
+                (double)(fpeg_sweep_done(w) - L.wk[0].cases) / (double)L.slabs,
+                L.bytes / (double)L.slabs / 1e3,
+                1e3 * L.t_recv / (double)L.slabs,
+                1e3 * L.t_journal / (double)L.slabs);
     free(params);
     free(res);
     free(L.wk);

@@ -14,8 +14,10 @@
  * anyway (HDF5 1.10 cannot be resumed after a kill), the file is written
  * from the journal once at the end (the dimension scales of the H5DS
  * library are not parallel-safe), and the traffic is small: a result is
- * 240 bytes against milliseconds of compute.  The output is then the serial
- * writer's, bit for bit.  Every MPI and HDF5 call is made from the main
+ * 224 bytes against tens of microseconds of compute or more.  The output is
+ * then the serial writer's, bit for bit.  The price: rank 0 receives and
+ * journals every result (about 1 us a case plus an fsync a slab), which
+ * bounds the job at roughly 500,000 cases a second (bench/RESULTS.md).  Every MPI and HDF5 call is made from the main
  * thread of its rank, outside OpenMP regions (MPI_THREAD_FUNNELED).
  *
  * Faults: a rank that dies takes the job with it (mpirun, srun); the
