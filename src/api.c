@@ -282,18 +282,6 @@ static fpeg_spec *api_spec(const char *path, const char *text, int expect,
     return fpeg_spec_load(path, expect, err, errlen);
 }
 
-/* sweep.h's codes in error.h's space. */
-static int api_sweep_code(int rc)
-{
-    if (rc == 0)
-        return FPEG_OK;
-    if (rc == FPEG_SWEEP_EINVAL)
-        return FPEG_EINVAL;
-    if (rc == FPEG_SWEEP_EBUSY)
-        return FPEG_EBUSY;
-    return FPEG_EIO;
-}
-
 int fpeg_api_sweep(const char *path, const char *text, const char *out_path,
                    int threads, size_t *ncases, char *err, size_t errlen)
 {
@@ -331,7 +319,7 @@ int fpeg_api_sweep(const char *path, const char *text, const char *out_path,
     }
     fpeg_sweep_destroy(w);
     fpeg_spec_destroy(s);
-    return api_sweep_code(rc);
+    return rc; /* sweep.h returns error.h's codes */
 }
 
 int fpeg_api_optimize(const char *path, const char *text, const char *out_path,
@@ -351,7 +339,7 @@ int fpeg_api_optimize(const char *path, const char *text, const char *out_path,
     fpeg_opt_options_default(&o);
     o.threads = threads;
     rc = fpeg_optimize(s, &o, out, err, errlen);
-    if (rc == FPEG_OPT_OK && out_path) {
+    if (rc == FPEG_OK && out_path) {
         fpeg_h5_meta meta;
         memset(&meta, 0, sizeof meta);
         meta.title = s->title;
@@ -365,8 +353,7 @@ int fpeg_api_optimize(const char *path, const char *text, const char *out_path,
             *out = NULL;
             rc = FPEG_EIO;
         }
-    } else if (rc != FPEG_OPT_OK)
-        rc = rc == FPEG_OPT_EINVAL ? FPEG_EINVAL : FPEG_ENOMEM;
+    }
     fpeg_spec_destroy(s);
     return rc;
 }

@@ -13,18 +13,6 @@
 
 #include "h5util.h"
 
-/* CF flag attributes of `status`, from the one status list. */
-#define FPEG_X(id, num, name) " " name
-static const char fpeg_h5_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
-#undef FPEG_X
-#define FPEG_X(id, num, name) num,
-static const signed char fpeg_h5_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
-#undef FPEG_X
-
-_Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
-_Static_assert(sizeof fpeg_h5_flag_values == FPEG_STATUS_COUNT,
-               "one flag value per status");
-
 /* How many cases go through one slab of the writer: the results of a slab
  * (~220 bytes a case) and one variable's values are all it holds. */
 #define FPEG_H5_SLAB_CASES ((size_t)32768)
@@ -53,26 +41,28 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
     int i, j, nc;
     size_t total = 1;
     if (!lay)
-        return fpeg_h5u_failf(u, "no layout given");
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "no layout given");
     if ((int)lay->model < 0 || lay->model >= FPEG_MODEL_COUNT)
-        return fpeg_h5u_failf(u, "unknown model %d", (int)lay->model);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown model %d",
+                              (int)lay->model);
     if (lay->kind == FPEG_H5_GRID) {
         if (lay->ndims < 1 || lay->ndims > H5S_MAX_RANK || !lay->dims)
-            return fpeg_h5u_failf(u, "a grid needs 1 to %d axes, got %d",
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "a grid needs 1 to %d axes, got %d",
                                   H5S_MAX_RANK, lay->ndims);
         c = lay->dims;
         nc = lay->ndims;
         *rank = lay->ndims;
         for (i = 0; i < nc; i++) {
             if (c[i].n > 0 && total > SIZE_MAX / c[i].n)
-                return fpeg_h5u_failf(u, "grid too large");
+                return fpeg_h5u_failf(u, FPEG_EINVAL, "grid too large");
             total *= c[i].n;
             shape[i] = c[i].n;
         }
     } else if (lay->kind == FPEG_H5_CASES) {
         if (lay->nvars < 0 || (lay->nvars > 0 && !lay->vars))
-            return fpeg_h5u_failf(u, "bad varied-parameter list (%d)",
-                                  lay->nvars);
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "bad varied-parameter list (%d)", lay->nvars);
         c = lay->vars;
         nc = lay->nvars;
         *rank = 1;
@@ -81,30 +71,37 @@ static int fpeg_h5_check(fpeg_h5u *u, const fpeg_h5_layout *lay,
         for (i = 0; i < nc; i++)
             if (c[i].n != lay->ncases)
                 return fpeg_h5u_failf(
-                    u, "parameter '%s' has %zu values for %zu cases",
+                    u, FPEG_EINVAL,
+                    "parameter '%s' has %zu values for %zu cases",
                     c[i].name ? c[i].name : "(null)", c[i].n, lay->ncases);
     } else {
-        return fpeg_h5u_failf(u, "unknown layout kind %d", (int)lay->kind);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "unknown layout kind %d",
+                              (int)lay->kind);
     }
     for (i = 0; i < nc; i++) {
         if (!fpeg_h5_name_ok(c[i].name))
-            return fpeg_h5u_failf(u, "axis/parameter %d has a bad name '%s'", i,
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "axis/parameter %d has a bad name '%s'", i,
                                   c[i].name ? c[i].name : "(null)");
         if ((int)c[i].dim < 0 || c[i].dim >= FPEG_DIM_COUNT)
-            return fpeg_h5u_failf(u, "'%s' has an unknown dimension %d",
-                                  c[i].name, (int)c[i].dim);
+            return fpeg_h5u_failf(u, FPEG_EINVAL,
+                                  "'%s' has an unknown dimension %d", c[i].name,
+                                  (int)c[i].dim);
         if (c[i].n > 0 && !c[i].values)
-            return fpeg_h5u_failf(u, "'%s' has no values", c[i].name);
+            return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' has no values",
+                                  c[i].name);
         if (strcmp(c[i].name, "status") == 0 ||
             (lay->kind == FPEG_H5_CASES && strcmp(c[i].name, "case") == 0))
-            return fpeg_h5u_failf(u, "'%s' is a reserved variable name",
-                                  c[i].name);
+            return fpeg_h5u_failf(
+                u, FPEG_EINVAL, "'%s' is a reserved variable name", c[i].name);
         for (j = 0; j < i; j++)
             if (strcmp(c[i].name, c[j].name) == 0)
-                return fpeg_h5u_failf(u, "'%s' appears twice", c[i].name);
+                return fpeg_h5u_failf(u, FPEG_EINVAL, "'%s' appears twice",
+                                      c[i].name);
     }
     if (total > 0 && !read)
-        return fpeg_h5u_failf(u, "no results given for %zu cases", total);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "no results given for %zu cases",
+                              total);
     return 0;
 }
 
@@ -142,15 +139,15 @@ static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars,
     fpeg_h5u_slabs it;
     size_t first, count;
     char msg[512];
-    if (fpeg_h5u_slabs_init(u, &it, vars[0], FPEG_H5_SLAB_CASES, names[0]) <
-        0)
-        return -1;
+    int rc = fpeg_h5u_slabs_init(u, &it, vars[0], FPEG_H5_SLAB_CASES, names[0]);
+    if (rc < 0)
+        return rc;
     while (fpeg_h5u_slabs_next(&it, &first, &count)) {
         msg[0] = '\0';
-        if (read(user, first, count, res, msg, sizeof msg) != 0)
-            return fpeg_h5u_failf(u, "reading results %zu..%zu: %s", first,
-                                  first + count - 1,
-                                  msg[0] ? msg : "failed");
+        if ((rc = read(user, first, count, res, msg, sizeof msg)) != 0)
+            return fpeg_h5u_failf(u, rc < 0 ? rc : FPEG_EIO,
+                                  "reading results %zu..%zu: %s", first,
+                                  first + count - 1, msg[0] ? msg : "failed");
         for (int v = 0; v < nvars; v++) {
             hid_t memtype;
             if (outs[v] < 0) {
@@ -164,9 +161,9 @@ static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars,
                     d[i] = res[i].v[outs[v]];
                 memtype = H5T_NATIVE_DOUBLE;
             }
-            if (fpeg_h5u_write_slab(u, vars[v], memtype, &it, buf,
-                                    names[v]) < 0)
-                return -1;
+            if ((rc = fpeg_h5u_write_slab(u, vars[v], memtype, &it, buf,
+                                          names[v])) < 0)
+                return rc;
         }
     }
     return 0;
@@ -249,11 +246,7 @@ static int fpeg_h5_body(fpeg_h5u *u, hid_t f, const fpeg_h5_layout *lay,
     vars[nvars] = ds;
     outs[nvars] = -1;
     var_names[nvars++] = "status";
-    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
-                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
-                            fpeg_h5_flag_values) < 0 ||
-        fpeg_h5u_attr_str(u, ds, "flag_meanings", fpeg_h5_flag_meanings + 1) <
-            0)
+    if (fpeg_h5u_status_flags(u, ds) < 0)
         goto done;
     /* Every variable filled in one pass over the results (none for an
      * empty layout). */
@@ -311,15 +304,15 @@ int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
 {
     fpeg_h5u u;
     hsize_t shape[H5S_MAX_RANK];
-    int rank = 0, rc = -1;
-    char *tmp = NULL;
+    int rank = 0;
+    fpeg_fileio_tmp tmp;
     void *buf = NULL;
     fpeg_result *res = NULL;
     hid_t f = -1;
 
     fpeg_h5u_begin(&u, path, err, errlen);
     if (!path || !path[0]) {
-        fpeg_h5u_failf(&u, "no output path given");
+        fpeg_h5u_failf(&u, FPEG_EINVAL, "no output path given");
         goto done;
     }
     if (fpeg_h5_check(&u, lay, read, &rank, shape) < 0)
@@ -328,26 +321,24 @@ int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
                      ? FPEG_H5U_SLAB_BYTES
                      : FPEG_H5_SLAB_CASES * sizeof(double));
     res = malloc(FPEG_H5_SLAB_CASES * sizeof *res);
-    tmp = fpeg_h5u_tmp_path(&u, path);
-    if (!buf || !res || !tmp) {
-        fpeg_h5u_failf(&u, "out of memory");
+    if (!buf || !res) {
+        fpeg_h5u_failf(&u, FPEG_ENOMEM, "out of memory");
         goto done;
     }
-    f = fpeg_h5u_create(&u, tmp);
+    f = fpeg_h5u_create(&u, &tmp, path);
     if (f < 0)
         goto done;
     if (fpeg_h5u_provenance(&u, f, meta,
                             lay->kind == FPEG_H5_GRID ? "grid" : "cases",
                             lay->model, "fpeg sweep") < 0 ||
         fpeg_h5_body(&u, f, lay, read, user, rank, shape, buf, res) < 0) {
-        fpeg_h5u_discard(f, tmp);
+        fpeg_h5u_discard(f, &tmp);
         goto done;
     }
-    rc = fpeg_h5u_commit(&u, f, tmp, path);
+    fpeg_h5u_commit(&u, f, &tmp);
 done:
     fpeg_h5u_end(&u);
     free(buf);
     free(res);
-    free(tmp);
-    return rc;
+    return u.code;
 }

@@ -4,7 +4,7 @@
 # program: every option `fpeg CMD --help` prints appears in fpeg-CMD(1),
 # every command of `fpeg --help` in fpeg(1), every parameter of the
 # `fpeg run --help` table in fpeg-run(1) and fpeg-spec(5), every model name
-# in fpeg-run(1), every top-level and optimize key src/spec.c accepts in
+# in fpeg-run(1), every top-level and optimize key src/spec*.c accept in
 # fpeg-spec(5).
 set -u
 BIN=${FPEG_BIN:?}
@@ -57,11 +57,11 @@ has fpeg-run.1 $params
 has fpeg-spec.5 $params
 has fpeg-run.1 $(help_models)
 
-# The keys src/spec.c accepts (its `keys[]` tables: the top level, integrator,
+# The keys src/spec*.c accept (their `keys[]` tables: the top level, integrator,
 # axes, design, ranges, variables, constraints, optimize), and the kinds.
-keys=$(awk '/const r?keys\[\] = \{/ {on = 1} on {print} /\};/ {on = 0}' "$SRC/src/spec.c" \
+keys=$(cat "$SRC"/src/spec*.c | awk '/const r?keys\[\] = \{/ {on = 1} on {print} /\};/ {on = 0}' \
        | grep -oE '"[a-z_]+"' | tr -d '"' | sort -u)
-[ "$(wc -l <<<"$keys")" -ge 30 ] && ok || bad "too few spec keys found in src/spec.c: $keys"
+[ "$(wc -l <<<"$keys")" -ge 30 ] && ok || bad "too few spec keys found in src/spec*.c: $keys"
 has fpeg-spec.5 $keys lhs sobol random log linear nasa constant
 
 echo "test_man: $pass passed, $fail failed"

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "design.h"
 #include "fpeg/spec.h"
 #include "sha256.h"
 #include "spec_impl.h"
@@ -676,6 +677,133 @@ static void test_bad_inline(void)
     fpeg_spec_destroy(NULL);
 }
 
+/* Parses text (NULL-terminated) as a sweep spec that must fail; returns 1 if
+ * the message begins with want. */
+static int fails_with(const char *txt, const char *want, char *err,
+                      size_t errlen)
+{
+    fpeg_spec *s = fpeg_spec_parse(txt, strlen(txt), "k.yaml", 0, err, errlen);
+    fpeg_spec_destroy(s);
+    return s == NULL && strncmp(err, want, strlen(want)) == 0;
+}
+
+/* Issue 14 item 4: names are checked before repeats, and the repeat scan
+ * sorts (the message, not the time, is asserted). */
+static void test_many_keys(void)
+{
+    enum { NKEYS = 100000 };
+    char err[512];
+    size_t cap = 64 + (size_t)NKEYS * 40, n;
+    char *txt = malloc(cap);
+    if (!txt)
+        return;
+    n = (size_t)snprintf(txt, cap, "model: otto\nparameters:\n");
+    for (int i = 0; i < NKEYS; i++)
+        n += (size_t)snprintf(txt + n, cap - n, "  k%d: 1\n", i);
+    snprintf(txt + n, cap - n, "axes:\n  load: {values: [300]}\n");
+    CHECK(
+        fails_with(txt, "k.yaml:3:3: unknown parameter 'k0'", err, sizeof err),
+        "100000 unknown keys: %s", err);
+    /* 100000 keys, each of the parameter names repeated: the first repeat
+     * in document order is named against its first occurrence. */
+    n = (size_t)snprintf(txt, cap, "model: otto\naxes:\n");
+    for (int i = 0; i < NKEYS; i++)
+        n += (size_t)snprintf(txt + n, cap - n, "  %s: {values: [%d]}\n",
+                              i % 2 ? "load" : "mass", i + 1);
+    CHECK(fails_with(txt,
+                     "k.yaml:5:3: duplicate key 'mass' in axes (first at "
+                     "line 3)",
+                     err, sizeof err),
+          "100000 repeated keys: %s", err);
+    free(txt);
+
+    /* A wrong name after a repeat is reported first; repeats in order. */
+    CHECK(fails_with("model: otto\nparameters: {mass: 1, mass: 2, strok: 3}\n"
+                     "axes: {load: {values: [1]}}\n",
+                     "k.yaml:2:32: unknown parameter 'strok'", err, sizeof err),
+          "unknown before duplicate: %s", err);
+    CHECK(fails_with("model: otto\nintegrator: {rtol: 1e-9, rtol: 1e-8, "
+                     "bogus: 1}\naxes: {load: {values: [1]}}\n",
+                     "k.yaml:2:38: unknown key 'bogus' in integrator", err,
+                     sizeof err),
+          "unknown key before duplicate: %s", err);
+    CHECK(fails_with("model: otto\nparameters: {load: 1, mass: 2, mass: 3, "
+                     "load: 4}\naxes: {stroke: {values: [1]}}\n",
+                     "k.yaml:2:32: duplicate key 'mass' in parameters (first "
+                     "at line 2)",
+                     err, sizeof err),
+          "earliest repeat: %s", err);
+    CHECK(fails_with("model: otto\noptimize:\n  maximize: power\n"
+                     "  variables: {stroke: {from: 1, to: 2}}\n"
+                     "  constraints: {gap: {min: 1}, gap: {max: 2}, "
+                     "powr: {min: 1}}\n",
+                     "k.yaml:5:47: unknown output 'powr'", err, sizeof err),
+          "unknown output before duplicate: %s", err);
+}
+
+/* The spec keeps the position of every node (fpeg_spec_where). */
+static void test_positions(void)
+{
+    static const char txt[] =
+        "model: otto  # a comment with axes: in it\n" /* line 1 */
+        "title: 'positions'\n"
+        "parameters: {mass: 5 kg}\n"
+        "axes:\n"
+        "  load:   {values: [200, 300, 400]}\n" /* line 5 */
+        "  stroke:\n"
+        "    from: 30 mm\n"
+        "    to: 36 mm\n"
+        "    num: &n 9\n"
+        "integrator: {steps_per_cycle: *n}\n"; /* line 10 */
+    char err[512];
+    fpeg_spec_pos pos, key;
+    fpeg_spec *s =
+        fpeg_spec_parse(txt, sizeof txt - 1, "p.yaml", 0, err, sizeof err);
+    CHECK(s != NULL, "%s", err);
+    if (!s)
+        return;
+    CHECK(fpeg_spec_where(s, "", &pos, &key) && pos.line == 1 && pos.col == 1 &&
+              key.line == 0,
+          "root at %zu:%zu", pos.line, pos.col);
+    CHECK(fpeg_spec_where(s, "model", &pos, &key) && pos.line == 1 &&
+              pos.col == 8 && key.line == 1 && key.col == 1,
+          "model at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line, key.col);
+    CHECK(fpeg_spec_where(s, "parameters/mass", &pos, &key) && pos.line == 3 &&
+              pos.col == 20 && key.col == 14,
+          "parameters/mass at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line,
+          key.col);
+    CHECK(fpeg_spec_where(s, "axes/load/values/2", &pos, &key) &&
+              pos.line == 5 && pos.col == 31 && key.line == 0,
+          "values[2] at %zu:%zu", pos.line, pos.col);
+    CHECK(fpeg_spec_where(s, "axes/stroke/num", &pos, NULL) && pos.line == 9 &&
+              pos.col == 10,
+          "num at %zu:%zu", pos.line, pos.col);
+    CHECK(fpeg_spec_where(s, "axes/stroke", &pos, &key) && pos.line == 7 &&
+              pos.col == 5 && key.line == 6 && key.col == 3,
+          "a block mapping at %zu:%zu key %zu:%zu", pos.line, pos.col, key.line,
+          key.col);
+    /* An aliased node is kept once, where it is first written. */
+    CHECK(!fpeg_spec_where(s, "integrator/steps_per_cycle", &pos, &key) &&
+              pos.line == 0 && key.line == 0,
+          "alias: %zu:%zu", pos.line, pos.col);
+    CHECK(!fpeg_spec_where(s, "axes/load/values/3", &pos, NULL), "values[3]");
+    CHECK(!fpeg_spec_where(s, "axes/lo", &pos, NULL), "a prefix of a key");
+    CHECK(!fpeg_spec_where(s, "axes/load/values/x", &pos, NULL),
+          "not an index");
+    CHECK(!fpeg_spec_where(NULL, "", &pos, NULL), "no spec");
+    /* Accessors. */
+    CHECK(fpeg_spec_model(s) == FPEG_MODEL_OTTO &&
+              strcmp(fpeg_spec_path(s), "p.yaml") == 0 &&
+              strcmp(fpeg_spec_title(s), "positions") == 0 &&
+              fpeg_spec_output(s) == NULL &&
+              fpeg_spec_get_kind(s) == FPEG_SPEC_GRID &&
+              fpeg_spec_integrator(s)->steps_per_cycle == 9 &&
+              strcmp(fpeg_spec_text(s), txt) == 0 &&
+              strlen(fpeg_spec_sha256(s)) == 64,
+          "accessors");
+    fpeg_spec_destroy(s);
+}
+
 /* The sweeps shipped in sweeps/ load and have the case counts their
  * comments promise. */
 static void test_shipped(const char *src)
@@ -738,6 +866,8 @@ int main(void)
     test_optimize();
     test_bad();
     test_bad_inline();
+    test_many_keys();
+    test_positions();
     test_shipped(src);
     return fpeg_test_finish("test_spec");
 }

@@ -23,6 +23,7 @@
 #include <stddef.h>
 
 #include "fpeg/engine.h"
+#include "fpeg/error.h"
 #include "fpeg/h5out.h"
 #include "fpeg/spec.h"
 
@@ -30,13 +31,12 @@
 extern "C" {
 #endif
 
-/* Return codes besides 0: a failing system or HDF5 call, out of memory ... */
-#define FPEG_SWEEP_EFAIL (-1)
-/* ... or something the user can fix: a journal of another sweep or one
- * this build cannot read, finish before all cases are done ... */
-#define FPEG_SWEEP_EINVAL (-2)
-/* ... or a journal that another process (another sweep) holds. */
-#define FPEG_SWEEP_EBUSY (-3)
+/* Return codes (fpeg/error.h): FPEG_OK; FPEG_EIO (a failing system or HDF5
+ * call); FPEG_ENOMEM; FPEG_EINVAL (a spec or path that cannot be swept);
+ * FPEG_EBADFILE (a journal of another sweep, one this build cannot read, or
+ * one that is not a regular file); FPEG_EBUSY (a journal another process,
+ * another sweep, holds); FPEG_ESTATE (begin twice, step or finish before
+ * begin, finish before all cases are done). */
 
 typedef struct fpeg_sweep fpeg_sweep;
 
@@ -68,7 +68,7 @@ const char *fpeg_sweep_note(const fpeg_sweep *w);
 size_t fpeg_sweep_status_count(const fpeg_sweep *w, fpeg_status status);
 /* Reads the results of cases [first, first + count), all done, back from
  * the journal into out (while the sweep is begun and not finished).
- * FPEG_SWEEP_EINVAL for a case not done or a damaged record. */
+ * FPEG_ESTATE for a case not done, FPEG_EBADFILE for a damaged record. */
 int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
                     fpeg_result *out, char *err, size_t errlen);
 
@@ -78,7 +78,7 @@ int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
 int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen);
 /* Opens the journal of an interrupted run, checks it belongs to this sweep
  * (same spec sha256, CSV sha256, case count, model and integrator: otherwise
- * FPEG_SWEEP_EINVAL, e.g. "spec changed since the interrupted run (sha256 A
+ * FPEG_EBADFILE, e.g. "spec changed since the interrupted run (sha256 A
  * vs B)"), takes over its results and drops a torn last record. */
 int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen);
 
@@ -97,7 +97,7 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
 size_t fpeg_sweep_claim(fpeg_sweep *w, size_t max_cases, size_t *first);
 /* Journals (and fsyncs) the results of cases first .. first + count - 1,
  * results[k] for case first + k, as fpeg_sweep_step does for the cases it
- * runs.  A case already done is FPEG_SWEEP_EINVAL. */
+ * runs.  A case already done is FPEG_ESTATE. */
 int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
                       const fpeg_result *results, char *err, size_t errlen);
 

@@ -283,9 +283,9 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
     if (st->MPI_TAG == FPEG_TAG_FAIL) {
         L->buf[bytes] = '\0';
         if (!L->failed)
-            fpeg_failf(L->err, L->errlen, FPEG_SWEEP_EFAIL, "rank %d: %s",
-                       src, (const char *)L->buf);
-        fpeg_mpi_fail(L, FPEG_SWEEP_EFAIL);
+            fpeg_failf(L->err, L->errlen, FPEG_EIO, "rank %d: %s", src,
+                       (const char *)L->buf);
+        fpeg_mpi_fail(L, FPEG_EIO);
         wk->gone = wk->stopped = 1;
         return;
     }
@@ -295,11 +295,11 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
         h.sum != fpeg_mpi_hash(L->buf + FPEG_MPI_HDR,
                                (size_t)bytes - FPEG_MPI_HDR)) {
         if (!L->failed)
-            fpeg_failf(L->err, L->errlen, FPEG_SWEEP_EFAIL,
+            fpeg_failf(L->err, L->errlen, FPEG_EIO,
                        "rank %d sent a damaged slab (%d bytes for %llu "
                        "results)",
                        src, bytes, (unsigned long long)h.count);
-        fpeg_mpi_fail(L, FPEG_SWEEP_EFAIL);
+        fpeg_mpi_fail(L, FPEG_EIO);
         wk->gone = wk->stopped = 1;
         return;
     }
@@ -362,7 +362,7 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
         free(L.wk);
         free(L.buf);
         fpeg_mpi_send_hello(NULL, 0);
-        return fpeg_failf(err, errlen, FPEG_SWEEP_EFAIL, "out of memory");
+        return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
     }
     fpeg_mpi_send_hello(w, 1);
     for (int k = 1; k < L.size; k++) {
@@ -403,9 +403,9 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
                 if (r)
                     res = r;
                 if (!p || !r) {
-                    fpeg_failf(err, errlen, FPEG_SWEEP_EFAIL,
+                    fpeg_failf(err, errlen, FPEG_ENOMEM,
                                "out of memory for a slab of %zu cases", m);
-                    fpeg_mpi_fail(&L, FPEG_SWEEP_EFAIL);
+                    fpeg_mpi_fail(&L, FPEG_ENOMEM);
                     continue;
                 }
                 cap = m;
@@ -413,9 +413,17 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
             for (size_t k = 0; k < m; k++)
                 fpeg_spec_case_params(s, first + k, &params[k]);
             double t0 = fpeg_mpi_clock();
-            fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
+            int rc = fpeg_run_batch(s->model, &s->integ, params, res, m,
+                                    threads);
             double dt = fpeg_mpi_clock() - t0;
-            int rc = fpeg_sweep_record(w, first, m, res, err, errlen);
+            if (rc != FPEG_OK) {
+                fpeg_failf(err, errlen, rc,
+                           "cannot run a slab of %zu cases: %s", m,
+                           fpeg_strerror(rc));
+                fpeg_mpi_fail(&L, rc);
+                continue;
+            }
+            rc = fpeg_sweep_record(w, first, m, res, err, errlen);
             if (rc != 0) {
                 fpeg_mpi_fail(&L, rc);
                 continue;
@@ -490,7 +498,7 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
                  "reads another spec (sha256 %s vs %s): every rank must see "
                  "the same files",
                  s->sha256, h.spec_sha256);
-        return fpeg_mpi_tell_fail(FPEG_SWEEP_EINVAL, msg);
+        return fpeg_mpi_tell_fail(FPEG_EINVAL, msg);
     }
     MPI_Recv(&cur, (int)sizeof cur, MPI_BYTE, 0, FPEG_TAG_WORK, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
@@ -517,15 +525,23 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
         if (bytes > bufcap[k] || m > pcap) {
             MPI_Cancel(&rreq);
             MPI_Wait(&rreq, MPI_STATUS_IGNORE);
-            rc = fpeg_mpi_tell_fail(FPEG_SWEEP_EFAIL,
-                                    "out of memory for a slab");
+            rc = fpeg_mpi_tell_fail(FPEG_ENOMEM, "out of memory for a slab");
             break;
         }
         for (size_t i = 0; i < m; i++)
             fpeg_spec_case_params(s, (size_t)cur.first + i, &params[i]);
         fpeg_result *res = (fpeg_result *)(void *)(buf[k] + FPEG_MPI_HDR);
         double t0 = fpeg_mpi_clock();
-        fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
+        int brc = fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
+        if (brc != FPEG_OK) {
+            char msg[256];
+            snprintf(msg, sizeof msg, "cannot run a slab of %zu cases: %s", m,
+                     fpeg_strerror(brc));
+            MPI_Cancel(&rreq);
+            MPI_Wait(&rreq, MPI_STATUS_IGNORE);
+            rc = fpeg_mpi_tell_fail(brc, msg);
+            break;
+        }
         fpeg_mpi_done d = {cur.first, cur.count, fpeg_mpi_clock() - t0,
                            fpeg_mpi_hash((const unsigned char *)res,
                                          m * sizeof *res),

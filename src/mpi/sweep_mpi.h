@@ -58,7 +58,8 @@ typedef void (*fpeg_mpi_progress_fn)(void *user, size_t done, size_t total);
 /* Rank 0: runs the rest of a begun or resumed sweep over all ranks.
  * Returns 0 when every case is done; 0 with *stopped set to the signal
  * number when a stop request (*stop, or a worker's) ended it first (the
- * journal holds every finished slab); FPEG_SWEEP_EFAIL (or the code of the
+ * journal holds every finished slab); an fpeg_err (FPEG_EIO for a worker
+ * that failed or sent a damaged slab, FPEG_ENOMEM, or the code of the
  * failing sweep call) with a message in err.  per_rank (NULL, or one entry
  * per rank) gets the cases each rank ran. */
 int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
@@ -66,8 +67,9 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
                         size_t *per_rank, char *err, size_t errlen);
 
 /* Ranks > 0: runs what rank 0 hands out until it says stop (or *stop is
- * set: then after the slab in flight).  Returns 0, or FPEG_SWEEP_EFAIL /
- * FPEG_SWEEP_EINVAL (also told to rank 0, which reports it). */
+ * set: then after the slab in flight).  Returns 0, or an fpeg_err
+ * (FPEG_EINVAL: another spec than rank 0's; FPEG_ENOMEM; the engine's), also
+ * told to rank 0, which reports it. */
 int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
                         volatile sig_atomic_t *stop);
 
