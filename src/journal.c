@@ -440,7 +440,7 @@ int fpeg_journal_read_at(fpeg_journal *j, uint64_t offset, size_t n,
             n - done < FPEG_JOURNAL_CHUNK ? n - done : FPEG_JOURNAL_CHUNK;
         size_t bytes = m * FPEG_JOURNAL_REC;
         uint64_t at = offset + (uint64_t)done * FPEG_JOURNAL_REC;
-        ssize_t got = fpeg_pread_all(j->fd, j->buf, bytes, at);
+        ssize_t got = fpeg_fileio_pread_all(j->fd, j->buf, bytes, at);
         if (got < 0)
             return fpeg_journal_fail(err, errlen, FPEG_EIO,
                                      "cannot read journal '%s': %s", j->path,
