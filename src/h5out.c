@@ -131,10 +131,10 @@ static int fpeg_h5_coord_name_taken(const fpeg_h5_coord *c, int nc,
 
 /* The results, slab by slab, into every output variable and `status`
  * (open in vars, nvars of them, status last): each case is read once. */
-static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars,
-                             const int *outs, const char *const *names,
-                             int nvars, fpeg_h5_read_fn read, void *user,
-                             fpeg_result *res, void *buf)
+static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars, const int *outs,
+                             const char *const *names, int nvars,
+                             fpeg_h5_read_fn read, void *user, fpeg_result *res,
+                             void *buf)
 {
     fpeg_h5u_slabs it;
     size_t first, count;
@@ -291,16 +291,14 @@ int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
                         const fpeg_result *results, const fpeg_h5_meta *meta,
                         char *err, size_t errlen)
 {
-    return fpeg_h5_write_sweep_from(path, lay,
-                                    results ? fpeg_h5_read_array : NULL,
-                                    (void *)(uintptr_t)results, meta, err,
-                                    errlen);
+    return fpeg_h5_write_sweep_from(
+        path, lay, results ? fpeg_h5_read_array : NULL,
+        (void *)(uintptr_t)results, meta, err, errlen);
 }
 
 int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
                              fpeg_h5_read_fn read, void *user,
-                             const fpeg_h5_meta *meta, char *err,
-                             size_t errlen)
+                             const fpeg_h5_meta *meta, char *err, size_t errlen)
 {
     fpeg_h5u u;
     hsize_t shape[H5S_MAX_RANK];

@@ -438,8 +438,8 @@ int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
     return 0;
 }
 
-int fpeg_h5u_slabs_init(fpeg_h5u *u, fpeg_h5u_slabs *it, hid_t ds,
-                        size_t maxel, const char *name)
+int fpeg_h5u_slabs_init(fpeg_h5u *u, fpeg_h5u_slabs *it, hid_t ds, size_t maxel,
+                        const char *name)
 {
     hsize_t chunk[H5S_MAX_RANK];
     hid_t space, dcpl = -1;

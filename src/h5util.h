@@ -122,8 +122,8 @@ typedef struct {
     hsize_t dims[H5S_MAX_RANK], start[H5S_MAX_RANK], count[H5S_MAX_RANK];
     hsize_t inner, per, total, done;
 } fpeg_h5u_slabs;
-int fpeg_h5u_slabs_init(fpeg_h5u *u, fpeg_h5u_slabs *it, hid_t ds,
-                        size_t maxel, const char *name);
+int fpeg_h5u_slabs_init(fpeg_h5u *u, fpeg_h5u_slabs *it, hid_t ds, size_t maxel,
+                        const char *name);
 /* 1 with the next slab's flat range, 0 when all are given. */
 int fpeg_h5u_slabs_next(fpeg_h5u_slabs *it, size_t *first, size_t *count);
 /* Writes the current slab of it (count elements of memtype in buf) to ds,

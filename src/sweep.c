@@ -406,8 +406,9 @@ static int fpeg_sweep_commit(fpeg_sweep *w, const size_t *idx,
     return 0;
 }
 
-int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
-                      const fpeg_result *results, char *err, size_t errlen)
+/* A begun sweep, and cases first .. first + count - 1 in it. */
+static int fpeg_sweep_check_range(const fpeg_sweep *w, size_t first,
+                                  size_t count, char *err, size_t errlen)
 {
     if (!w->journal)
         return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
@@ -416,6 +417,15 @@ int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
         return fpeg_sweep_fail(err, errlen, FPEG_EINVAL,
                                "cases %zu..%zu: the sweep has %zu", first,
                                first + count - 1, w->n);
+    return 0;
+}
+
+int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
+                      const fpeg_result *results, char *err, size_t errlen)
+{
+    int rc = fpeg_sweep_check_range(w, first, count, err, errlen);
+    if (rc != 0)
+        return rc;
     for (size_t k = 0; k < count; k++)
         if (fpeg_sweep_is_done(w, first + k))
             return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
@@ -456,8 +466,8 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
     }
     if (m == 0)
         return 0;
-    int rc = fpeg_run_batch(w->spec->model, &w->spec->integ, w->params,
-                            w->slab, m, threads);
+    int rc = fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab,
+                            m, threads);
     if (rc != FPEG_OK) /* nothing journaled: a resume runs these again */
         return fpeg_sweep_fail(err, errlen, rc,
                                "cannot run a slab of %zu cases: %s", m,
@@ -476,18 +486,14 @@ static int fpeg_sweep_run_cmp(const void *a, const void *b)
     return x->first < y->first ? -1 : x->first > y->first;
 }
 
-int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
-                    fpeg_result *out, char *err, size_t errlen)
+int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count, fpeg_result *out,
+                    char *err, size_t errlen)
 {
     uint64_t idx[256];
     size_t rs = fpeg_journal_record_size();
-    if (!w->journal)
-        return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
-                               "sweep into '%s' not begun", w->out);
-    if (first > w->n || count > w->n - first)
-        return fpeg_sweep_fail(err, errlen, FPEG_EINVAL,
-                               "cases %zu..%zu: the sweep has %zu", first,
-                               first + count - 1, w->n);
+    int rc = fpeg_sweep_check_range(w, first, count, err, errlen);
+    if (rc != 0)
+        return rc;
     if (w->unsorted) {
         qsort(w->runs, w->nruns, sizeof *w->runs, fpeg_sweep_run_cmp);
         w->unsorted = 0;
@@ -512,9 +518,8 @@ int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
             m = count;
         if (m > sizeof idx / sizeof idx[0])
             m = sizeof idx / sizeof idx[0];
-        int rc = fpeg_journal_read_at(w->journal,
-                                      r->off + (first - r->first) * rs, m, idx,
-                                      out, err, errlen);
+        rc = fpeg_journal_read_at(w->journal, r->off + (first - r->first) * rs,
+                                  m, idx, out, err, errlen);
         if (rc != 0)
             return rc;
         for (size_t k = 0; k < m; k++)

@@ -43,7 +43,7 @@ enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
  * 8 bytes an output variable and 1 for status a case (less, compressed), so
  * the practical limit is the disk's: 10^9 cases need about 224 GB of
  * journal. */
-#define FPEG_SPEC_MAX_CASES 1000000000u
+#define FPEG_SPEC_MAX_CASES     1000000000u
 #define FPEG_SPEC_MAX_ROWS      10000000u /* design samples, CSV rows */
 #define FPEG_OPT_MAX_EVALS      10000000L /* optimize: max_evals */
 #define FPEG_SPEC_SOBOL_MAX_DIM 40        /* GSL's Sobol generator */

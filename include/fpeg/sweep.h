@@ -69,8 +69,8 @@ size_t fpeg_sweep_status_count(const fpeg_sweep *w, fpeg_status status);
 /* Reads the results of cases [first, first + count), all done, back from
  * the journal into out (while the sweep is begun and not finished).
  * FPEG_ESTATE for a case not done, FPEG_EBADFILE for a damaged record. */
-int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count,
-                    fpeg_result *out, char *err, size_t errlen);
+int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count, fpeg_result *out,
+                    char *err, size_t errlen);
 
 /* Starts a fresh journal at fpeg_sweep_journal_path, replacing any there.
  * note (may be NULL; at most 4095 bytes are kept) is stored in the journal,

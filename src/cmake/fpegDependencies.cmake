@@ -9,6 +9,15 @@
 # (the libmvec variants of sin/exp/log the vectoriser calls) link by name.
 set(fpeg_deps_MISSING "")
 
+# An imported target for the high-level library lib of one HDF5 flavour.
+function(fpeg_deps_hdf5_hl target lib hdf5)
+  if(NOT TARGET ${target})
+    add_library(${target} UNKNOWN IMPORTED)
+    set_target_properties(${target} PROPERTIES IMPORTED_LOCATION "${lib}"
+                          INTERFACE_LINK_LIBRARIES ${hdf5})
+  endif()
+endfunction()
+
 find_package(OpenMP ${FPEG_DEPS_REQUIRED} QUIET COMPONENTS C)
 if(NOT OpenMP_C_FOUND)
   list(APPEND fpeg_deps_MISSING OpenMP)
@@ -30,12 +39,7 @@ if(HDF5S_FOUND)
                NO_DEFAULT_PATH ${FPEG_DEPS_REQUIRED})
 endif()
 if(HDF5S_FOUND AND FPEG_HDF5_HL)
-  if(NOT TARGET fpeg::hdf5_hl)
-    add_library(fpeg::hdf5_hl UNKNOWN IMPORTED)
-    set_target_properties(fpeg::hdf5_hl PROPERTIES
-      IMPORTED_LOCATION "${FPEG_HDF5_HL}"
-      INTERFACE_LINK_LIBRARIES PkgConfig::HDF5S)
-  endif()
+  fpeg_deps_hdf5_hl(fpeg::hdf5_hl "${FPEG_HDF5_HL}" PkgConfig::HDF5S)
 else()
   list(APPEND fpeg_deps_MISSING "HDF5 serial (hdf5-serial.pc, libhdf5_hl)")
 endif()
@@ -70,12 +74,7 @@ if(FPEG_DEPS_MPI)
                  NO_DEFAULT_PATH)
   endif()
   if(HDF5P_FOUND AND FPEG_HDF5P_HL)
-    if(NOT TARGET fpeg::hdf5p_hl)
-      add_library(fpeg::hdf5p_hl UNKNOWN IMPORTED)
-      set_target_properties(fpeg::hdf5p_hl PROPERTIES
-        IMPORTED_LOCATION "${FPEG_HDF5P_HL}"
-        INTERFACE_LINK_LIBRARIES PkgConfig::HDF5P)
-    endif()
+    fpeg_deps_hdf5_hl(fpeg::hdf5p_hl "${FPEG_HDF5P_HL}" PkgConfig::HDF5P)
   else()
     list(APPEND fpeg_deps_MPI_MISSING
          "HDF5 MPI flavour (libhdf5-openmpi-dev: hdf5-openmpi.pc, libhdf5_hl)")

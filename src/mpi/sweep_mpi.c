@@ -52,7 +52,8 @@ _Static_assert(sizeof(fpeg_mpi_done) % sizeof(double) == 0,
 /* The largest slab handed out (the CLI's serial cap too), so the largest
  * message. */
 #define FPEG_MPI_MAX_SLAB ((size_t)1 << 16)
-#define FPEG_MPI_MAX_MSG  (FPEG_MPI_HDR + FPEG_MPI_MAX_SLAB * sizeof(fpeg_result))
+#define FPEG_MPI_MAX_MSG                                                       \
+    (FPEG_MPI_HDR + FPEG_MPI_MAX_SLAB * sizeof(fpeg_result))
 
 static int fpeg_mpi_hello_sent = 0;
 static int fpeg_mpi_started = 0;
@@ -231,8 +232,8 @@ static void fpeg_mpi_give(fpeg_mpi_lead *L, int k)
     if (wk->stopped || wk->gone)
         return;
     if (!L->stopping) {
-        size_t first, c = fpeg_mpi_chunk(L, wk->chunk, wk->rate,
-                                         FPEG_MPI_SLAB_SECONDS);
+        size_t first,
+            c = fpeg_mpi_chunk(L, wk->chunk, wk->rate, FPEG_MPI_SLAB_SECONDS);
         size_t got = fpeg_sweep_claim(L->w, c, &first);
         wk->chunk = c;
         m.first = first;
@@ -259,8 +260,7 @@ static void fpeg_mpi_fail(fpeg_mpi_lead *L, int rc)
 static int fpeg_mpi_finished(const fpeg_mpi_lead *L)
 {
     for (int k = 1; k < L->size; k++)
-        if (!L->wk[k].gone &&
-            !(L->wk[k].stopped && L->wk[k].outstanding == 0))
+        if (!L->wk[k].gone && !(L->wk[k].stopped && L->wk[k].outstanding == 0))
             return 0;
     return 1;
 }
@@ -413,8 +413,8 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
             for (size_t k = 0; k < m; k++)
                 fpeg_spec_case_params(s, first + k, &params[k]);
             double t0 = fpeg_mpi_clock();
-            int rc = fpeg_run_batch(s->model, &s->integ, params, res, m,
-                                    threads);
+            int rc =
+                fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
             double dt = fpeg_mpi_clock() - t0;
             if (rc != FPEG_OK) {
                 fpeg_failf(err, errlen, rc,
@@ -467,8 +467,7 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
 
 static int fpeg_mpi_tell_fail(int rc, const char *msg)
 {
-    MPI_Send(msg, (int)strlen(msg), MPI_BYTE, 0, FPEG_TAG_FAIL,
-             MPI_COMM_WORLD);
+    MPI_Send(msg, (int)strlen(msg), MPI_BYTE, 0, FPEG_TAG_FAIL, MPI_COMM_WORLD);
     return rc;
 }
 
@@ -542,10 +541,13 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
             rc = fpeg_mpi_tell_fail(brc, msg);
             break;
         }
-        fpeg_mpi_done d = {cur.first, cur.count, fpeg_mpi_clock() - t0,
-                           fpeg_mpi_hash((const unsigned char *)res,
-                                         m * sizeof *res),
-                           (int32_t)*stop, 0};
+        fpeg_mpi_done d = {
+            cur.first,
+            cur.count,
+            fpeg_mpi_clock() - t0,
+            fpeg_mpi_hash((const unsigned char *)res, m * sizeof *res),
+            (int32_t)*stop,
+            0};
         memcpy(buf[k], &d, sizeof d);
         MPI_Isend(buf[k], (int)bytes, MPI_BYTE, 0, FPEG_TAG_DONE,
                   MPI_COMM_WORLD, &sreq[k]);
@@ -559,7 +561,7 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
         cur = next;
         if (cur.count > 0 && *stop) {
             /* Stopped between slabs: this one is not started; say so. */
-            fpeg_mpi_done e = {cur.first, 0, 0.0, fpeg_mpi_hash(NULL, 0),
+            fpeg_mpi_done e = {cur.first,      0, 0.0, fpeg_mpi_hash(NULL, 0),
                                (int32_t)*stop, 0};
             MPI_Wait(&sreq[k], MPI_STATUS_IGNORE);
             MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_DONE,

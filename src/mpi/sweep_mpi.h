@@ -17,8 +17,9 @@
  * 224 bytes against tens of microseconds of compute or more.  The output is
  * then the serial writer's, bit for bit.  The price: rank 0 receives and
  * journals every result (about 1 us a case plus an fsync a slab), which
- * bounds the job at roughly 500,000 cases a second (bench/RESULTS.md).  Every MPI and HDF5 call is made from the main
- * thread of its rank, outside OpenMP regions (MPI_THREAD_FUNNELED).
+ * bounds the job at roughly 500,000 cases a second (bench/RESULTS.md).  Every
+ * MPI and HDF5 call is made from the main thread of its rank, outside OpenMP
+ * regions (MPI_THREAD_FUNNELED).
  *
  * Faults: a rank that dies takes the job with it (mpirun, srun); the
  * journal on rank 0 holds every slab received, and the same command with
