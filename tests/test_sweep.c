@@ -429,6 +429,90 @@ done:
     fpeg_spec_destroy(s);
 }
 
+/* Cases run elsewhere (as MPI ranks do): claimed in runs, recorded out of
+ * order, read back from the journal, resumed with a hole, finished. */
+static void test_sweep_out_of_order(void)
+{
+    char out[1100], err[512];
+    fpeg_spec *s = grid_spec(grid_text);
+    if (!s)
+        return;
+    size_t n = fpeg_spec_case_count(s), first[4], count[4];
+    fpeg_result ref[12], got[12];
+    size_t want[FPEG_STATUS_COUNT] = {0};
+    for (size_t i = 0; i < n; i++) {
+        fpeg_params p;
+        fpeg_spec_case_params(s, i, &p);
+        fpeg_run_case(s->model, &s->integ, &p, &ref[i]);
+        want[ref[i].status]++;
+    }
+    path_in(out, sizeof out, "ooo.h5");
+    remove(out);
+    fpeg_sweep *w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(w != NULL, "%s", err);
+    if (!w)
+        goto done;
+    CHECK(fpeg_sweep_record(w, 0, 1, ref, err, sizeof err) == FPEG_ESTATE,
+          "record before begin");
+    CHECK(fpeg_sweep_begin(w, NULL, err, sizeof err) == 0, "%s", err);
+    static const size_t ask[4] = {5, 4, 100, 7};
+    for (int k = 0; k < 4; k++)
+        count[k] = fpeg_sweep_claim(w, ask[k], &first[k]);
+    CHECK(first[0] == 0 && count[0] == 5 && first[1] == 5 && count[1] == 4 &&
+              first[2] == 9 && count[2] == 3 && count[3] == 0,
+          "claims %zu+%zu %zu+%zu %zu+%zu %zu", first[0], count[0], first[1],
+          count[1], first[2], count[2], count[3]);
+    /* The last run back first, then the first; the middle one is lost. */
+    CHECK(fpeg_sweep_record(w, 9, 3, ref + 9, err, sizeof err) == 0, "%s",
+          err);
+    CHECK(fpeg_sweep_record(w, 0, 5, ref, err, sizeof err) == 0, "%s", err);
+    CHECK(fpeg_sweep_record(w, 4, 2, ref + 4, err, sizeof err) == FPEG_ESTATE,
+          "case 4 recorded twice: %s", err);
+    CHECK(fpeg_sweep_record(w, 11, 2, ref + 11, err, sizeof err) ==
+              FPEG_EINVAL,
+          "case 12 of 12 recorded");
+    CHECK(fpeg_sweep_done(w) == 8, "done %zu", fpeg_sweep_done(w));
+    CHECK(fpeg_sweep_read(w, 9, 3, got + 9, err, sizeof err) == 0 &&
+              fpeg_sweep_read(w, 0, 5, got, err, sizeof err) == 0,
+          "read: %s", err);
+    for (size_t i = 0; i < n; i++)
+        if (i < 5 || i >= 9)
+            CHECK(same_result(&got[i], &ref[i]), "case %zu read back", i);
+    CHECK(fpeg_sweep_read(w, 3, 3, got, err, sizeof err) == FPEG_ESTATE &&
+              strstr(err, "case 5 "),
+          "reading a case not done: '%s'", err);
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == FPEG_ESTATE,
+          "finish with a hole");
+    fpeg_sweep_destroy(w);
+
+    /* Resumed: the hole is what is left; the records come back in place. */
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    if (!w)
+        goto done;
+    CHECK(fpeg_sweep_resume(w, err, sizeof err) == 0, "resume: %s", err);
+    CHECK(fpeg_sweep_resumed(w) == 8, "resumed %zu", fpeg_sweep_resumed(w));
+    count[0] = fpeg_sweep_claim(w, 100, &first[0]);
+    CHECK(first[0] == 5 && count[0] == 4, "claim after resume: %zu+%zu",
+          first[0], count[0]);
+    CHECK(fpeg_sweep_record(w, 5, 4, ref + 5, err, sizeof err) == 0, "%s",
+          err);
+    CHECK(fpeg_sweep_read(w, 0, n, got, err, sizeof err) == 0, "%s", err);
+    for (size_t i = 0; i < n; i++)
+        CHECK(same_result(&got[i], &ref[i]), "resumed: case %zu", i);
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
+        CHECK(fpeg_sweep_status_count(w, (fpeg_status)k) == want[k],
+              "status %d: %zu, want %zu", k,
+              fpeg_sweep_status_count(w, (fpeg_status)k), want[k]);
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == 0, "finish: %s",
+          err);
+    CHECK(exists(out) && !exists(fpeg_sweep_journal_path(w)),
+          "output and journal after finish");
+    fpeg_sweep_destroy(w);
+done:
+    remove(out);
+    fpeg_spec_destroy(s);
+}
+
 static void test_planning(void)
 {
     fpeg_spec *s = grid_spec(grid_text);
@@ -475,6 +559,7 @@ int main(void)
     }
     test_journal();
     test_sweep_runs();
+    test_sweep_out_of_order();
     test_planning();
     return fpeg_test_finish("test_sweep");
 }
