@@ -59,6 +59,8 @@ void fpeg_opt_options_default(fpeg_opt_options *o)
     o->refine_rtol = 1e-6;
     o->global_fraction = 0.25;
     o->active_rtol = 0.01;
+    o->batch = NULL;
+    o->batch_user = NULL;
 }
 
 const char *fpeg_opt_format(char *buf, size_t len, fpeg_dim dim, double si)

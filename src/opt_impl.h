@@ -76,6 +76,11 @@ typedef struct {
     uint64_t seed;
     const volatile sig_atomic_t *interrupt;
     double deadline; /* monotonic seconds; INFINITY: none */
+    /* fpeg_opt_options' batch runner of the global sample (NULL: none) */
+    int (*batch)(void *user, fpeg_model model, const fpeg_integrator *in,
+                 const fpeg_params *cases, fpeg_result *results, size_t n,
+                 int threads);
+    void *batch_user;
 } fpeg_opt_problem;
 
 typedef struct {

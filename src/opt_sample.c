@@ -47,7 +47,13 @@ int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
         for (i = 0; i < m; i++)
             fpeg_opt_point(P, u + (i0 + i) * (size_t)P->n, x + i * (size_t)P->n,
                            &cases[i]);
-        if (fpeg_run_batch(P->model, &P->integ, cases, res, m, threads)) {
+        if (P->batch) {
+            rc = P->batch(P->batch_user, P->model, &P->integ, cases, res, m,
+                          threads);
+            if (rc != FPEG_OK)
+                goto done;
+        } else if (fpeg_run_batch(P->model, &P->integ, cases, res, m,
+                                  threads)) {
             rc = FPEG_ENOMEM; /* the model is known: lanes not allocated */
             goto done;
         }

@@ -115,6 +115,14 @@ typedef struct {
                              * sample (default 0.25) */
     double active_rtol;     /* a constraint within this relative distance
                              * of its bound is active (default 0.01) */
+    /* NULL (the default): the global sample runs through fpeg_run_batch.
+     * Else it runs through batch, which must give what fpeg_run_batch gives
+     * (results[i] of cases[i], bit for bit) and return FPEG_OK or an
+     * fpeg_err; the MPI build spreads the sample over its ranks so. */
+    int (*batch)(void *user, fpeg_model model, const fpeg_integrator *in,
+                 const fpeg_params *cases, fpeg_result *results, size_t n,
+                 int threads);
+    void *batch_user;
 } fpeg_opt_options;
 
 void fpeg_opt_options_default(fpeg_opt_options *o);

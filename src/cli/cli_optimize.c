@@ -17,6 +17,9 @@
 #include "fpeg/optimize.h"
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
+#ifdef FPEG_HAVE_MPI
+#include "mpi/sweep_mpi.h"
+#endif
 
 static void optimize_usage(FILE *f)
 {
@@ -268,7 +271,7 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     fputc('\n', f);
 }
 
-int fpeg_cli_optimize(int argc, char **argv)
+static int optimize_main(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, 'o'},
@@ -359,6 +362,14 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return FPEG_EXIT_USAGE;
     }
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_rank() > 0) {
+        /* A worker: the global sample's batches rank 0 hands out. */
+        rc = fpeg_mpi_batch_serve();
+        fpeg_spec_destroy(s);
+        return fpeg_cli_exit_status(rc);
+    }
+#endif
     out = fpeg_cli_output_path(out_opt, fpeg_spec_output(s), spec_path,
                                "_opt.h5");
     if (!out) {
@@ -402,9 +413,17 @@ int fpeg_cli_optimize(int argc, char **argv)
     fpeg_opt_options_default(&op);
     op.threads = threads;
     op.interrupt = &fpeg_cli_signal; /* polled at every evaluation */
-    fpeg_cli_signals_catch(&sigs);   /* a second signal kills */
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_size() > 1)
+        op.batch = fpeg_mpi_batch; /* the sample over every rank */
+#endif
+    fpeg_cli_signals_catch(&sigs); /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
     fpeg_cli_signals_restore(&sigs);
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_size() > 1)
+        fpeg_mpi_batch_release();
+#endif
     if (rc != FPEG_OK) {
         fprintf(stderr, "%s\n", err);
         free(out);
@@ -422,6 +441,9 @@ int fpeg_cli_optimize(int argc, char **argv)
     meta.spec_path = fpeg_spec_path(s);
     meta.integ = fpeg_spec_integrator(s);
     meta.threads = r->threads;
+#ifdef FPEG_HAVE_MPI
+    meta.ranks = fpeg_mpi_size();
+#endif
     meta.start_time = start;
     meta.end_time = end;
     status = FPEG_EXIT_OK;
@@ -487,4 +509,21 @@ int fpeg_cli_optimize(int argc, char **argv)
     free(out);
     fpeg_spec_destroy(s);
     return status;
+}
+
+int fpeg_cli_optimize(int argc, char **argv)
+{
+#ifdef FPEG_HAVE_MPI
+    /* Under mpirun/srun rank 0 runs the search and the other ranks run the
+     * global sample with it (fpeg_mpi_batch); rank 0 alone speaks. */
+    if (fpeg_mpi_begin() != 0) {
+        fprintf(stderr, "fpeg: optimize: MPI_Init failed\n");
+        return FPEG_EXIT_FAIL;
+    }
+    int rc = optimize_main(argc, argv);
+    fpeg_mpi_end();
+    return rc;
+#else
+    return optimize_main(argc, argv);
+#endif
 }
