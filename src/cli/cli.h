@@ -11,6 +11,12 @@ int fpeg_cli_run(int argc, char **argv);
 int fpeg_cli_sweep(int argc, char **argv);
 int fpeg_cli_optimize(int argc, char **argv);
 
+/* Runs fn(argc, argv) of subcommand name: in the MPI build between
+ * fpeg_mpi_begin and fpeg_mpi_end (every rank runs the same command line;
+ * rank 0 speaks for the job), else as it is. */
+int fpeg_cli_with_mpi(const char *name, int (*fn)(int, char **), int argc,
+                      char **argv);
+
 /* Exit statuses. */
 enum { FPEG_EXIT_OK = 0, FPEG_EXIT_FAIL = 1, FPEG_EXIT_USAGE = 2 };
 

@@ -10,8 +10,28 @@
 
 #include "cli.h"
 #include "fpeg/error.h"
+#ifdef FPEG_HAVE_MPI
+#include "mpi/sweep_mpi.h"
+#endif
 
 volatile sig_atomic_t fpeg_cli_signal = 0;
+
+int fpeg_cli_with_mpi(const char *name, int (*fn)(int, char **), int argc,
+                      char **argv)
+{
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_begin() != 0) {
+        fprintf(stderr, "fpeg: %s: MPI_Init failed\n", name);
+        return FPEG_EXIT_FAIL;
+    }
+    int rc = fn(argc, argv);
+    fpeg_mpi_end();
+    return rc;
+#else
+    (void)name;
+    return fn(argc, argv);
+#endif
+}
 
 static void fpeg_cli_on_signal(int sig)
 {

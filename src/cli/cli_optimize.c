@@ -513,17 +513,7 @@ static int optimize_main(int argc, char **argv)
 
 int fpeg_cli_optimize(int argc, char **argv)
 {
-#ifdef FPEG_HAVE_MPI
     /* Under mpirun/srun rank 0 runs the search and the other ranks run the
-     * global sample with it (fpeg_mpi_batch); rank 0 alone speaks. */
-    if (fpeg_mpi_begin() != 0) {
-        fprintf(stderr, "fpeg: optimize: MPI_Init failed\n");
-        return FPEG_EXIT_FAIL;
-    }
-    int rc = optimize_main(argc, argv);
-    fpeg_mpi_end();
-    return rc;
-#else
-    return optimize_main(argc, argv);
-#endif
+     * global sample with it (fpeg_mpi_batch). */
+    return fpeg_cli_with_mpi("optimize", optimize_main, argc, argv);
 }

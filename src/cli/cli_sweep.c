@@ -538,17 +538,5 @@ static int sweep_main(int argc, char **argv)
 
 int fpeg_cli_sweep(int argc, char **argv)
 {
-#ifdef FPEG_HAVE_MPI
-    /* Every rank runs the same command line; rank 0 speaks for the job
-     * (fpeg_mpi_begin sends the others' output to /dev/null). */
-    if (fpeg_mpi_begin() != 0) {
-        fprintf(stderr, "fpeg: sweep: MPI_Init failed\n");
-        return FPEG_EXIT_FAIL;
-    }
-    int rc = sweep_main(argc, argv);
-    fpeg_mpi_end();
-    return rc;
-#else
-    return sweep_main(argc, argv);
-#endif
+    return fpeg_cli_with_mpi("sweep", sweep_main, argc, argv);
 }

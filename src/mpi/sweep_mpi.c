@@ -118,6 +118,24 @@ static int fpeg_mpi_up(void)
     return up && !down;
 }
 
+/* Grows a slab's cases and results to m; 0, or -1 (both still valid). */
+static int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap,
+                            size_t m)
+{
+    if (m <= *cap)
+        return 0;
+    fpeg_params *np = realloc(*p, m * sizeof *np);
+    if (np)
+        *p = np;
+    fpeg_result *nr = realloc(*r, m * sizeof *nr);
+    if (nr)
+        *r = nr;
+    if (!np || !nr)
+        return -1;
+    *cap = m;
+    return 0;
+}
+
 int fpeg_mpi_begin(void)
 {
     int provided;
@@ -416,20 +434,11 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
                 own_left = 0;
                 continue;
             }
-            if (m > cap) {
-                fpeg_params *p = realloc(params, m * sizeof *p);
-                if (p)
-                    params = p;
-                fpeg_result *r = realloc(res, m * sizeof *r);
-                if (r)
-                    res = r;
-                if (!p || !r) {
-                    fpeg_failf(err, errlen, FPEG_ENOMEM,
-                               "out of memory for a slab of %zu cases", m);
-                    fpeg_mpi_fail(&L, FPEG_ENOMEM);
-                    continue;
-                }
-                cap = m;
+            if (fpeg_mpi_reserve(&params, &res, &cap, m) != 0) {
+                fpeg_failf(err, errlen, FPEG_ENOMEM,
+                           "out of memory for a slab of %zu cases", m);
+                fpeg_mpi_fail(&L, FPEG_ENOMEM);
+                continue;
             }
             for (size_t k = 0; k < m; k++)
                 fpeg_spec_case_params(s, first + k, &params[k]);
@@ -703,18 +712,8 @@ int fpeg_mpi_batch_serve(void)
             break;
         size_t m = (size_t)h.count;
         int32_t ready = FPEG_OK, wrc;
-        if (m > cap) {
-            fpeg_params *c = realloc(cases, m * sizeof *c);
-            if (c)
-                cases = c;
-            fpeg_result *r = realloc(res, m * sizeof *r);
-            if (r)
-                res = r;
-            if (c && r)
-                cap = m;
-            else
-                ready = FPEG_ENOMEM; /* rank 0 runs this share itself */
-        }
+        if (fpeg_mpi_reserve(&cases, &res, &cap, m) != 0)
+            ready = FPEG_ENOMEM; /* rank 0 runs this share itself */
         MPI_Send(&ready, (int)sizeof ready, MPI_BYTE, 0, FPEG_TAG_RESULTS,
                  MPI_COMM_WORLD);
         if (ready != FPEG_OK || m == 0)

@@ -14,27 +14,10 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5same  # noqa: E402
+from mpiutil import BIN, ENV, SRC, check, finish, mpirun, scratch  # noqa: E402
 
-FAILS = []
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg, flush=True)
-    return cond
-
-
-BIN = os.environ["FPEG_BIN"]
-MPIEXEC = os.environ.get("FPEG_MPIEXEC") or "mpiexec"
-SRC = os.environ.get("FPEG_SOURCE_DIR") or os.path.dirname(
-    os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TMP = os.environ.get("FPEG_TEST_TMP", "/tmp/fpeg_test_mpi_optimize")
-os.makedirs(TMP, exist_ok=True)
-ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
-           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1", FPEG_MPI_STATS="1")
-for k in ("OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"):
-    ENV.pop(k, None)
+TMP = scratch("/tmp/fpeg_test_mpi_optimize")
+ENV = dict(ENV, FPEG_MPI_STATS="1")
 
 base = open(os.path.join(SRC, "sweeps", "optimize_prototype.yaml")).read()
 for seed in (None, 7):
@@ -48,10 +31,8 @@ for seed in (None, 7):
     runs = {}
     for n in (1, 2, 3):
         out = os.path.join(TMP, f"opt_{seed}_np{n}.h5")
-        cmd = [BIN, "optimize", spec, "-o", out, "--force", "--json"]
-        if n > 1:
-            cmd = [MPIEXEC, "-np", str(n)] + \
-                (["--oversubscribe"] if n > 2 else []) + cmd
+        args = ["optimize", spec, "-o", out, "--force", "--json"]
+        cmd = mpirun(n, args) if n > 1 else [BIN] + args
         p = subprocess.run(cmd, capture_output=True, text=True, env=ENV,
                            cwd=TMP, timeout=300)
         if not check(p.returncode == 0,
@@ -78,7 +59,4 @@ for seed in (None, 7):
                 check(not diff, f"seed {seed}: {n} ranks' file: {diff}")
     print(f"-- seed {seed}: identical on 1, 2 and 3 ranks", flush=True)
 
-if FAILS:
-    print(f"{len(FAILS)} checks failed")
-    sys.exit(1)
-print("all checks passed")
+finish()

@@ -27,32 +27,9 @@ import h5py
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5same  # noqa: E402
+from mpiutil import BIN, ENV, SRC, check, finish, mpirun, scratch  # noqa: E402
 
-FAILS = []
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg, flush=True)
-    return cond
-
-
-BIN = os.environ["FPEG_BIN"]
-MPIEXEC = os.environ.get("FPEG_MPIEXEC") or "mpiexec"
-SRC = os.environ.get("FPEG_SOURCE_DIR") or os.path.dirname(
-    os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TMP = os.environ.get("FPEG_TEST_TMP", "/tmp/fpeg_test_mpi_sweep")
-os.makedirs(TMP, exist_ok=True)
-ENV = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1",
-           OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-for k in ("OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_RANK", "PMI_SIZE"):
-    ENV.pop(k, None)
-
-
-def mpirun(n, args):
-    cmd = [MPIEXEC, "-np", str(n)] + (["--oversubscribe"] if n > 2 else [])
-    return cmd + [BIN] + args
+TMP = scratch("/tmp/fpeg_test_mpi_sweep")
 
 
 def run(cmd):
@@ -193,7 +170,4 @@ if check(m is not None, f"SIGTERM: no resume message: {se}"):
         same("SIGTERM, then --resume", ref, out)
 print("-- SIGTERM and resume", flush=True)
 
-if FAILS:
-    print(f"{len(FAILS)} checks failed")
-    sys.exit(1)
-print("all checks passed")
+finish()
