@@ -9,6 +9,15 @@
 # (the libmvec variants of sin/exp/log the vectoriser calls) link by name.
 set(fpeg_deps_MISSING "")
 
+# An imported target for the high-level library lib of one HDF5 flavour.
+function(fpeg_deps_hdf5_hl target lib hdf5)
+  if(NOT TARGET ${target})
+    add_library(${target} UNKNOWN IMPORTED)
+    set_target_properties(${target} PROPERTIES IMPORTED_LOCATION "${lib}"
+                          INTERFACE_LINK_LIBRARIES ${hdf5})
+  endif()
+endfunction()
+
 find_package(OpenMP ${FPEG_DEPS_REQUIRED} QUIET COMPONENTS C)
 if(NOT OpenMP_C_FOUND)
   list(APPEND fpeg_deps_MISSING OpenMP)
@@ -30,12 +39,7 @@ if(HDF5S_FOUND)
                NO_DEFAULT_PATH ${FPEG_DEPS_REQUIRED})
 endif()
 if(HDF5S_FOUND AND FPEG_HDF5_HL)
-  if(NOT TARGET fpeg::hdf5_hl)
-    add_library(fpeg::hdf5_hl UNKNOWN IMPORTED)
-    set_target_properties(fpeg::hdf5_hl PROPERTIES
-      IMPORTED_LOCATION "${FPEG_HDF5_HL}"
-      INTERFACE_LINK_LIBRARIES PkgConfig::HDF5S)
-  endif()
+  fpeg_deps_hdf5_hl(fpeg::hdf5_hl "${FPEG_HDF5_HL}" PkgConfig::HDF5S)
 else()
   list(APPEND fpeg_deps_MISSING "HDF5 serial (hdf5-serial.pc, libhdf5_hl)")
 endif()
@@ -53,3 +57,26 @@ endforeach()
 unset(_fpeg_dep)
 unset(_fpeg_prefix)
 unset(_fpeg_module)
+
+# The MPI build (issue 12; FPEG_DEPS_MPI set, never required here): MPI::MPI_C
+# and HDF5's MPI flavour, PkgConfig::HDF5P (hdf5-openmpi.pc) with its
+# high-level library fpeg::hdf5p_hl.  fpeg_deps_MPI_MISSING lists what was
+# not found.
+if(FPEG_DEPS_MPI)
+  set(fpeg_deps_MPI_MISSING "")
+  find_package(MPI QUIET COMPONENTS C)
+  if(NOT MPI_C_FOUND)
+    list(APPEND fpeg_deps_MPI_MISSING "MPI (libopenmpi-dev)")
+  endif()
+  pkg_check_modules(HDF5P QUIET IMPORTED_TARGET hdf5-openmpi)
+  if(HDF5P_FOUND)
+    find_library(FPEG_HDF5P_HL NAMES hdf5_hl HINTS ${HDF5P_LIBRARY_DIRS}
+                 NO_DEFAULT_PATH)
+  endif()
+  if(HDF5P_FOUND AND FPEG_HDF5P_HL)
+    fpeg_deps_hdf5_hl(fpeg::hdf5p_hl "${FPEG_HDF5P_HL}" PkgConfig::HDF5P)
+  else()
+    list(APPEND fpeg_deps_MPI_MISSING
+         "HDF5 MPI flavour (libhdf5-openmpi-dev: hdf5-openmpi.pc, libhdf5_hl)")
+  endif()
+endif()
