@@ -234,10 +234,8 @@ static int interpolate(const fpeg_lane_ctl *c, double z, double fz,
     /* z* = z + w (z - zp).  Only outputs smooth in z are carried: p_max and
      * v_max are maxima of the two halves of a nearly symmetric cycle, with a
      * kink where the larger half changes side, so each half's peak is
-     * carried and the larger taken; the gap follows from the carried
-     * turning points.  A model's own outputs keep the last cycle's values
-     * (their error is that of z, |F(z)| / (1 - r), times their
-     * sensitivity). */
+     * carried and the larger taken; the gap, power and efficiency follow
+     * from the carried turning points and energies. */
     double w = -fz / slope / (z - c->zp);
     const fpeg_result *p = &c->res_p;
     double pk[2], vk[2];
@@ -247,10 +245,15 @@ static int interpolate(const fpeg_lane_ctl *c, double z, double fz,
     }
     r->v[FPEG_OUT_p_max] = fmax(pk[0], pk[1]);
     r->v[FPEG_OUT_v_max] = fmax(vk[0], vk[1]);
-    static const int carried[] = {FPEG_OUT_f, FPEG_OUT_x_tdc_r,
-                                  FPEG_OUT_x_tdc_l};
-    for (size_t i = 0; i < sizeof carried / sizeof *carried; i++) {
-        int k = carried[i];
+    for (int k = 0; k < FPEG_OUT_COUNT; k++) {
+        /* every output is carried (the energy outputs too) but the counts,
+         * the peaks (maxima over the two halves: the per-half ones above;
+         * T_max and i_peak keep the last cycle's) and those derive_outputs
+         * computes from the carried primitives below */
+        if (k == FPEG_OUT_cycles || k == FPEG_OUT_t_conv ||
+            k == FPEG_OUT_p_max || k == FPEG_OUT_v_max ||
+            k == FPEG_OUT_T_max || k == FPEG_OUT_i_peak)
+            continue;
         r->v[k] += w * (r->v[k] - p->v[k]);
     }
     r->w_gas += w * (r->w_gas - p->w_gas);
