@@ -13,6 +13,18 @@ option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF
 option(FPEG_WERROR "Treat warnings as errors" OFF)
 
 include(GNUInstallDirs)
+# --- MPI build (issue 12) -------------------------------------------------
+# FPEG_MPI: AUTO (the default) builds the MPI sweep driver (src/mpi/) when MPI
+# and the MPI flavour of HDF5 (Debian: libopenmpi-dev libhdf5-openmpi-dev,
+# hdf5-openmpi.pc) are both there; ON requires them; OFF never looks.  The
+# MPI build links that flavour instead of the serial one (its hdf5.h
+# includes mpi.h); rank 0 alone makes HDF5 calls.
+set(FPEG_MPI AUTO CACHE STRING "MPI sweep driver: AUTO, ON or OFF")
+set_property(CACHE FPEG_MPI PROPERTY STRINGS AUTO ON OFF)
+if(NOT FPEG_MPI STREQUAL "OFF")
+  set(FPEG_DEPS_MPI ON) # fpegDependencies.cmake looks for them
+endif()
+# ---------------------------------------------------------------------------
 # OpenMP, HDF5 (serial + HL), NLopt, libyaml, GSL: the same file serves the
 # installed fpegConfig.cmake.
 set(FPEG_DEPS_REQUIRED REQUIRED)
@@ -21,7 +33,18 @@ set(HDF5_INCLUDE_DIRS ${HDF5S_INCLUDE_DIRS})
 set(HDF5_C_LIBRARIES PkgConfig::HDF5S)
 set(HDF5_HL_LIBRARIES fpeg::hdf5_hl)
 set(HDF5_DEFINITIONS "")
-
+set(FPEG_MPI_ENABLED OFF) # MPI build (issue 12)
+set(FPEG_PC_HDF5 hdf5-serial)
+if(FPEG_DEPS_MPI AND NOT fpeg_deps_MPI_MISSING)
+  set(FPEG_MPI_ENABLED ON)
+  set(HDF5_INCLUDE_DIRS ${HDF5P_INCLUDE_DIRS})
+  set(HDF5_C_LIBRARIES PkgConfig::HDF5P MPI::MPI_C)
+  set(HDF5_HL_LIBRARIES fpeg::hdf5p_hl)
+  set(FPEG_PC_HDF5 "hdf5-openmpi ompi-c")
+elseif(FPEG_MPI STREQUAL "ON")
+  message(FATAL_ERROR "FPEG_MPI=ON needs ${fpeg_deps_MPI_MISSING}")
+endif()
+message(STATUS "fpeg: MPI build ${FPEG_MPI_ENABLED} (FPEG_MPI=${FPEG_MPI})")
 # Git description for provenance (fpeg_git_describe()).
 execute_process(COMMAND git describe --always --dirty --tags
                 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -56,7 +79,8 @@ endif()
 # shared libfpeg.so.
 file(GLOB_RECURSE FPEG_LIB_SOURCES CONFIGURE_DEPENDS
      RELATIVE ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src/*.c)
-list(FILTER FPEG_LIB_SOURCES EXCLUDE REGEX "^src/cli/")
+# src/mpi/: the MPI build's rank driver, added below only in that build.
+list(FILTER FPEG_LIB_SOURCES EXCLUDE REGEX "^src/(cli|mpi)/")
 set(FPEG_LIB_DEPS OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES} ${HDF5_C_LIBRARIES}
     PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m mvec)
 set(FPEG_PUBLIC_INCLUDE $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
@@ -103,6 +127,12 @@ target_include_directories(fpeg PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_D
 target_compile_options(fpeg PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
 target_link_libraries(fpeg PRIVATE fpeg_lib)
 
+if(FPEG_MPI_ENABLED) # MPI build (issue 12): the rank driver
+  target_sources(fpeg_obj PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/sweep_mpi.c)
+  target_compile_definitions(fpeg_obj PRIVATE FPEG_HAVE_MPI=1)
+  target_compile_definitions(fpeg PRIVATE FPEG_HAVE_MPI=1)
+endif()
+
 # Installation: cmake --install build --prefix P
 #   bin/fpeg, bin/fpeg-plot (-> share/fpeg/postproc/fpeg-plot, beside its
 #   package fpegplot/), lib/libfpeg.so.* and libfpeg.a, include/fpeg/*.h,
@@ -130,7 +160,11 @@ install(FILES ${CMAKE_BINARY_DIR}/fpegConfig.cmake
 
 file(RELATIVE_PATH FPEG_PC_PREFIX_REL "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
 string(REGEX REPLACE "/$" "" FPEG_PC_PREFIX_REL "${FPEG_PC_PREFIX_REL}")
-list(GET HDF5S_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+if(FPEG_MPI_ENABLED)
+  list(GET HDF5P_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+else()
+  list(GET HDF5S_LIBRARY_DIRS 0 FPEG_HDF5_LIBDIR)
+endif()
 configure_file(${CMAKE_SOURCE_DIR}/src/cmake/fpeg.pc.in
                ${CMAKE_BINARY_DIR}/fpeg.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/fpeg.pc
@@ -163,6 +197,9 @@ install(CODE "
 
 enable_testing()
 add_subdirectory(tests)
+if(FPEG_MPI_ENABLED) # MPI build (issue 12): tests labelled mpi
+  add_subdirectory(tests/mpi)
+endif()
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()

@@ -172,8 +172,8 @@ int fpeg_api_param_parse(const char *name, const char *text, int *id,
             snprintf(err, errlen, "unknown parameter '%s'", name ? name : "");
         return FPEG_EINVAL;
     }
-    if (fpeg_unit_parse(text, fpeg_param_info_get((fpeg_param_id)found)->dim,
-                        si, uerr, sizeof uerr)) {
+    if (fpeg_param_parse_value((fpeg_param_id)found, text, si, uerr,
+                               sizeof uerr)) {
         if (err && errlen)
             snprintf(err, errlen, "%s: %s", name, uerr);
         return FPEG_EINVAL;
@@ -363,8 +363,9 @@ int fpeg_api_optimize(const char *path, const char *text, const char *out_path,
 double fpeg_api_opt_number(const fpeg_opt_result *r, const char *key)
 {
     static const char *const best_keys[] = {
-        "best_start", "best_eval", "steps_per_cycle", "refined_steps_per_cycle",
-        "refine_rel"};
+        "best_start",      "best_eval",
+        "steps_per_cycle", "refined_steps_per_cycle",
+        "refine_rel",      "objective_value"};
     if (!r || !key)
         return NAN;
     for (size_t i = 0; i < sizeof best_keys / sizeof best_keys[0]; i++)
@@ -378,6 +379,8 @@ double fpeg_api_opt_number(const fpeg_opt_result *r, const char *key)
         return r->opt.sense;
     if (!strcmp(key, "objective"))
         return r->opt.objective;
+    if (!strcmp(key, "objective_value"))
+        return fpeg_opt_objective_value(&r->opt, &r->best);
     if (!strcmp(key, "nvars"))
         return r->opt.nvars;
     if (!strcmp(key, "ncons"))

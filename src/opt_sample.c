@@ -47,7 +47,13 @@ int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
         for (i = 0; i < m; i++)
             fpeg_opt_point(P, u + (i0 + i) * (size_t)P->n, x + i * (size_t)P->n,
                            &cases[i]);
-        if (fpeg_run_batch(P->model, &P->integ, cases, res, m, threads)) {
+        if (P->batch) {
+            rc = P->batch(P->batch_user, P->model, &P->integ, cases, res, m,
+                          threads);
+            if (rc != FPEG_OK)
+                goto done;
+        } else if (fpeg_run_batch(P->model, &P->integ, cases, res, m,
+                                  threads)) {
             rc = FPEG_ENOMEM; /* the model is known: lanes not allocated */
             goto done;
         }
@@ -240,8 +246,8 @@ void fpeg_opt_explain(const fpeg_opt_problem *P, const fpeg_opt_evals *e,
                  fpeg_status_str((fpeg_status)best), why, count[best], e->n);
     } else if (best == FPEG_STATUS_COUNT) {
         snprintf(buf, len, "objective '%s' undefined (%zu of %zu evaluations)",
-                 fpeg_output_info_get((fpeg_output_id)P->o->objective)->name,
-                 count[best], e->n);
+                 fpeg_opt_output_info(P->o->objective)->name, count[best],
+                 e->n);
     } else {
         int k = best - FPEG_STATUS_COUNT - 1, j = P->g_con[k];
         const fpeg_output_info *info =

@@ -27,7 +27,7 @@ for h in $(hints "$out"); do
 done
 # the JSON keeps its keys and adds "message" last, only when not ok
 keys=$("$BIN" run --json | "$PY" -c 'import json,sys; d=json.load(sys.stdin); print(" ".join(d)); print(d["message"])')
-want="model status f_n f_air f_d zeta f x_tdc_r x_tdc_l amplitude cr_eff gap p_max v_max power efficiency cycles t_conv dp_comb q_comb message"
+want="$("$BIN" run --set eta_comb=0.5 --json | "$PY" -c 'import json,sys; print(" ".join(json.load(sys.stdin)))') message"
 [ "$(head -1 <<<"$keys")" = "$want" ] && ok || bad "JSON keys with a message: $(head -1 <<<"$keys")"
 has "$(tail -1 <<<"$keys")" '^the rod reached the right head: gap ' "JSON message"
 "$BIN" run --set eta_comb=0.5 --json | grep -q '"message"' && bad "message for an ok case" || ok
@@ -88,6 +88,10 @@ def rows(path):
 bad = []
 t = rows(d + "/table.txt")
 for name, (text, unit) in t.items():
+    if js[name] is None:
+        if text != "nan":
+            bad.append("%s: %s for a null" % (name, text))
+        continue
     v = float(text) * scale[unit]
     if abs(v - js[name]) > 5e-6 * abs(js[name]):
         bad.append("%s: %s %s vs %r" % (name, text, unit, js[name]))
@@ -100,7 +104,7 @@ for name, unit in want_units.items():
 if set(t) != set(js) - {"model", "status"}:
     bad.append("table rows %s" % sorted(t))
 for name, (text, unit) in rows(d + "/si.txt").items():
-    if float(text) != js[name]:
+    if (text != "nan" or js[name] is not None) and float(text) != js[name]:
         bad.append("--si %s: %s vs %r" % (name, text, js[name]))
 print("\n".join(bad), file=sys.stderr)
 sys.exit(1 if bad else 0)

@@ -157,7 +157,7 @@ class Run(Base):
         got = fpeg.run(stroke=0.031, eta_comb=0.5, steps_per_cycle=400)
         self.assertSameResult(got, want, what="steps_per_cycle 400")
         got2 = fpeg.run(stroke=0.031, eta_comb=0.5, integrator={"steps_per_cycle": 400})
-        self.assertEqual(got, got2)
+        self.assertSameResult(got2, got, what="integrator={steps_per_cycle: 400}")
         self.assertNotEqual(got["f"], fpeg.run(stroke=0.031, eta_comb=0.5)["f"])
 
     def test_outputs_follow_the_model(self):

@@ -115,6 +115,14 @@ typedef struct {
                              * sample (default 0.25) */
     double active_rtol;     /* a constraint within this relative distance
                              * of its bound is active (default 0.01) */
+    /* NULL (the default): the global sample runs through fpeg_run_batch.
+     * Else it runs through batch, which must give what fpeg_run_batch gives
+     * (results[i] of cases[i], bit for bit) and return FPEG_OK or an
+     * fpeg_err; the MPI build spreads the sample over its ranks so. */
+    int (*batch)(void *user, fpeg_model model, const fpeg_integrator *in,
+                 const fpeg_params *cases, fpeg_result *results, size_t n,
+                 int threads);
+    void *batch_user;
 } fpeg_opt_options;
 
 void fpeg_opt_options_default(fpeg_opt_options *o);
@@ -189,6 +197,16 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *o,
                   fpeg_opt_result **out, char *err, size_t errlen);
 
 void fpeg_opt_result_destroy(fpeg_opt_result *r); /* NULL is a no-op */
+
+/* The objective of spec o for result r: the output, or for a `fit:` the
+ * weighted misfit sum w ((out - target) / target)^2 (NAN when an output is
+ * not finite). */
+double fpeg_opt_objective_value(const fpeg_spec_opt *o, const fpeg_result *r);
+/* Name, dimension and long name of output id, or of the objective `fit`
+ * when id is FPEG_OPT_FIT. */
+const fpeg_output_info *fpeg_opt_output_info(int id);
+/* Whether constraint j of o is a fit output (unbounded, logged only). */
+int fpeg_opt_is_fit_entry(const fpeg_spec_opt *o, int j);
 
 /* Constraint j (0 .. opt.ncons-1) against a result: bit 1 when its min and
  * bit 2 when its max is within active_rtol of the bound (relative to the

@@ -38,7 +38,12 @@ typedef enum {
 enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
 
 /* Upper bounds, checked at load time. */
-#define FPEG_SPEC_MAX_CASES     20000000u /* grid cases (results: ~4 GiB) */
+/* Grid cases.  A sweep holds no results in memory (1 bit a case, plus its
+ * slabs); its journal needs 224 bytes a case on disk and the output up to
+ * 8 bytes an output variable and 1 for status a case (less, compressed), so
+ * the practical limit is the disk's: 10^9 cases need about 224 GB of
+ * journal. */
+#define FPEG_SPEC_MAX_CASES     1000000000u
 #define FPEG_SPEC_MAX_ROWS      10000000u /* design samples, CSV rows */
 #define FPEG_OPT_MAX_EVALS      10000000L /* optimize: max_evals */
 #define FPEG_SPEC_SOBOL_MAX_DIM 40        /* GSL's Sobol generator */
@@ -52,10 +57,20 @@ typedef struct {
     int log_spacing; /* 1 for spacing: log */
 } fpeg_spec_axis;
 
+/* The objective id of a `fit:` (no output of its own). */
+#define FPEG_OPT_FIT (-2)
+
 /* The optimize: section.  Bounds and limits are SI. */
 typedef struct fpeg_spec_opt {
-    int objective; /* fpeg_output_id */
+    int objective; /* fpeg_output_id, or FPEG_OPT_FIT */
     int sense;     /* +1 maximize, -1 minimize */
+    /* fit: (objective FPEG_OPT_FIT, sense -1) minimise
+     * sum fit_weight ((output - fit_target) / fit_target)^2 over the nfit
+     * outputs.  Each is also the last nfit entries of the constraint list,
+     * unbounded (both NAN), so the optimizer logs its value per evaluation. */
+    int nfit;
+    int fit_output[FPEG_OUT_COUNT];
+    double fit_target[FPEG_OUT_COUNT], fit_weight[FPEG_OUT_COUNT];
     int nvars;
     int var_param[FPEG_PARAM_COUNT];
     double lo[FPEG_PARAM_COUNT], hi[FPEG_PARAM_COUNT];

@@ -11,6 +11,12 @@ int fpeg_cli_run(int argc, char **argv);
 int fpeg_cli_sweep(int argc, char **argv);
 int fpeg_cli_optimize(int argc, char **argv);
 
+/* Runs fn(argc, argv) of subcommand name: in the MPI build between
+ * fpeg_mpi_begin and fpeg_mpi_end (every rank runs the same command line;
+ * rank 0 speaks for the job), else as it is. */
+int fpeg_cli_with_mpi(const char *name, int (*fn)(int, char **), int argc,
+                      char **argv);
+
 /* Exit statuses. */
 enum { FPEG_EXIT_OK = 0, FPEG_EXIT_FAIL = 1, FPEG_EXIT_USAGE = 2 };
 
@@ -34,10 +40,13 @@ void fpeg_cli_signals_restore(const fpeg_cli_signals *s);
 /* The documented status of a run stopped by sig: 130 (SIGINT), 143. */
 int fpeg_cli_signal_status(int sig);
 
-/* Applies "NAME=VALUE" (value may carry units) to p.  Returns 0 or -1 with a
- * message naming the parameter.  A bare VALUE implausible for its quantity
- * (stroke=30, 30 m) gets a warning on stderr, and is still applied. */
-int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
+/* Applies "NAME=VALUE" (value may carry units, or name a sub-model choice)
+ * to p and marks the parameter in given (may be NULL).  Returns 0 or -1
+ * with a message naming the parameter.  A bare VALUE implausible for its
+ * quantity (stroke=30, 30 m) gets a warning on stderr, and is still
+ * applied. */
+int fpeg_cli_set(fpeg_params *p, const char *assignment,
+                 unsigned char given[FPEG_PARAM_COUNT], char *err,
                  size_t errlen);
 /* Prints a double as JSON (null for NaN/inf). */
 void fpeg_cli_json_number(FILE *f, double v);

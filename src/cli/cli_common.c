@@ -10,8 +10,28 @@
 
 #include "cli.h"
 #include "fpeg/error.h"
+#ifdef FPEG_HAVE_MPI
+#include "mpi/sweep_mpi.h"
+#endif
 
 volatile sig_atomic_t fpeg_cli_signal = 0;
+
+int fpeg_cli_with_mpi(const char *name, int (*fn)(int, char **), int argc,
+                      char **argv)
+{
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_begin() != 0) {
+        fprintf(stderr, "fpeg: %s: MPI_Init failed\n", name);
+        return FPEG_EXIT_FAIL;
+    }
+    int rc = fn(argc, argv);
+    fpeg_mpi_end();
+    return rc;
+#else
+    (void)name;
+    return fn(argc, argv);
+#endif
+}
 
 static void fpeg_cli_on_signal(int sig)
 {
@@ -56,7 +76,8 @@ int fpeg_cli_exit_status(int rc)
     }
 }
 
-int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
+int fpeg_cli_set(fpeg_params *p, const char *assignment,
+                 unsigned char given[FPEG_PARAM_COUNT], char *err,
                  size_t errlen)
 {
     const char *eq = strchr(assignment, '=');
@@ -84,16 +105,19 @@ int fpeg_cli_set(fpeg_params *p, const char *assignment, char *err,
                      name);
         return -1;
     }
-    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
     char uerr[256];
     double v;
-    if (fpeg_unit_parse(eq + 1, info->dim, &v, uerr, sizeof uerr) != 0) {
+    if (fpeg_param_parse_value((fpeg_param_id)id, eq + 1, &v, uerr,
+                               sizeof uerr) != 0) {
         snprintf(err, errlen, "%s: %s", name, uerr);
         return -1;
     }
+    const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)id);
     if (fpeg_unit_plausible(eq + 1, info->dim, info->name, uerr, sizeof uerr))
         fprintf(stderr, "fpeg: warning: --set %s: %s\n", assignment, uerr);
     *fpeg_param_ref(p, (fpeg_param_id)id) = v;
+    if (given)
+        given[id] = 1;
     return 0;
 }
 
@@ -154,7 +178,8 @@ static const char *table_unit(const fpeg_output_info *o, double si,
         *scale = 1e-3;
         return "kW";
     }
-    if (o->dim == FPEG_DIM_NONE && strcmp(o->name, "efficiency") == 0) {
+    if (o->dim == FPEG_DIM_NONE && (strcmp(o->name, "efficiency") == 0 ||
+                                    strcmp(o->name, "eta_indicated") == 0)) {
         *scale = 100.0;
         return "%";
     }
@@ -163,8 +188,8 @@ static const char *table_unit(const fpeg_output_info *o, double si,
 
 void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r, int si)
 {
-    fprintf(f, "%-12s %s\n", "model", fpeg_model_str(m));
-    fprintf(f, "%-12s %s\n", "status", fpeg_status_str(r->status));
+    fprintf(f, "%-14s %s\n", "model", fpeg_model_str(m));
+    fprintf(f, "%-14s %s\n", "status", fpeg_status_str(r->status));
     for (int i = 0; i < FPEG_OUT_COUNT; i++) {
         if (!fpeg_output_defined(m, (fpeg_output_id)i))
             continue;
@@ -185,7 +210,7 @@ void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r, int si)
         }
         if (isnan(v))
             snprintf(num, sizeof num, "nan");
-        fprintf(f, "%-12s %-*s %-6s %s\n", o->name, si ? 24 : 12, num, unit,
+        fprintf(f, "%-14s %-*s %-6s %s\n", o->name, si ? 24 : 12, num, unit,
                 o->long_name);
     }
 }

@@ -17,6 +17,9 @@
 #include "fpeg/optimize.h"
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
+#ifdef FPEG_HAVE_MPI
+#include "mpi/sweep_mpi.h"
+#endif
 
 static void optimize_usage(FILE *f)
 {
@@ -76,8 +79,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
     const fpeg_spec_opt *o = &r->opt;
     int j, first = 1;
     fprintf(f, "{\n  \"objective\": ");
-    fpeg_cli_json_string(
-        f, fpeg_output_info_get((fpeg_output_id)o->objective)->name);
+    fpeg_cli_json_string(f, fpeg_opt_output_info(o->objective)->name);
     fprintf(f, ",\n  \"sense\": \"%s\",\n  \"algorithm\": ",
             o->sense > 0 ? "maximize" : "minimize");
     fpeg_cli_json_string(f, o->algorithm);
@@ -93,7 +95,28 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
             fpeg_cli_json_number(f, r->best_x[j]);
         }
         fprintf(f, "\n  },\n  \"objective_value\": ");
-        fpeg_cli_json_number(f, r->best.v[o->objective]);
+        fpeg_cli_json_number(f, fpeg_opt_objective_value(o, &r->best));
+        if (o->nfit) {
+            /* each fitted output against its target */
+            fprintf(f, ",\n  \"fit\": {");
+            for (j = 0; j < o->nfit; j++) {
+                double v = r->best.v[o->fit_output[j]], t = o->fit_target[j];
+                fprintf(f, "%s\n    ", j ? "," : "");
+                fpeg_cli_json_string(
+                    f, fpeg_output_info_get((fpeg_output_id)o->fit_output[j])
+                           ->name);
+                fputs(": {\"target\": ", f);
+                fpeg_cli_json_number(f, t);
+                fputs(", \"weight\": ", f);
+                fpeg_cli_json_number(f, o->fit_weight[j]);
+                fputs(", \"value\": ", f);
+                fpeg_cli_json_number(f, v);
+                fputs(", \"rel_error\": ", f);
+                fpeg_cli_json_number(f, (v - t) / t);
+                fputs("}", f);
+            }
+            fputs("\n  }", f);
+        }
         fprintf(f, ",\n  \"outputs\": ");
         fpeg_cli_json_result(f, r->model, &r->best, "  ", NULL);
         fprintf(f, ",\n  \"refined\": ");
@@ -104,7 +127,7 @@ static void print_json(FILE *f, const fpeg_opt_result *r, const char *out,
                 r->best_steps, r->refine_steps);
         fpeg_cli_json_number(f, r->refine_rel);
         fprintf(f, ",\n  \"active_constraints\": [");
-        for (j = 0; j < o->ncons; j++)
+        for (j = 0; j < o->ncons - o->nfit; j++)
             if (fpeg_opt_active(r, j, &r->best, active_rtol)) {
                 fputs(first ? "" : ", ", f);
                 fpeg_cli_json_string(f, con_name(r, j));
@@ -137,10 +160,21 @@ static void print_constraints(FILE *f, const fpeg_opt_result *r,
 {
     const fpeg_spec_opt *o = &r->opt;
     int j;
-    if (o->ncons == 0)
+    for (j = 0; j < o->nfit; j++) {
+        const fpeg_output_info *ci =
+            fpeg_output_info_get((fpeg_output_id)o->fit_output[j]);
+        char v[64], t[64];
+        double val = r->best.v[o->fit_output[j]], tg = o->fit_target[j];
+        fprintf(f, "%s  %-12s %-16s target %-16s %+.3g %% (weight %g)\n",
+                j ? "" : "fit:\n", ci->name,
+                fpeg_opt_format(v, sizeof v, ci->dim, val),
+                fpeg_opt_format(t, sizeof t, ci->dim, tg),
+                100.0 * (val - tg) / tg, o->fit_weight[j]);
+    }
+    if (o->ncons - o->nfit == 0)
         return;
     fprintf(f, "constraints:\n");
-    for (j = 0; j < o->ncons; j++) {
+    for (j = 0; j < o->ncons - o->nfit; j++) {
         const fpeg_output_info *ci =
             fpeg_output_info_get((fpeg_output_id)o->con_output[j]);
         char v[64], lo[64], hi[64], bounds[160];
@@ -165,8 +199,7 @@ static void print_constraints(FILE *f, const fpeg_opt_result *r,
 static void print_starts(FILE *f, const fpeg_opt_result *r)
 {
     const fpeg_spec_opt *o = &r->opt;
-    const fpeg_output_info *oi =
-        fpeg_output_info_get((fpeg_output_id)o->objective);
+    const fpeg_output_info *oi = fpeg_opt_output_info(o->objective);
     int i;
     size_t sample = 0, k;
     for (k = 0; k < r->evals.n; k++)
@@ -190,8 +223,7 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
                         double active_rtol, int verbose)
 {
     const fpeg_spec_opt *o = &r->opt;
-    const fpeg_output_info *oi =
-        fpeg_output_info_get((fpeg_output_id)o->objective);
+    const fpeg_output_info *oi = fpeg_opt_output_info(o->objective);
     char a[64], b[64];
     size_t sample = 0, k;
     int j;
@@ -204,13 +236,14 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     if (verbose)
         print_starts(f, r);
     if (r->found) {
-        fprintf(
-            f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
-            o->sense > 0 ? "maximum" : "minimum", oi->name,
-            fpeg_opt_format(a, sizeof a, oi->dim, r->best.v[o->objective]),
-            r->best_steps,
-            fpeg_opt_format(b, sizeof b, oi->dim, r->refined.v[o->objective]),
-            r->refine_steps);
+        fprintf(f, "%-12s %s = %s (at %d steps/cycle; %s at %d)\n",
+                o->sense > 0 ? "maximum" : "minimum", oi->name,
+                fpeg_opt_format(a, sizeof a, oi->dim,
+                                fpeg_opt_objective_value(o, &r->best)),
+                r->best_steps,
+                fpeg_opt_format(b, sizeof b, oi->dim,
+                                fpeg_opt_objective_value(o, &r->refined)),
+                r->refine_steps);
         fprintf(f, "best design:\n");
         for (j = 0; j < o->nvars; j++) {
             const fpeg_param_info *pi =
@@ -251,7 +284,7 @@ static void print_human(FILE *f, const fpeg_spec *s, const fpeg_opt_result *r,
     fputc('\n', f);
 }
 
-int fpeg_cli_optimize(int argc, char **argv)
+static int optimize_main(int argc, char **argv)
 {
     static const struct option opts[] = {
         {"output", required_argument, NULL, 'o'},
@@ -343,6 +376,14 @@ int fpeg_cli_optimize(int argc, char **argv)
         fpeg_spec_destroy(s);
         return FPEG_EXIT_USAGE;
     }
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_rank() > 0) {
+        /* A worker: the global sample's batches rank 0 hands out. */
+        rc = fpeg_mpi_batch_serve();
+        fpeg_spec_destroy(s);
+        return fpeg_cli_exit_status(rc);
+    }
+#endif
     out = fpeg_cli_output_path(out_opt, fpeg_spec_output(s), spec_path,
                                "_opt.h5");
     if (!out) {
@@ -386,9 +427,17 @@ int fpeg_cli_optimize(int argc, char **argv)
     fpeg_opt_options_default(&op);
     op.threads = threads;
     op.interrupt = &fpeg_cli_signal; /* polled at every evaluation */
-    fpeg_cli_signals_catch(&sigs);   /* a second signal kills */
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_size() > 1)
+        op.batch = fpeg_mpi_batch; /* the sample over every rank */
+#endif
+    fpeg_cli_signals_catch(&sigs); /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
     fpeg_cli_signals_restore(&sigs);
+#ifdef FPEG_HAVE_MPI
+    if (fpeg_mpi_size() > 1)
+        fpeg_mpi_batch_release();
+#endif
     if (rc != FPEG_OK) {
         fprintf(stderr, "%s\n", err);
         free(out);
@@ -406,6 +455,9 @@ int fpeg_cli_optimize(int argc, char **argv)
     meta.spec_path = fpeg_spec_path(s);
     meta.integ = fpeg_spec_integrator(s);
     meta.threads = r->threads;
+#ifdef FPEG_HAVE_MPI
+    meta.ranks = fpeg_mpi_size();
+#endif
     meta.start_time = start;
     meta.end_time = end;
     status = FPEG_EXIT_OK;
@@ -425,8 +477,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     fflush(stdout);
 
     if (r->found && r->refine_warn) {
-        const fpeg_output_info *oi =
-            fpeg_output_info_get((fpeg_output_id)r->refine_output);
+        const fpeg_output_info *oi = fpeg_opt_output_info(r->refine_output);
         if (r->refined.status != r->best.status)
             fprintf(stderr,
                     "fpeg: optimize: warning: the best design's status "
@@ -471,4 +522,11 @@ int fpeg_cli_optimize(int argc, char **argv)
     free(out);
     fpeg_spec_destroy(s);
     return status;
+}
+
+int fpeg_cli_optimize(int argc, char **argv)
+{
+    /* Under mpirun/srun rank 0 runs the search and the other ranks run the
+     * global sample with it (fpeg_mpi_batch). */
+    return fpeg_cli_with_mpi("optimize", optimize_main, argc, argv);
 }
