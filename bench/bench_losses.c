@@ -76,15 +76,16 @@ static void run(const fpeg_params *p, int cv, int steps, double rtol,
                 fpeg_result *r)
 {
     fpeg_integrator in;
+    fpeg_params q = *p;
     fpeg_integrator_default(&in);
-    in.gamma_constant = cv;
+    q.gamma_model = cv ? FPEG_GAMMA_MODEL_CONSTANT : FPEG_GAMMA_MODEL_NASA;
     if (steps) {
         in.steps_per_cycle = steps;
         in.adapt_steps = 0;
     }
     if (rtol > 0.0)
         in.rtol = rtol;
-    fpeg_run_case(FPEG_MODEL_REALGAS, &in, p, r);
+    fpeg_run_case(FPEG_MODEL_REALGAS, &in, &q, r);
 }
 
 static double gas_balance(const fpeg_result *r)
@@ -216,12 +217,13 @@ static void speed(void)
             fpeg_model model = m == 0 ? FPEG_MODEL_OTTO : FPEG_MODEL_REALGAS;
             fpeg_integrator in;
             fpeg_integrator_default(&in);
-            in.gamma_constant = m == 1;
             for (int i = 0; i < N; i++) {
                 fpeg_params_default(&c[i]);
                 c[i].eta_comb = 0.6 + 0.15 * i / (N - 1.0);
                 c[i].mass = 4.0 + 2.0 * ((i * 7) % N) / (N - 1.0);
                 c[i].ignition_gap = 0.008;
+                c[i].gamma_model = m == 1 ? FPEG_GAMMA_MODEL_CONSTANT
+                                          : FPEG_GAMMA_MODEL_NASA;
                 subs[k].set(&c[i]);
             }
             double t[REPS];

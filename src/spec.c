@@ -116,10 +116,11 @@ static int fpeg_spec_read_integrator(fpeg_spec_ctx *c, yaml_node_t *v)
             const char *t = fpeg_sy_scalar(c, val, name);
             if (!t)
                 return -1;
+            /* the older spelling of the realgas parameter gamma_model */
             if (strcmp(t, "nasa") == 0)
-                in->gamma_constant = 0;
+                c->s->base.gamma_model = FPEG_GAMMA_MODEL_NASA;
             else if (strcmp(t, "constant") == 0)
-                in->gamma_constant = 1;
+                c->s->base.gamma_model = FPEG_GAMMA_MODEL_CONSTANT;
             else {
                 fpeg_sy_hint(t, kinds, 2, msg, sizeof msg);
                 return fpeg_sy_fail(c, val, "gamma_model: unknown '%s' %s", t,

@@ -82,7 +82,8 @@ void fpeg_spec_print_integrator(const fpeg_spec *s, FILE *f)
             in->accelerate ? "yes" : "no", in->time_transform ? "yes" : "no");
     if (s->model == FPEG_MODEL_REALGAS)
         fprintf(f, ", gamma_model %s",
-                in->gamma_constant ? "constant" : "nasa");
+                s->base.gamma_model == FPEG_GAMMA_MODEL_CONSTANT ? "constant"
+                                                                 : "nasa");
     fputc('\n', f);
 }
 

@@ -65,7 +65,6 @@ static void fixture_integrator(fpeg_integrator *in)
     in->t_max = 0.0;
     in->accelerate = 1;
     in->time_transform = 1;
-    in->gamma_constant = 0;
 }
 
 static int file_exists(const char *path)
@@ -355,7 +354,8 @@ static void check_root(hid_t f, const char *kind, const char *model,
           "integrator_max_cycles");
     CHECK(read_int_attr(f, "integrator_time_transform") == 1,
           "integrator_time_transform");
-    CHECK(read_int_attr(f, "integrator_gamma_constant") == 0,
+    /* gamma_model is a parameter (realgas), no integrator setting */
+    CHECK(!H5Aexists(f, "integrator_gamma_constant"),
           "integrator_gamma_constant");
     CHECK(read_double_attr(f, "integrator_rtol") == 2.5e-9, "integrator_rtol");
     CHECK(read_double_attr(f, "integrator_t_max") == 0.0, "integrator_t_max");

@@ -88,13 +88,14 @@ static fpeg_status run(const fpeg_params *p, int constant_cv, int steps,
                        fpeg_result *r)
 {
     fpeg_integrator in;
+    fpeg_params q = *p;
     fpeg_integrator_default(&in);
-    in.gamma_constant = constant_cv;
+    q.gamma_model = constant_cv ? FPEG_GAMMA_MODEL_CONSTANT : FPEG_GAMMA_MODEL_NASA;
     if (steps) {
         in.steps_per_cycle = steps;
         in.adapt_steps = 0;
     }
-    return fpeg_run_case(FPEG_MODEL_REALGAS, &in, p, r);
+    return fpeg_run_case(FPEG_MODEL_REALGAS, &in, &q, r);
 }
 
 static void test_balances(void)

@@ -44,7 +44,7 @@ static void test_table(void)
         "generator",     "ignition_gap", "burn_duration", "wiebe_a",
         "wiebe_m",       "T_wall",       "ht_scale",      "h_wall",
         "f_coulomb",     "k_e",          "r_coil",        "l_coil",
-        "r_load"};
+        "r_load",        "gamma_model"};
     CHECK(sizeof names / sizeof names[0] == FPEG_PARAM_COUNT, "count %d",
           (int)FPEG_PARAM_COUNT);
     for (int i = 0; i < FPEG_PARAM_COUNT; i++) {

@@ -26,7 +26,7 @@ static void test_constant_cp_is_otto(void)
     base(&p);
     fpeg_integrator in;
     fpeg_integrator_default(&in);
-    in.gamma_constant = 1;
+    p.gamma_model = FPEG_GAMMA_MODEL_CONSTANT;
     double d[3][4];
     const int steps[3] = {0, 512, 1024};
     for (int s = 0; s < 3; s++) {
@@ -34,7 +34,6 @@ static void test_constant_cp_is_otto(void)
         if (steps[s])
             a.steps_per_cycle = steps[s];
         b = a;
-        b.gamma_constant = 0;
         fpeg_result rg, ot;
         fpeg_run_case(FPEG_MODEL_REALGAS, &a, &p, &rg);
         fpeg_run_case(FPEG_MODEL_OTTO, &b, &p, &ot);

@@ -386,7 +386,8 @@ static void test_cases(void)
     if (!s)
         return;
     CHECK(s->kind == FPEG_SPEC_CASES && s->model == FPEG_MODEL_REALGAS, "kind");
-    CHECK(s->integ.gamma_constant == 1, "gamma_model: constant");
+    CHECK(s->base.gamma_model == FPEG_GAMMA_MODEL_CONSTANT,
+          "gamma_model: constant");
     CHECK(s->nvary == 3 && s->vary_param[0] == FPEG_PARAM_STROKE &&
               s->vary_param[1] == FPEG_PARAM_LOAD &&
               s->vary_param[2] == FPEG_PARAM_T_INTAKE,

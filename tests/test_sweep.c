@@ -85,7 +85,7 @@ static void make_info(fpeg_journal_info *in)
     in->integ.steps_per_cycle = 317;
     in->integ.rtol = 2.385e-9;
     in->integ.t_max = 1.25;
-    in->integ.gamma_constant = 1;
+    in->integ.adapt_steps = 0;
     snprintf(in->start_time, sizeof in->start_time, "2024-05-01T12:34:56Z");
     snprintf(in->note, sizeof in->note,
              "2024-05-01T12:34:56Z fpeg sweep x.yaml "
@@ -173,7 +173,7 @@ static void test_journal(void)
     CHECK(out.ncases == 1000003, "ncases %llu", (unsigned long long)out.ncases);
     CHECK(out.model == FPEG_MODEL_REALGAS, "model %d", out.model);
     CHECK(out.integ.steps_per_cycle == 317 && out.integ.rtol == 2.385e-9 &&
-              out.integ.t_max == 1.25 && out.integ.gamma_constant == 1 &&
+              out.integ.t_max == 1.25 && out.integ.adapt_steps == 0 &&
               out.integ.max_cycles == in.integ.max_cycles &&
               out.integ.accelerate == in.integ.accelerate &&
               out.integ.time_transform == in.integ.time_transform,

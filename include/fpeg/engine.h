@@ -134,7 +134,6 @@ typedef struct {
     int time_transform;  /* dt/ds = 1 - (x/Ls)^2 concentrates steps near TDC */
     int adapt_steps;     /* scale steps with the achieved compression ratio,
                           * max(1, sqrt(cr_eff / 6)), set after cycle one */
-    int gamma_constant;  /* realgas only: hold cp constant (equals otto) */
 } fpeg_integrator;
 
 /* Every integrator setting, for code that records or reads them all (output
@@ -147,8 +146,7 @@ typedef struct {
     X(DOUBLE, t_max)                                                           \
     X(INT, accelerate)                                                         \
     X(INT, time_transform)                                                     \
-    X(INT, adapt_steps)                                                        \
-    X(INT, gamma_constant)
+    X(INT, adapt_steps)
 
 void fpeg_integrator_default(fpeg_integrator *in);
 /* 0, or -1 with a message naming the setting. */

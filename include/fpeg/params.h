@@ -83,7 +83,9 @@ const char *fpeg_dim_si_unit(fpeg_dim dim);
     X(K_E, k_e, EMF_CONSTANT, 90.0, "generator EMF (force) constant")          \
     X(R_COIL, r_coil, RESISTANCE, 2.0, "coil resistance")                      \
     X(L_COIL, l_coil, INDUCTANCE, 0.0, "coil inductance")                      \
-    X(R_LOAD, r_load, RESISTANCE, 18.5, "load resistance")
+    X(R_LOAD, r_load, RESISTANCE, 18.5, "load resistance")                    \
+    X(GAMMA_MODEL, gamma_model, CHOICE, 0,                                     \
+      "heat capacities of realgas: nasa cp(T) or constant gamma")
 
 typedef enum {
 #define FPEG_X(id, name, dim, def, lname) FPEG_PARAM_##id,
@@ -118,7 +120,9 @@ typedef struct {
     X(HEAT_TRANSFER, HOHENBERG, hohenberg)                                     \
     X(HEAT_TRANSFER, CONSTANT, constant)                                       \
     X(GENERATOR, DAMPER, damper)                                               \
-    X(GENERATOR, CIRCUIT, circuit)
+    X(GENERATOR, CIRCUIT, circuit)                                             \
+    X(GAMMA_MODEL, NASA, nasa)                                                 \
+    X(GAMMA_MODEL, CONSTANT, constant)
 
 /* Index of each value within its parameter (FPEG_COMBUSTION_WIEBE = 1). */
 typedef enum { FPEG_COMBUSTION_INSTANT, FPEG_COMBUSTION_WIEBE } fpeg_combustion;
@@ -128,6 +132,8 @@ typedef enum {
     FPEG_HEAT_TRANSFER_CONSTANT
 } fpeg_heat_transfer;
 typedef enum { FPEG_GENERATOR_DAMPER, FPEG_GENERATOR_CIRCUIT } fpeg_generator;
+/* realgas's heat capacities: cp(T) of air, or constant (reproduces otto) */
+typedef enum { FPEG_GAMMA_MODEL_NASA, FPEG_GAMMA_MODEL_CONSTANT } fpeg_gamma_model;
 /* (keep in step with FPEG_CHOICE_LIST; tests/test_losses.c checks) */
 
 /* Table access.  fpeg_param_find returns -1 for an unknown name. */

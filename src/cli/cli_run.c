@@ -189,10 +189,11 @@ int fpeg_cli_run(int argc, char **argv)
             in.time_transform = 0;
             break;
         case 6:
+            /* the same as --set gamma_model=... */
             if (!strcmp(optarg, "constant"))
-                in.gamma_constant = 1;
+                p.gamma_model = FPEG_GAMMA_MODEL_CONSTANT;
             else if (!strcmp(optarg, "nasa"))
-                in.gamma_constant = 0;
+                p.gamma_model = FPEG_GAMMA_MODEL_NASA;
             else {
                 fprintf(
                     stderr,

@@ -22,7 +22,6 @@ void fpeg_integrator_default(fpeg_integrator *in)
     in->accelerate = 1;
     in->time_transform = 1;
     in->adapt_steps = 1;
-    in->gamma_constant = 0;
 }
 
 int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen)

@@ -372,6 +372,23 @@ int fpeg_model_check(fpeg_model m, const fpeg_params *pin, char *err,
                              name, val, fpeg_model_str(m));
         }
     }
+    if (p.gamma_model != FPEG_GAMMA_MODEL_NASA) {
+        /* a model takes the choice when its kernel depends on it */
+        fpeg_params nasa = p;
+        fpeg_integrator in;
+        fpeg_derived d;
+        fpeg_integrator_default(&in);
+        nasa.gamma_model = FPEG_GAMMA_MODEL_NASA;
+        fpeg_derived_compute(&p, &d);
+        if (fpeg_model_variant(t, &p, &d, &in) ==
+            fpeg_model_variant(t, &nasa, &d, &in))
+            return loss_fail(err, errlen,
+                             "gamma_model = %s applies to model realgas; "
+                             "model %s has a constant gamma",
+                             fpeg_param_choice_str(FPEG_PARAM_GAMMA_MODEL,
+                                                   p.gamma_model),
+                             fpeg_model_str(m));
+    }
     if (t->check)
         return t->check(&p, err, errlen);
     return 0;

@@ -75,11 +75,12 @@ static const fpeg_kernel rg_kernels[RG_NVARIANTS] = {
 static int rg_variant(const fpeg_params *p, const fpeg_derived *d,
                       const fpeg_integrator *in)
 {
-    (void)d;
+    (void)d, (void)in;
     int lv = fpeg_losses_variant(p);
+    int cst = p->gamma_model == FPEG_GAMMA_MODEL_CONSTANT;
     if (lv < 0)
-        return in->gamma_constant ? RG_CONSTANT : RG_NASA;
-    return (in->gamma_constant ? RG_LOSS_CONSTANT : RG_LOSS_NASA) + lv;
+        return cst ? RG_CONSTANT : RG_NASA;
+    return (cst ? RG_LOSS_CONSTANT : RG_LOSS_NASA) + lv;
 }
 
 static int rg_losses(const fpeg_lanes *L)
