@@ -17,6 +17,8 @@
 
 #include <hdf5_hl.h>
 
+#include "fault.h"
+
 void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen)
 {
     u->file = file ? file : "(null)";
@@ -107,14 +109,26 @@ char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path)
     return tmp;
 }
 
+/* The file is built in memory (HDF5's core driver, no backing store) and
+ * written out by fpeg_h5u_commit with plain write/fsync/rename.  HDF5 1.10
+ * never sees a failing write: when a write of its own driver fails (a full
+ * disk), H5Dclose/H5Fclose fail after freeing the object but leave its id
+ * registered, and the library's atexit shutdown (H5_term_library ->
+ * H5F__close_cb) then dereferences freed memory: the exit-139 crash of
+ * issue 14.  The price is the compressed file held in memory twice while it
+ * is written (the image and its copy). */
+#define FPEG_H5U_CORE_INCREMENT ((size_t)4 << 20)
+
 hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
 {
     hid_t fcpl, fapl, file;
+    int fd;
     const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
     fcpl = H5Pcreate(H5P_FILE_CREATE);
     fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fcpl < 0 || fapl < 0 || H5Pset_link_creation_order(fcpl, order) < 0 ||
         H5Pset_attr_creation_order(fcpl, order) < 0 ||
+        H5Pset_fapl_core(fapl, FPEG_H5U_CORE_INCREMENT, 0) < 0 ||
         /* 1.8 file format: creation order and dense (large) attributes,
          * readable by netCDF-C built on HDF5 1.8 or later. */
         H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) {
@@ -125,32 +139,63 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
             H5Pclose(fapl);
         return -1;
     }
-    file = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
-    if (file < 0)
-        fpeg_h5u_fail(u, "H5Fcreate", tmp);
+    /* tmp is created now, so an unwritable place is reported before the
+     * file is built; commit fills it. */
+    fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0 || close(fd) != 0) {
+        fpeg_h5u_failf(u, "cannot create '%s': %s", tmp, strerror(errno));
+        file = -1;
+    } else {
+        file = fpeg_fault_hdf5() ? -1
+                                 : H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
+        if (file < 0) {
+            fpeg_h5u_fail(u, "H5Fcreate", tmp);
+            remove(tmp);
+        }
+    }
     H5Pclose(fcpl);
     H5Pclose(fapl);
     return file;
 }
 
-int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
+/* Writes n bytes to tmp (made by fpeg_h5u_create), syncs it, renames it over path and syncs the
+ * directory; on failure removes tmp and nothing at path changes. */
+static int fpeg_h5u_write_atomic(fpeg_h5u *u, const char *tmp,
+                                 const char *path, const unsigned char *buf,
+                                 size_t n)
 {
-    int fd;
-    if (H5Fclose(file) < 0) {
-        fpeg_h5u_fail(u, "H5Fclose", tmp);
+    int fd = open(tmp, O_WRONLY | O_TRUNC | O_CLOEXEC);
+    size_t done = 0;
+    if (fd < 0) {
+        fpeg_h5u_failf(u, "cannot open '%s': %s", tmp, strerror(errno));
         remove(tmp);
         return -1;
+    }
+    while (done < n) {
+        ssize_t w = write(fd, buf + done, n - done);
+        if (w < 0 && errno == EINTR)
+            continue;
+        if (w <= 0) {
+            fpeg_h5u_failf(u, "cannot write '%s': %s", tmp,
+                           w < 0 ? strerror(errno) : "no progress");
+            close(fd);
+            remove(tmp);
+            return -1;
+        }
+        done += (size_t)w;
     }
     /* The data must be on disk before the name points at them. */
-    fd = open(tmp, O_RDONLY);
-    if (fd < 0 || fsync(fd) != 0) {
+    if (fsync(fd) != 0) {
         fpeg_h5u_failf(u, "cannot sync '%s': %s", tmp, strerror(errno));
-        if (fd >= 0)
-            close(fd);
+        close(fd);
         remove(tmp);
         return -1;
     }
-    close(fd);
+    if (close(fd) != 0) {
+        fpeg_h5u_failf(u, "cannot close '%s': %s", tmp, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
     if (rename(tmp, path) != 0) {
         fpeg_h5u_failf(u, "cannot rename '%s' to '%s': %s", tmp, path,
                        strerror(errno));
@@ -160,10 +205,42 @@ int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
     return 0;
 }
 
+int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
+{
+    ssize_t size;
+    void *handle = NULL;
+    int rc;
+    /* Everything flushed into the in-memory image.  The image is the core
+     * driver's own buffer (its file handle), of the file's size (what
+     * H5Fget_file_image gives without a buffer): no copy of it is made.
+     * H5Fget_file_image's copy is not used: HDF5 1.10.8 clears the status
+     * flags of a version-2 superblock in it without updating the checksum,
+     * so the copy cannot be opened. */
+    if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+        fpeg_h5u_fail(u, "H5Fflush", tmp);
+        fpeg_h5u_discard(file, tmp);
+        return -1;
+    }
+    size = H5Fget_file_image(file, NULL, 0);
+    if (size <= 0 || H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 ||
+        !handle || !*(unsigned char **)handle) {
+        fpeg_h5u_fail(u, "H5Fget_file_image/H5Fget_vfd_handle", tmp);
+        fpeg_h5u_discard(file, tmp);
+        return -1;
+    }
+    rc = fpeg_h5u_write_atomic(u, tmp, path, *(unsigned char **)handle,
+                               (size_t)size);
+    if (H5Fclose(file) < 0 && rc == 0) { /* in memory: nothing to write */
+        remove(path);
+        rc = fpeg_h5u_fail(u, "H5Fclose", tmp);
+    }
+    return rc;
+}
+
 void fpeg_h5u_discard(hid_t file, const char *tmp)
 {
     if (file >= 0)
-        H5Fclose(file);
+        H5Fclose(file); /* in memory: nothing to write, cannot fail so */
     if (tmp)
         remove(tmp);
 }
@@ -408,7 +485,8 @@ fail:
 int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
                    const char *name)
 {
-    if (H5Dwrite(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+    if (fpeg_fault_hdf5() ||
+        H5Dwrite(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
         return fpeg_h5u_fail(u, "H5Dwrite", name);
     return 0;
 }
@@ -487,7 +565,8 @@ int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
             fpeg_h5u_fail(u, "H5Sselect_hyperslab", name);
             goto done;
         }
-        if (H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
+        if (fpeg_fault_hdf5() ||
+            H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
             fpeg_h5u_fail(u, "H5Dwrite", name);
             goto done;
         }

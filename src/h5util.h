@@ -50,10 +50,13 @@ int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
     ;
 
 /* Atomic files.  fpeg_h5u_tmp_path gives malloc'd "<path>.tmp" (NULL on
- * failure).  fpeg_h5u_create creates (truncates) tmp with creation-order
- * tracking on links and attributes.  fpeg_h5u_commit closes file, syncs tmp
- * and renames it over path; on failure it removes tmp.  fpeg_h5u_discard
- * closes file (if valid) and removes tmp, for error paths. */
+ * failure).  fpeg_h5u_create creates the file in memory (HDF5's core driver:
+ * HDF5 itself never writes to disk, see h5util.c) with creation-order
+ * tracking on links and attributes, and creates tmp empty (an unwritable
+ * directory fails here).  fpeg_h5u_commit writes the image to tmp, syncs it,
+ * renames it over path and closes file; on failure it removes tmp and path
+ * is untouched.  fpeg_h5u_discard closes file (if valid) and removes tmp,
+ * for error paths. */
 char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path);
 hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp);
 int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path);

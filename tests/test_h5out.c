@@ -812,8 +812,9 @@ static void test_errors(const char *dir)
     H5Eget_auto2(H5E_DEFAULT, &fn1, &d1);
     CHECK(fn0 == fn1 && d0 == d1, "HDF5 error printing restored after error");
     CHECK(strstr(err, bad) != NULL, "message names the path: '%s'", err);
-    CHECK(strstr(err, "H5Fcreate") != NULL, "message names the call: '%s'",
-          err);
+    CHECK(strstr(err, "cannot create") != NULL &&
+              strstr(err, "No such file or directory") != NULL,
+          "message names the failure: '%s'", err);
     printf("unwritable path -> %s\n", err);
 
     /* Path is a directory: the rename fails, the tmp file is removed. */
