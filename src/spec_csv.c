@@ -70,6 +70,28 @@ static size_t fpeg_csv_chars(const char *a, const char *b)
     return n;
 }
 
+/* Line ends: LF, CRLF or a lone CR (old Mac files), as the YAML reader
+ * takes them.  fpeg_csv_eol gives the end of the line that starts at p,
+ * fpeg_csv_next_line the start of the next one. */
+static const char *fpeg_csv_eol(const char *p, const char *end)
+{
+    while (p < end && *p != '\n' && *p != '\r')
+        p++;
+    return p;
+}
+
+static const char *fpeg_csv_next_line(const char *le, const char *end)
+{
+    if (le < end && *le == '\r') {
+        le++;
+        if (le < end && *le == '\n')
+            le++; /* CRLF */
+    } else if (le < end) {
+        le++; /* LF */
+    }
+    return le;
+}
+
 static int fpeg_csv_has_nul(const char *a, const char *b)
 {
     for (; a < b; a++)
@@ -278,12 +300,10 @@ int fpeg_spec_csv_parse(const char *text, size_t len, const char *path,
         p += 3; /* UTF-8 byte-order mark */
 
     while (p < end) {
-        const char *eol = memchr(p, '\n', (size_t)(end - p));
-        const char *le = eol ? eol : end, *s = p;
+        const char *le = fpeg_csv_eol(p, end), *s = p;
+        const char *next = fpeg_csv_next_line(le, end);
         size_t n;
         line++;
-        if (le > p && le[-1] == '\r')
-            le--;
         if (fpeg_csv_has_nul(p, le)) {
             free(vals);
             return fpeg_csv_fail(&c, line, 1,
@@ -292,7 +312,7 @@ int fpeg_spec_csv_parse(const char *text, size_t len, const char *path,
         while (s < le && (fpeg_csv_space(*s) || *s == '\r'))
             s++;
         if (s == le || *s == '#') {
-            p = eol ? eol + 1 : end;
+            p = next;
             continue;
         }
         n = fpeg_csv_split(p, le, cells, FPEG_PARAM_COUNT + 1);
@@ -343,7 +363,7 @@ int fpeg_spec_csv_parse(const char *text, size_t len, const char *path,
                 }
             rows++;
         }
-        p = eol ? eol + 1 : end;
+        p = next;
     }
     if (header_line == 0)
         return fpeg_csv_fail(&c, line ? line : 1, 1,
