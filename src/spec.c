@@ -12,12 +12,16 @@
 #include "fpeg/spec.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <yaml.h>
 
@@ -866,44 +870,69 @@ static int fpeg_spec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v)
 
 /* ------------------------------------------------------------------- files */
 
-/* Reads a whole file; 0, or -1 with errno's text in why. */
-static int fpeg_read_file(const char *path, char **text, size_t *len, char *why,
-                          size_t whylen)
+/* Reads a whole regular file of at most max bytes; 0, or -1 with the reason
+ * in why.  A FIFO, device or directory is refused before anything is read
+ * (O_NONBLOCK: opening a FIFO does not wait for a writer), so `/dev/zero`
+ * or a pipe cannot make the reader grow until memory runs out. */
+static int fpeg_read_file(const char *path, size_t max, char **text,
+                          size_t *len, char *why, size_t whylen)
 {
-    FILE *f = fopen(path, "rb");
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    struct stat st = {0};
     char *buf = NULL;
     size_t n = 0, cap = 0;
-    if (!f) {
+    if (fd < 0) {
         snprintf(why, whylen, "%s", strerror(errno));
         return -1;
     }
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        snprintf(why, whylen, "%s",
+                 S_ISDIR(st.st_mode) ? "is a directory"
+                                     : "not a regular file");
+        close(fd);
+        return -1;
+    }
+    if ((uintmax_t)st.st_size > (uintmax_t)max) {
+        snprintf(why, whylen, "larger than the limit of %zu MiB",
+                 max >> 20);
+        close(fd);
+        return -1;
+    }
     for (;;) {
-        size_t got;
+        ssize_t got;
         if (cap - n < 4096) {
             size_t ncap = cap ? 2 * cap : 65536;
             char *nb = realloc(buf, ncap + 1);
             if (!nb) {
                 free(buf);
-                fclose(f);
+                close(fd);
                 snprintf(why, whylen, "out of memory");
                 return -1;
             }
             buf = nb;
             cap = ncap;
         }
-        got = fread(buf + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) {
-            if (ferror(f)) {
-                snprintf(why, whylen, "%s", strerror(errno));
-                free(buf);
-                fclose(f);
-                return -1;
-            }
+        got = read(fd, buf + n, cap - n);
+        if (got < 0 && errno == EINTR)
+            continue;
+        if (got < 0) {
+            snprintf(why, whylen, "%s", strerror(errno));
+            free(buf);
+            close(fd);
+            return -1;
+        }
+        if (got == 0)
             break;
+        n += (size_t)got;
+        if (n > max) { /* it grew while being read */
+            snprintf(why, whylen, "larger than the limit of %zu MiB",
+                     max >> 20);
+            free(buf);
+            close(fd);
+            return -1;
         }
     }
-    fclose(f);
+    close(fd);
     buf[n] = '\0';
     *text = buf;
     *len = n;
@@ -933,7 +962,8 @@ static int fpeg_spec_cases(fpeg_spec_ctx *c, yaml_node_t *v)
         return fpeg_spec_fail(c, v, "out of memory");
     memcpy(s->cases_path, c->path, dirlen);
     memcpy(s->cases_path + dirlen, file, flen + 1);
-    if (fpeg_read_file(s->cases_path, &text, &len, why, sizeof why))
+    if (fpeg_read_file(s->cases_path, FPEG_SPEC_MAX_CSV_BYTES, &text, &len,
+                       why, sizeof why))
         return fpeg_spec_fail(c, v, "cases: cannot read '%s': %s",
                               s->cases_path, why);
     fpeg_sha256_hex(text, len, s->cases_sha256);
@@ -1422,7 +1452,8 @@ fpeg_spec *fpeg_spec_load(const char *path, int expect, char *err,
             snprintf(err, errlen, "no spec file given");
         return NULL;
     }
-    if (fpeg_read_file(path, &text, &len, why, sizeof why)) {
+    if (fpeg_read_file(path, FPEG_SPEC_MAX_FILE_BYTES, &text, &len, why,
+                       sizeof why)) {
         if (err && errlen)
             snprintf(err, errlen, "%s: cannot read the spec: %s", path, why);
         return NULL;

@@ -41,6 +41,10 @@ enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
 #define FPEG_SPEC_MAX_ROWS      10000000u /* design samples, CSV rows */
 #define FPEG_OPT_MAX_EVALS      10000000L /* optimize: max_evals */
 #define FPEG_SPEC_SOBOL_MAX_DIM 40        /* GSL's Sobol generator */
+/* Input files: regular files only (no FIFO, device or directory), at most
+ * these sizes in bytes. */
+#define FPEG_SPEC_MAX_FILE_BYTES ((size_t)64 << 20) /* the spec: 64 MiB */
+#define FPEG_SPEC_MAX_CSV_BYTES  ((size_t)1 << 30)  /* cases: CSV: 1 GiB */
 
 /* One grid axis: SI values in the order they were written (from .. to
  * ascending; a `values:` list as listed, without duplicates). */
