@@ -11,6 +11,8 @@ set(CMAKE_C_EXTENSIONS OFF)
 
 option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FPEG_WERROR "Treat warnings as errors" OFF)
+option(FPEG_FAULT_INJECTION
+       "Fault-injection hooks (src/fault.h) in fpeg itself; the tests build their own tests/fpeg_fault" OFF)
 
 find_package(OpenMP REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
@@ -67,6 +69,11 @@ target_compile_definitions(fpeg_lib PRIVATE
   FPEG_GIT_DESCRIBE_STRING="${FPEG_GIT_DESCRIBE}"
   ${HDF5_DEFINITIONS})
 target_compile_options(fpeg_lib PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+# Fault injection (tests only): src/fault.h first in every fpeg source.
+set(FPEG_FAULT_FLAGS -DFPEG_FAULT_INJECTION -include ${CMAKE_SOURCE_DIR}/src/fault.h)
+if(FPEG_FAULT_INJECTION)
+  target_compile_options(fpeg_lib PRIVATE ${FPEG_FAULT_FLAGS})
+endif()
 target_link_libraries(fpeg_lib PUBLIC OpenMP::OpenMP_C ${HDF5_HL_LIBRARIES}
   ${HDF5_C_LIBRARIES} PkgConfig::NLOPT PkgConfig::YAML PkgConfig::GSL m)
 
@@ -74,6 +81,9 @@ file(GLOB FPEG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(fpeg ${FPEG_CLI_SOURCES})
 target_include_directories(fpeg PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_compile_options(fpeg PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+if(FPEG_FAULT_INJECTION)
+  target_compile_options(fpeg PRIVATE ${FPEG_FAULT_FLAGS})
+endif()
 target_link_libraries(fpeg PRIVATE fpeg_lib)
 
 enable_testing()

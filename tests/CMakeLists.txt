@@ -12,9 +12,21 @@ add_library(fpeg_testutil STATIC ${CMAKE_CURRENT_SOURCE_DIR}/testutil.c)
 target_include_directories(fpeg_testutil PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fpeg_testutil PUBLIC fpeg_lib)
 
+# fpeg_fault: the fpeg command with the fault-injection hooks (src/fault.h)
+# compiled in, for tests/test_fault.py; the shipped fpeg has none.
+add_executable(fpeg_fault ${FPEG_LIB_SOURCES} ${FPEG_CLI_SOURCES})
+target_include_directories(fpeg_fault PRIVATE ${CMAKE_SOURCE_DIR}/include
+                           ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(fpeg_fault PRIVATE
+  $<TARGET_PROPERTY:fpeg_lib,COMPILE_DEFINITIONS>)
+target_compile_options(fpeg_fault PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT}
+                       ${FPEG_FAULT_FLAGS})
+target_link_libraries(fpeg_fault PRIVATE
+  $<TARGET_PROPERTY:fpeg_lib,LINK_LIBRARIES>)
+
 function(fpeg_test_env name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
+    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_FAULT_BIN=$<TARGET_FILE:fpeg_fault>;FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
     TIMEOUT 600)
 endfunction()
 
@@ -41,4 +53,20 @@ foreach(src ${FPEG_SH_TESTS})
   add_test(NAME ${name} COMMAND bash ${src})
   fpeg_test_env(${name})
   set_tests_properties(${name} PROPERTIES LABELS integration)
+endforeach()
+
+# Fuzz harnesses (tests/fuzz/README.md): built here in replay mode and run
+# over their seed corpus (label unit, so the sanitizer build replays it too).
+# The spec replay runs in the CSV corpus, where relative `cases:` files are.
+foreach(target spec csv)
+  add_executable(fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_main.c
+                 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${target}.c)
+  target_include_directories(fuzz_${target} PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_compile_options(fuzz_${target} PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+  target_link_libraries(fuzz_${target} PRIVATE fpeg_lib)
+  add_test(NAME fuzz_replay_${target}
+           COMMAND fuzz_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/csv)
+  fpeg_test_env(fuzz_replay_${target})
+  set_tests_properties(fuzz_replay_${target} PROPERTIES LABELS unit)
 endforeach()
