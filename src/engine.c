@@ -31,6 +31,7 @@
 #include <string.h>
 
 #include "engine_impl.h"
+#include "fail.h"
 #include "fpeg/thermo.h"
 #include "vmath.h"
 
@@ -915,7 +916,8 @@ int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen)
         return -1;
     }
     if (!(in->rtol > 0.0 && in->rtol < 1e-2)) {
-        snprintf(err, errlen, "rtol must be in (0, 0.01) (got %g)", in->rtol);
+        snprintf(err, errlen, "rtol must be in (0, 0.01) (got %s)",
+                 fpeg_num(in->rtol).s);
         return -1;
     }
     if (in->max_cycles < 3) {
@@ -924,8 +926,8 @@ int fpeg_integrator_check(const fpeg_integrator *in, char *err, size_t errlen)
         return -1;
     }
     if (!(in->t_max >= 0.0) || isinf(in->t_max)) {
-        snprintf(err, errlen, "t_max must be finite and >= 0 (got %g)",
-                 in->t_max);
+        snprintf(err, errlen, "t_max must be finite and >= 0 (got %s)",
+                 fpeg_num(in->t_max).s);
         return -1;
     }
     return 0;

@@ -2,6 +2,7 @@
 #include "fail.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 
 int fpeg_vfailf(char *err, size_t errlen, int rc, const char *fmt, va_list ap)
 {
@@ -17,4 +18,15 @@ int fpeg_failf(char *err, size_t errlen, int rc, const char *fmt, ...)
     rc = fpeg_vfailf(err, errlen, rc, fmt, ap);
     va_end(ap);
     return rc;
+}
+
+fpeg_num_text fpeg_num(double v)
+{
+    fpeg_num_text t;
+    for (int prec = 1; prec <= 17; prec++) {
+        snprintf(t.s, sizeof t.s, "%.*g", prec, v);
+        if (strtod(t.s, NULL) == v)
+            break; /* NaN never compares equal: it ends at 17 as "nan" */
+    }
+    return t;
 }

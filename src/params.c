@@ -194,11 +194,11 @@ static int fpeg_check_sign(const fpeg_params *p, fpeg_param_id id,
     char ub[16];
     const char *u = fpeg_unit_suffix(id, ub, sizeof ub);
     if (rule == FPEG_RULE_POSITIVE && !(v > 0.0))
-        return fpeg_fail(err, errlen, "%s must be positive (got %g%s)",
-                         fpeg_param_table[id].name, v, u);
+        return fpeg_fail(err, errlen, "%s must be positive (got %s%s)",
+                         fpeg_param_table[id].name, fpeg_num(v).s, u);
     if (rule == FPEG_RULE_NONNEG && !(v >= 0.0))
-        return fpeg_fail(err, errlen, "%s must not be negative (got %g%s)",
-                         fpeg_param_table[id].name, v, u);
+        return fpeg_fail(err, errlen, "%s must not be negative (got %s%s)",
+                         fpeg_param_table[id].name, fpeg_num(v).s, u);
     return 0;
 }
 
@@ -230,11 +230,11 @@ static int fpeg_check_ranges(const fpeg_params *p, char *err, size_t errlen)
         if (fpeg_check_sign(p, nonneg[i], FPEG_RULE_NONNEG, err, errlen))
             return -1;
     if (!(p->gamma > 1.0))
-        return fpeg_fail(err, errlen, "gamma must be greater than 1 (got %g)",
-                         p->gamma);
+        return fpeg_fail(err, errlen, "gamma must be greater than 1 (got %s)",
+                         fpeg_num(p->gamma).s);
     if (!(p->eta_comb >= 0.0 && p->eta_comb <= 1.0))
-        return fpeg_fail(err, errlen, "eta_comb must lie in [0, 1] (got %g)",
-                         p->eta_comb);
+        return fpeg_fail(err, errlen, "eta_comb must lie in [0, 1] (got %s)",
+                         fpeg_num(p->eta_comb).s);
     if (!isnan(p->f_drive) &&
         fpeg_check_sign(p, FPEG_PARAM_F_DRIVE, FPEG_RULE_POSITIVE, err, errlen))
         return -1;
@@ -254,11 +254,11 @@ static int fpeg_resolve_clearance(fpeg_params *p, char *err, size_t errlen)
     const char *origin = "";
     if (have_cr && !(p->compression_ratio > 1.0))
         return fpeg_fail(err, errlen,
-                         "compression_ratio must be greater than 1 (got %g)",
-                         p->compression_ratio);
+                         "compression_ratio must be greater than 1 (got %s)",
+                         fpeg_num(p->compression_ratio).s);
     if (have_lc && !(p->clearance > 0.0))
-        return fpeg_fail(err, errlen, "clearance must be positive (got %g m)",
-                         p->clearance);
+        return fpeg_fail(err, errlen, "clearance must be positive (got %s m)",
+                         fpeg_num(p->clearance).s);
     if (have_lc && have_cr) {
         double cr = p->stroke / p->clearance;
         if (!(fabs(cr - p->compression_ratio) <=
@@ -281,8 +281,9 @@ static int fpeg_resolve_clearance(fpeg_params *p, char *err, size_t errlen)
     }
     if (!(p->clearance < p->stroke))
         return fpeg_fail(err, errlen,
-                         "clearance = %g m%s must be less than stroke = %g m",
-                         p->clearance, origin, p->stroke);
+                         "clearance = %s m%s must be less than stroke = %s m",
+                         fpeg_num(p->clearance).s, origin,
+                         fpeg_num(p->stroke).s);
     return 0;
 }
 

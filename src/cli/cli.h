@@ -34,6 +34,9 @@ void fpeg_cli_append_shell_word(char *buf, size_t len, const char *word);
  * directory.  Returns malloc'ed text (NULL when out of memory). */
 char *fpeg_cli_output_path(const char *opt, const char *spec_output,
                            const char *spec_path, const char *suffix);
+/* The option getopt_long just refused (its '?' or ':' case): "--name"
+ * (without "=value") or "-c", written to buf. */
+const char *fpeg_cli_bad_option(char **argv, char *buf, size_t len);
 /* Human table: name, value, unit. */
 void fpeg_cli_print_result(FILE *f, fpeg_model m, const fpeg_result *r);
 

@@ -2,6 +2,7 @@
 #define _DEFAULT_SOURCE
 
 #include <errno.h>
+#include <getopt.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -167,4 +168,21 @@ char *fpeg_cli_output_path(const char *opt, const char *spec_output,
         memcpy(out + n, suffix, ns + 1);
     }
     return out;
+}
+
+const char *fpeg_cli_bad_option(char **argv, char *buf, size_t len)
+{
+    /* A long option is the last word getopt took; a short one may sit
+     * inside a cluster ("-Zq") that optind has not moved past yet, so the
+     * word before optind can be an earlier argument: name it by optopt. */
+    const char *w = optind > 0 ? argv[optind - 1] : NULL;
+    if (w && w[0] == '-' && w[1] == '-' && w[2]) {
+        size_t n = strcspn(w, "=");
+        snprintf(buf, len, "%.*s", (int)n, w);
+    } else if (optopt > 0 && optopt < 256) {
+        snprintf(buf, len, "-%c", optopt);
+    } else {
+        snprintf(buf, len, "%s", w ? w : "?");
+    }
+    return buf;
 }

@@ -300,6 +300,7 @@ int fpeg_cli_optimize(int argc, char **argv)
     char *out;
     FILE *probe;
 
+    char optbuf[64]; /* the refused option, for messages */
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":o:fvh", opts, NULL)) != -1) {
@@ -335,13 +336,13 @@ int fpeg_cli_optimize(int argc, char **argv)
         case ':':
             fprintf(stderr,
                     "fpeg: optimize: option '%s' requires an argument\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr,
                     "Try 'fpeg optimize --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         default:
             fprintf(stderr, "fpeg: optimize: unrecognized option '%s'\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr,
                     "Try 'fpeg optimize --help' for more information.\n");
             return FPEG_EXIT_USAGE;

@@ -103,6 +103,7 @@ int fpeg_cli_run(int argc, char **argv)
     char err[512];
     fpeg_params_default(&p);
     fpeg_integrator_default(&in);
+    char optbuf[64]; /* the refused option, for messages */
     optind = 1;
     opterr = 0;
     int c;
@@ -193,12 +194,12 @@ int fpeg_cli_run(int argc, char **argv)
             break;
         case ':':
             fprintf(stderr, "fpeg: run: option '%s' requires an argument\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg run --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         default:
             fprintf(stderr, "fpeg: run: unrecognized option '%s'\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg run --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         }

@@ -503,6 +503,7 @@ int fpeg_cli_sweep(int argc, char **argv)
         {NULL, 0, NULL, 0}};
     sweep_opts o = {NULL, NULL, 0, 0, 0, 0};
     char err[2048];
+    char optbuf[64]; /* the refused option, for messages */
     optind = 1;
     opterr = 0;
     int c;
@@ -538,12 +539,12 @@ int fpeg_cli_sweep(int argc, char **argv)
             return FPEG_EXIT_OK;
         case ':':
             fprintf(stderr, "fpeg: sweep: option '%s' requires an argument\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         default:
             fprintf(stderr, "fpeg: sweep: unrecognized option '%s'\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         }
