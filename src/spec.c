@@ -25,6 +25,7 @@
 
 #include <yaml.h>
 
+#include "fail.h"
 #include "sha256.h"
 #include "spec_impl.h"
 
@@ -737,6 +738,17 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
     }
     if (ax->n > 1)
         ax->values[ax->n - 1] = to;
+    /* A range narrower than num steps of a double repeats coordinates (a
+     * `values:` list with duplicates is refused the same way). */
+    for (size_t i = 1; i < ax->n; i++)
+        if (!(ax->values[i] > ax->values[i - 1]))
+            return fpeg_spec_fail(
+                c, vnum,
+                "axis '%s': the %ld points from %s to %s repeat the value %s "
+                "(points %zu and %zu): the range is too narrow for a double; "
+                "use fewer points or a wider range",
+                info->name, num, fpeg_num(from).s, fpeg_num(to).s,
+                fpeg_num(ax->values[i]).s, i, i + 1);
     return 0;
 }
 
