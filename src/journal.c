@@ -7,6 +7,8 @@
 #include "journal.h"
 
 #include "fail.h"
+#include "fpeg/params.h"
+#include "sha256.h"
 #include <errno.h>
 #include <fcntl.h>
 #include <stdarg.h>
@@ -22,7 +24,7 @@
 #define FPEG_JOURNAL_MAGIC "FPEGJRNL"
 #define FPEG_JOURNAL_BOM   0x01020304u
 /* Fixed part of the header, up to and including the note length. */
-#define FPEG_JOURNAL_FIXED 252u
+#define FPEG_JOURNAL_FIXED (252u + 32u + 64u + FPEG_JOURNAL_BUILD_FLAGS_LEN + 64u)
 /* Records read or written per system call. */
 #define FPEG_JOURNAL_CHUNK 256u
 
@@ -139,6 +141,106 @@ static void fpeg_get_text(fpeg_jbuf *b, char *s, size_t field, size_t cap)
     b->at += field;
 }
 
+/* The predefined macros that change what the engine computes. */
+static const char fpeg_journal_flags[] =
+#if defined(__clang__)
+    "clang " __clang_version__
+#elif defined(__GNUC__)
+    "gcc " __VERSION__
+#else
+    "cc"
+#endif
+#ifdef __OPTIMIZE__
+    " -O"
+#endif
+#ifdef __FAST_MATH__
+    " fast-math"
+#endif
+#ifdef __NO_MATH_ERRNO__
+    " no-math-errno"
+#endif
+#ifdef __FP_FAST_FMA
+    " fast-fma"
+#endif
+#ifdef __FMA__
+    " fma"
+#endif
+#ifdef __AVX512F__
+    " avx512f"
+#endif
+#ifdef __AVX2__
+    " avx2"
+#endif
+#ifdef __AVX__
+    " avx"
+#endif
+#ifdef __SSE2__
+    " sse2"
+#endif
+#ifdef __aarch64__
+    " aarch64"
+#endif
+#ifdef NDEBUG
+    " NDEBUG"
+#endif
+    "";
+
+void fpeg_journal_build_this(fpeg_journal_build *b)
+{
+    fpeg_sha256_ctx c;
+    unsigned char digest[FPEG_SHA256_DIGEST_LEN];
+    fpeg_params p;
+    fpeg_integrator in;
+    char line[128];
+    memset(b, 0, sizeof *b);
+    snprintf(b->version, sizeof b->version, "%s", fpeg_version());
+    snprintf(b->git, sizeof b->git, "%s", fpeg_git_describe());
+    snprintf(b->flags, sizeof b->flags, "%s", fpeg_journal_flags);
+    fpeg_params_default(&p);
+    fpeg_integrator_default(&in);
+    fpeg_sha256_init(&c);
+    for (int i = 0; i < FPEG_PARAM_COUNT; i++) {
+        const fpeg_param_info *info = fpeg_param_info_get((fpeg_param_id)i);
+        int n = snprintf(line, sizeof line, "%s=%.17g\n", info->name,
+                         fpeg_param_value(&p, (fpeg_param_id)i));
+        fpeg_sha256_update(&c, line, (size_t)n);
+    }
+#define FPEG_JNUM_INT(v)    (double)(v)
+#define FPEG_JNUM_DOUBLE(v) (v)
+#define FPEG_X(type, field)                                                    \
+    fpeg_sha256_update(&c, line,                                               \
+                       (size_t)snprintf(line, sizeof line, "%s=%.17g\n",       \
+                                        #field, FPEG_JNUM_##type(in.field)));
+    FPEG_INTEGRATOR_LIST(FPEG_X)
+#undef FPEG_X
+    fpeg_sha256_final(&c, digest);
+    fpeg_sha256_to_hex(digest, b->defaults_sha256);
+}
+
+int fpeg_journal_build_differs(const fpeg_journal_build *a,
+                               const fpeg_journal_build *b, char *what,
+                               size_t whatlen)
+{
+    const char *names[4] = {"fpeg version", "git describe", "build flags",
+                            "parameter defaults"};
+    const char *x[4] = {a->version, a->git, a->flags, a->defaults_sha256};
+    const char *y[4] = {b->version, b->git, b->flags, b->defaults_sha256};
+    size_t at = 0;
+    int differs = 0;
+    if (what && whatlen)
+        what[0] = '\0';
+    for (int k = 0; k < 4; k++) {
+        if (strcmp(x[k], y[k]) == 0)
+            continue;
+        differs = 1;
+        if (what && at < whatlen)
+            at += (size_t)snprintf(what + at, whatlen - at,
+                                   "%s%s '%s' in the journal, '%s' in this build",
+                                   at ? "; " : "", names[k], x[k], y[k]);
+    }
+    return differs;
+}
+
 /* Serialises the header into buf (at least FPEG_JOURNAL_FIXED + note + 8
  * bytes); returns its length. */
 static size_t fpeg_journal_header(const fpeg_journal_info *in,
@@ -160,6 +262,10 @@ static size_t fpeg_journal_header(const fpeg_journal_info *in,
 #define FPEG_X(type, field) FPEG_JPUT_##type(&b, in->integ.field);
     FPEG_INTEGRATOR_LIST(FPEG_X)
 #undef FPEG_X
+    fpeg_put_text(&b, in->build.version, sizeof in->build.version);
+    fpeg_put_text(&b, in->build.git, sizeof in->build.git);
+    fpeg_put_text(&b, in->build.flags, sizeof in->build.flags);
+    fpeg_put_text(&b, in->build.defaults_sha256, 64);
     fpeg_put_text(&b, in->start_time, FPEG_JOURNAL_TIME_LEN);
     fpeg_put_u32(&b, (uint32_t)note_len);
     /* b.at == FPEG_JOURNAL_FIXED here */
@@ -393,6 +499,14 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
 #define FPEG_X(type, field) info->integ.field = FPEG_JGET_##type(&b);
     FPEG_INTEGRATOR_LIST(FPEG_X)
 #undef FPEG_X
+    fpeg_get_text(&b, info->build.version, sizeof info->build.version,
+                  sizeof info->build.version);
+    fpeg_get_text(&b, info->build.git, sizeof info->build.git,
+                  sizeof info->build.git);
+    fpeg_get_text(&b, info->build.flags, sizeof info->build.flags,
+                  sizeof info->build.flags);
+    fpeg_get_text(&b, info->build.defaults_sha256, 64,
+                  sizeof info->build.defaults_sha256);
     fpeg_get_text(&b, info->start_time, FPEG_JOURNAL_TIME_LEN,
                   sizeof info->start_time);
     uint32_t note_len = fpeg_get_u32(&b);

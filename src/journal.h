@@ -16,10 +16,21 @@
 
 #include "fpeg/engine.h"
 
-#define FPEG_JOURNAL_VERSION 2 /* 2: integrator in FPEG_INTEGRATOR_LIST order  \
-                                */
+/* 2: integrator in FPEG_INTEGRATOR_LIST order; 3: the build's identity */
+#define FPEG_JOURNAL_VERSION 3
 #define FPEG_JOURNAL_TIME_LEN 32 /* "2024-05-01T12:00:00Z" and the NUL */
 #define FPEG_JOURNAL_NOTE_MAX 4096
+#define FPEG_JOURNAL_BUILD_FLAGS_LEN 192
+
+/* The build that wrote a journal: results of two builds are not mixed
+ * (issue 14: a build that only changed a default took over another's
+ * journal).  fpeg_journal_build fills it for this build. */
+typedef struct {
+    char version[32];                             /* fpeg_version() */
+    char git[64];                                 /* fpeg_git_describe() */
+    char flags[FPEG_JOURNAL_BUILD_FLAGS_LEN];     /* compiler, numerics flags */
+    char defaults_sha256[65]; /* every parameter and integrator default */
+} fpeg_journal_build;
 
 /* What a journal was written for. */
 typedef struct {
@@ -28,6 +39,7 @@ typedef struct {
     uint64_t ncases;
     int model; /* fpeg_model */
     fpeg_integrator integ;
+    fpeg_journal_build build;
     char start_time[FPEG_JOURNAL_TIME_LEN]; /* ISO 8601 UTC of the first run */
     char note[FPEG_JOURNAL_NOTE_MAX];       /* the caller's text (history) */
 } fpeg_journal_info;
@@ -64,6 +76,18 @@ int fpeg_journal_append(fpeg_journal *j, const size_t *index,
 void fpeg_journal_close(fpeg_journal *j);
 /* Removes path and syncs its directory.  A missing file is not an error. */
 int fpeg_journal_remove(const char *path, char *err, size_t errlen);
+
+/* This build's identity: version, git describe, the compiler and the
+ * predefined macros that change floating-point results (optimisation,
+ * fast-math, FMA and vector ISA), and the sha256 of every default of
+ * FPEG_PARAM_LIST and fpeg_integrator_default as text. */
+void fpeg_journal_build_this(fpeg_journal_build *b);
+/* 0 when a and b are the same build; otherwise 1 with the fields that
+ * differ named in what ("defaults" / "build flags" / ...; what may be
+ * NULL). */
+int fpeg_journal_build_differs(const fpeg_journal_build *a,
+                               const fpeg_journal_build *b, char *what,
+                               size_t whatlen);
 
 /* Size in bytes of one record on disk. */
 size_t fpeg_journal_record_size(void);

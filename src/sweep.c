@@ -129,6 +129,7 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
     in->ncases = (uint64_t)n;
     in->model = (int)spec->model;
     in->integ = spec->integ;
+    fpeg_journal_build_this(&in->build);
     return w;
 oom:
     fpeg_sweep_destroy(w);
@@ -234,6 +235,14 @@ static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
                                fpeg_model_str((fpeg_model)j->model),
                                (unsigned long long)w->info.ncases,
                                fpeg_model_str(s->model));
+    char what[1024];
+    if (fpeg_journal_build_differs(&j->build, &w->info.build, what,
+                                   sizeof what))
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EINVAL,
+                               "journal '%s' was written by another build of "
+                               "fpeg (%s), whose results cannot be mixed with "
+                               "this one's",
+                               jp, what);
     const fpeg_integrator *a = &j->integ, *b = &w->info.integ;
     int same = 1;
 #define FPEG_X(type, field)                                                    \
