@@ -15,6 +15,7 @@
 #undef rename
 
 #include <errno.h>
+#include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -26,6 +27,7 @@ static const char *const fpeg_fault_names[FPEG_FAULT_KINDS] = {
 
 static atomic_long fpeg_fault_calls[FPEG_FAULT_KINDS];
 static long fpeg_fault_at[FPEG_FAULT_KINDS]; /* 0: never */
+static long fpeg_fault_term_at;              /* "term:N"; 0: never */
 static atomic_int fpeg_fault_state;          /* 0 unread, 1 reading, 2 read */
 
 static void fpeg_fault_report(void)
@@ -57,6 +59,8 @@ static void fpeg_fault_init(void)
                 strncmp(env, fpeg_fault_names[k], len) == 0 &&
                 env[len] == ':')
                 fpeg_fault_at[k] = strtol(env + len + 1, NULL, 10);
+        if (len == 4 && strncmp(env, "term", 4) == 0 && env[len] == ':')
+            fpeg_fault_term_at = strtol(env + len + 1, NULL, 10);
         env = strchr(env, ',');
         if (env)
             env++;
@@ -71,6 +75,8 @@ int fpeg_fault_hit(fpeg_fault_kind k)
     long n;
     fpeg_fault_init();
     n = atomic_fetch_add(&fpeg_fault_calls[k], 1) + 1;
+    if (k == FPEG_FAULT_HDF5 && n == fpeg_fault_term_at)
+        raise(SIGTERM); /* as if a signal came during the final write */
     return fpeg_fault_at[k] > 0 && n >= fpeg_fault_at[k];
 }
 

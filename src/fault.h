@@ -10,6 +10,8 @@
  *   rename   rename gives -1 with EIO
  *   hdf5     fpeg's HDF5 file creation and dataset writes (fpeg_fault_hdf5()
  *            at those calls) fail
+ * and "term:N" raises SIGTERM at the Nth HDF5 call (a signal during the
+ * final write) without failing it.
  * Several may be given, separated by commas ("write:3,fsync:1").  With
  * FPEG_FAULT_REPORT set, the number of calls of each kind is printed to
  * stderr at exit ("fpeg-fault: malloc 123 write 45 ..."), so a test can loop

@@ -295,3 +295,60 @@ done:
     free(tmp);
     return rc;
 }
+
+int fpeg_h5_read_root_attr(const char *path, const char *name, char *buf,
+                           size_t len, char *err, size_t errlen)
+{
+    fpeg_h5u u;
+    hid_t f = -1, a = -1, t = -1, mt = -1;
+    int rc = -1;
+    fpeg_h5u_begin(&u, path, err, errlen);
+    if (len == 0) {
+        fpeg_h5u_failf(&u, "no room for attribute '%s'", name);
+        goto done;
+    }
+    buf[0] = '\0';
+    f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0) {
+        fpeg_h5u_fail(&u, "H5Fopen", NULL);
+        goto done;
+    }
+    a = H5Aopen(f, name, H5P_DEFAULT);
+    if (a < 0) {
+        fpeg_h5u_fail(&u, "H5Aopen", name);
+        goto done;
+    }
+    t = H5Aget_type(a);
+    if (t < 0 || H5Tget_class(t) != H5T_STRING || H5Tis_variable_str(t) != 0) {
+        fpeg_h5u_failf(&u, "attribute '%s' is not a fixed-length string",
+                       name);
+        goto done;
+    }
+    size_t n = H5Tget_size(t);
+    char *tmp = malloc(n + 1);
+    if (!tmp) {
+        fpeg_h5u_failf(&u, "out of memory");
+        goto done;
+    }
+    mt = H5Tcopy(t);
+    if (mt < 0 || H5Aread(a, mt, tmp) < 0) {
+        fpeg_h5u_fail(&u, "H5Aread", name);
+        free(tmp);
+        goto done;
+    }
+    tmp[n] = '\0';
+    snprintf(buf, len, "%s", tmp);
+    free(tmp);
+    rc = 0;
+done:
+    if (mt >= 0)
+        H5Tclose(mt);
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    if (f >= 0)
+        H5Fclose(f);
+    fpeg_h5u_end(&u);
+    return rc;
+}

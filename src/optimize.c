@@ -781,7 +781,10 @@ static int fpeg_opt_should_stop(fpeg_opt_run *R)
         R->stop_budget = 1;
         return 1;
     }
-    if (isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
+    /* max_time: never before the first evaluation, so a search always
+     * reports what it finished (however loaded the machine). */
+    if (R->evals > 0 && isfinite(P->deadline) &&
+        fpeg_opt_now() >= P->deadline) {
         R->stop_time = 1;
         return 1;
     }
@@ -957,7 +960,8 @@ static int fpeg_opt_sobol(size_t n, int d, uint64_t seed, double *u)
 }
 
 /* Runs the points u (n x d) in batches into the log as start -1.  Stops
- * early (between batches) on an interrupt or the deadline. */
+ * early (between batches) on an interrupt or, after the first batch, the
+ * deadline. */
 static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
                            int threads, fpeg_opt_evals *log,
                            int *stop_interrupt, int *stop_time)
@@ -978,7 +982,8 @@ static int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
             *stop_interrupt = 1;
             break;
         }
-        if (isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
+        /* max_time: checked after the first batch, which always runs */
+        if (i0 > 0 && isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
             *stop_time = 1;
             break;
         }

@@ -247,17 +247,23 @@ def stops():
     except ValueError:
         check(False, "SIGINT: no JSON: %r" % so)
 
-    # max_time: the wall-clock limit ends an auto run in its global sample
+    # max_time: the wall-clock limit ends an auto run in its global sample.
+    # It is checked after the first batch, which always completes: a limit
+    # of 1 ns has passed by then on any machine, so the run stops after
+    # exactly one batch whatever the machine's speed or load (issue 14: a
+    # 0.5 s limit once ended a loaded run before any evaluation).
     timed = write("timed.yaml", (SMALL % ("3 mm", "auto", 10000000)).replace(
-        "starts: 3", "starts: 3\n  max_time: 0.5 s"))
-    t0 = time.time()
+        "starts: 3", "starts: 3\n  max_time: 1e-9 s"))
     p = fpeg(timed, "-o", "timed.h5", "--force", "--json")
-    check(time.time() - t0 < 20, "max_time: took %.1f s" % (time.time() - t0))
     check(p.returncode == 0, "max_time: exit %d %s" % (p.returncode, p.stderr))
     if p.returncode == 0:
         d = json.loads(p.stdout)
         check(d["stop_reason"] == "max_time" and d["feasible"], "max_time: %r" % d["stop_reason"])
+        check(0 < d["evaluations"] <= 2048,
+              "max_time: one batch of the sample, got %r" % d["evaluations"])
         check("max_time" in p.stderr, "max_time: stderr %r" % p.stderr)
+        with h5py.File(os.path.join(TMP, "timed.h5")) as f:
+            check(len(f["objective"]) == d["evaluations"], "max_time: file")
 
 
 def main():

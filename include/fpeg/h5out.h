@@ -62,12 +62,20 @@ typedef struct {
  * the product of the axis lengths, C order).  An output whose name equals an
  * axis or varied parameter (a sweep over dp_comb or q_comb) is not written
  * again: the coordinate holds it.  Data go out in slabs of at most 1 MiB, so
- * no second copy of the results is made.  meta may be NULL.
+ * no second copy of the results is made; the (compressed) file is built in
+ * memory and written with write/fsync/rename, so a full disk or an I/O error
+ * is a message, never a crash inside HDF5.  meta may be NULL.
  * Returns 0, or -1 with a message naming the file and the failing call in err
  * (errlen bytes; err may be NULL). */
 int fpeg_h5_write_sweep(const char *path, const fpeg_h5_layout *lay,
                         const fpeg_result *results, const fpeg_h5_meta *meta,
                         char *err, size_t errlen);
+
+/* Reads the root string attribute `name` of an fpeg file into buf (len
+ * bytes, NUL-terminated, cut to fit).  Returns 0, or -1 with a message when
+ * path is not an HDF5 file or has no such attribute. */
+int fpeg_h5_read_root_attr(const char *path, const char *name, char *buf,
+                           size_t len, char *err, size_t errlen);
 
 #ifdef __cplusplus
 }

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fpeg/h5out.h"
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
 
@@ -65,7 +66,12 @@ static void sweep_usage(FILE *f)
         "the\n"
         "HDF5 file is written only when all cases are done.  SIGINT or "
         "SIGTERM\n"
-        "stops after the slab in flight; --resume then runs the rest.\n"
+        "stops after the slab in flight; --resume then runs the rest.  A "
+        "signal\n"
+        "during the final write lets it finish (exit 0).  --resume when OUT.h5 "
+        "of\n"
+        "this spec exists and the journal is gone says it is complete (exit "
+        "0).\n"
         "\n"
         "Exit status: 0 when the sweep was written (cases with statuses other\n"
         "than ok are results), 1 on a failure, 2 for invalid input, 130 or "
@@ -355,9 +361,23 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     if (o->resume && have_journal) {
         resume = 1;
     } else if (o->resume && have_out) {
+        /* A finished run: the output appears only when complete, and then
+         * the journal is gone.  Exit 0 when it is this spec's output, so a
+         * "resume until done" loop ends. */
+        char sha[80], why[512];
+        if (fpeg_h5_read_root_attr(out, "spec_sha256", sha, sizeof sha, why,
+                                   sizeof why) == 0 &&
+            strcmp(sha, s->sha256) == 0) {
+            fprintf(stderr,
+                    "fpeg: sweep: '%s' is complete; nothing to resume\n",
+                    out);
+            fpeg_sweep_destroy(w);
+            return FPEG_EXIT_OK;
+        }
         fprintf(stderr,
-                "fpeg: sweep: --resume: '%s' exists and there is no journal "
-                "'%s' to resume; use --force to overwrite it\n",
+                "fpeg: sweep: --resume: '%s' exists but is not the output of "
+                "this spec, and there is no journal '%s' to resume; use "
+                "--force to overwrite it\n",
                 out, jpath);
         fpeg_sweep_destroy(w);
         return FPEG_EXIT_USAGE;
@@ -479,6 +499,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
             fprintf(stderr, "fpeg: sweep: %s\n", err);
             status = FPEG_EXIT_FAIL;
         } else {
+            /* A signal during the final write does not stop it: every case
+             * is done, so the file is completed and the exit status is 0. */
+            if (fpeg_sweep_signal && !o->quiet)
+                fprintf(stderr,
+                        "fpeg: sweep: %s arrived while writing '%s'; "
+                        "the file is complete\n",
+                        fpeg_sweep_signal == SIGTERM ? "SIGTERM" : "SIGINT",
+                        out);
             char counts[512], el[32];
             status_summary(fpeg_sweep_results(w), n, counts, sizeof counts);
             fmt_duration(now_s() - pr.t0, el, sizeof el);
