@@ -409,6 +409,9 @@ fpeg_journal *fpeg_journal_create(const char *path,
         fsync(j->fd) != 0 || fpeg_fsync_dir(path) != 0) {
         fpeg_journal_fail(err, errlen, r, "cannot write journal '%s': %s", path,
                           strerror(errno));
+        /* Ours (locked, truncated): a header cut short would only make the
+         * next --resume refuse it. */
+        unlink(path);
         goto fail;
     }
     j->end = j->read_pos = n;
