@@ -115,7 +115,7 @@ def data(path):
 
 
 def leftovers(d, out):
-    return [n for n in os.listdir(d) if n.startswith(out) and n.endswith(".tmp")]
+    return [n for n in os.listdir(d) if n.startswith(out) and ".tmp" in n]
 
 
 def judge(what, p, d, out, ref, kind):

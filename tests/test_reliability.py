@@ -71,7 +71,7 @@ def data(path):
 
 
 def leftovers(d):
-    return sorted(n for n in os.listdir(d) if n.endswith(".tmp"))
+    return sorted(n for n in os.listdir(d) if ".tmp" in n)
 
 
 SMALL = """model: otto
