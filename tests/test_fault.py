@@ -23,25 +23,15 @@ import subprocess
 import sys
 import tempfile
 
-import h5py
-import numpy as np
+from fpeg_testlib import Checks, h5_content as data, tmp_files
 
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_fault_")
 KINDS = ("malloc", "write", "fsync", "rename", "hdf5")
 # Root attributes that differ between two runs of the same spec.
-VOLATILE = {"history", "start_time", "end_time", "threads", "title"}
-
-failures = 0
+check = Checks()
 runs = 0
-
-
-def check(cond, msg):
-    global failures
-    if not cond:
-        failures += 1
-        print("FAILED:", msg)
 
 
 SWEEP = """model: otto
@@ -100,24 +90,6 @@ def sample(total, k=12):
     return sorted(set(range(1, k + 1)) | spread | {total})
 
 
-def data(path):
-    """Every dataset's bytes and every lasting root attribute."""
-    out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
-                out[name] = obj[()].tobytes()
-        f.visititems(visit)
-        for k, v in f.attrs.items():
-            if k not in VOLATILE:
-                out["@" + k] = v.tobytes() if isinstance(v, np.ndarray) else v
-    return out
-
-
-def leftovers(d, out):
-    return [n for n in os.listdir(d) if n.startswith(out) and ".tmp" in n]
-
-
 def judge(what, p, d, out, ref, kind):
     """The checks every faulted run must pass; returns the exit status."""
     rc = p.returncode
@@ -132,7 +104,7 @@ def judge(what, p, d, out, ref, kind):
     path = os.path.join(d, out)
     if os.path.exists(path):
         check(data(path) == ref, "OUT only when complete: " + tag)
-    check(not leftovers(d, out), "no tmp left: %s %r" % (tag, leftovers(d, out)))
+    check(not tmp_files(d, out), "no tmp left: %s %r" % (tag, tmp_files(d, out)))
     return rc
 
 
@@ -228,8 +200,8 @@ def main():
     ref, args = sweep_cases()
     resume_cases(ref, args)
     optimizer_cases()
-    print("test_fault: %d runs, %d failed checks" % (runs, failures))
-    return 1 if failures else 0
+    print("test_fault: %d runs, %d failed checks" % (runs, check.failed))
+    return 1 if check.failed else 0
 
 
 if __name__ == "__main__":

@@ -26,19 +26,12 @@ import tempfile
 
 import h5py
 
+from fpeg_testlib import Checks, h5_content as data, tmp_files as leftovers
+
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_rel_")
-VOLATILE = {"history", "start_time", "end_time", "threads", "title"}
-
-failures = 0
-
-
-def check(cond, msg):
-    global failures
-    if not cond:
-        failures += 1
-        print("FAILED:", msg)
+check = Checks()
 
 
 def fpeg(*args, cwd=None, binary=None, env=None, timeout=120):
@@ -55,23 +48,6 @@ def write(name, text, d=None):
     with open(path, "w", newline="") as f:
         f.write(text)
     return path
-
-
-def data(path):
-    out = {}
-    with h5py.File(path, "r") as f:
-        def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
-                out[name] = obj[()].tobytes()
-        f.visititems(visit)
-        for k, v in f.attrs.items():
-            if k not in VOLATILE:
-                out["@" + k] = bytes(v) if hasattr(v, "tobytes") else v
-    return out
-
-
-def leftovers(d):
-    return sorted(n for n in os.listdir(d) if ".tmp" in n)
 
 
 SMALL = """model: otto
@@ -376,8 +352,8 @@ def main():
     build_check()
     full_disk()
     read_only()
-    print("test_reliability: %d failed checks" % failures)
-    return 1 if failures else 0
+    print("test_reliability: %d failed checks" % check.failed)
+    return 1 if check.failed else 0
 
 
 if __name__ == "__main__":

@@ -1,0 +1,41 @@
+"""Helpers shared by the Python tests of issue 14 (test_fault.py,
+test_reliability.py, test_determinism.py); not a test itself."""
+import os
+
+import h5py
+import numpy as np
+
+# Root attributes that differ between two runs of the same spec.
+VOLATILE = {"history", "start_time", "end_time", "threads", "title"}
+
+
+class Checks:
+    """check(cond, msg) prints a failure and counts it."""
+
+    def __init__(self):
+        self.failed = 0
+
+    def __call__(self, cond, msg):
+        if not cond:
+            self.failed += 1
+            print("FAILED:", msg)
+
+
+def h5_content(path):
+    """Every dataset's bytes and every lasting root attribute of a file, to
+    compare two outputs bit for bit."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                out[name] = obj[()].tobytes()
+        f.visititems(visit)
+        for k, v in f.attrs.items():
+            if k not in VOLATILE:
+                out["@" + k] = v.tobytes() if isinstance(v, np.ndarray) else v
+    return out
+
+
+def tmp_files(d, prefix=""):
+    """Temporary files left in d ("<OUT>.tmp" or "<OUT>.tmp.<pid>.<n>")."""
+    return sorted(n for n in os.listdir(d) if n.startswith(prefix) and ".tmp" in n)
