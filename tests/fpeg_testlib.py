@@ -5,6 +5,22 @@ import os
 import h5py
 import numpy as np
 
+# A small optimizer run (2 variables, one constraint, 60 evaluations).
+OPT_SPEC = """model: otto
+parameters: {eta_comb: 0.5}
+optimize:
+  maximize: power
+  variables:
+    load:   {from: 100, to: 1000}
+    stroke: {from: 20 mm, to: 40 mm}
+  constraints:
+    gap: {min: 1 mm}
+  algorithm: auto
+  starts: 2
+  max_evals: 60
+  seed: 3
+"""
+
 # Root attributes that differ between two runs of the same spec.
 VOLATILE = {"history", "start_time", "end_time", "threads", "title"}
 

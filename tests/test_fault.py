@@ -23,7 +23,7 @@ import subprocess
 import sys
 import tempfile
 
-from fpeg_testlib import Checks, h5_content as data, tmp_files
+from fpeg_testlib import OPT_SPEC, Checks, h5_content as data, tmp_files
 
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
@@ -41,20 +41,7 @@ axes:
   mass:   {values: [4 kg, 5 kg, 6 kg]}
 """
 
-OPT = """model: otto
-parameters: {eta_comb: 0.5}
-optimize:
-  maximize: power
-  variables:
-    load:   {from: 100, to: 1000}
-    stroke: {from: 20 mm, to: 40 mm}
-  constraints:
-    gap: {min: 1 mm}
-  algorithm: auto
-  starts: 2
-  max_evals: 60
-  seed: 3
-"""
+OPT = OPT_SPEC
 
 
 def run(binary, args, cwd, fault=None, report=False):

@@ -26,7 +26,7 @@ import tempfile
 
 import h5py
 
-from fpeg_testlib import Checks, h5_content as data, tmp_files as leftovers
+from fpeg_testlib import OPT_SPEC, Checks, h5_content as data, tmp_files as leftovers
 
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
@@ -56,15 +56,7 @@ axes:
   load:   {values: [200, 395, 600]}
 """
 
-OPT = """model: otto
-parameters: {eta_comb: 0.5}
-optimize:
-  maximize: power
-  variables:
-    load:   {from: 100, to: 1000}
-    stroke: {from: 20 mm, to: 40 mm}
-  max_evals: 40
-"""
+OPT = OPT_SPEC
 
 
 def options():
