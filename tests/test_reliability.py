@@ -179,6 +179,13 @@ def completed_and_signals():
           "SIGTERM in the final write: the file is complete")
     check(sorted(os.listdir(d)) == ["other.yaml", "s.h5", "s.yaml"],
           "SIGTERM in the final write: nothing left: %r" % os.listdir(d))
+    # The same for fpeg optimize: the file is written, exit 0, no tmp left.
+    write("o.yaml", OPT, d)
+    p = fpeg("optimize", "o.yaml", "-o", "o.h5", cwd=d, binary=FAULT,
+             env={"FPEG_FAULT": "term:2"})
+    check(p.returncode == 0 and os.path.exists(os.path.join(d, "o.h5")) and
+          not leftovers(d), "optimize, SIGTERM in the final write: exit %d %r %r" %
+          (p.returncode, p.stderr[-200:], os.listdir(d)))
 
 
 def fnv1a(b):

@@ -422,9 +422,11 @@ int fpeg_cli_optimize(int argc, char **argv)
     sigaction(SIGINT, &sa, &old_int);
     sigaction(SIGTERM, &sa, &old_term);
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
+    /* The handlers stay through the file's write: a signal then lets it
+     * finish (no temporary file is left), a second one kills. */
     if (rc != FPEG_OPT_OK) {
+        sigaction(SIGINT, &old_int, NULL);
+        sigaction(SIGTERM, &old_term, NULL);
         fprintf(stderr, "%s\n", err);
         free(out);
         fpeg_spec_destroy(s);
@@ -502,6 +504,8 @@ int fpeg_cli_optimize(int argc, char **argv)
     }
     if (r->stop == FPEG_OPT_STOP_INTERRUPTED && fpeg_optimize_signal)
         status = fpeg_optimize_signal == SIGTERM ? 143 : 130;
+    sigaction(SIGINT, &old_int, NULL);
+    sigaction(SIGTERM, &old_term, NULL);
     fpeg_opt_result_destroy(r);
     free(out);
     fpeg_spec_destroy(s);
