@@ -7,6 +7,7 @@
 #include "journal.h"
 
 #include "fail.h"
+#include "fpeg/buildinfo.h"
 #include "fpeg/params.h"
 #include "sha256.h"
 #include <errno.h>
@@ -195,7 +196,9 @@ void fpeg_journal_build_this(fpeg_journal_build *b)
     memset(b, 0, sizeof *b);
     snprintf(b->version, sizeof b->version, "%s", fpeg_version());
     snprintf(b->git, sizeof b->git, "%s", fpeg_git_describe());
-    snprintf(b->flags, sizeof b->flags, "%s", fpeg_journal_flags);
+    /* The engine variant this CPU dispatches to computes the results too. */
+    snprintf(b->flags, sizeof b->flags, "%s; engine %s", fpeg_journal_flags,
+             fpeg_cpu_isa());
     fpeg_params_default(&p);
     fpeg_integrator_default(&in);
     fpeg_sha256_init(&c);

@@ -79,7 +79,8 @@ int fpeg_journal_remove(const char *path, char *err, size_t errlen);
 
 /* This build's identity: version, git describe, the compiler and the
  * predefined macros that change floating-point results (optimisation,
- * fast-math, FMA and vector ISA), and the sha256 of every default of
+ * fast-math, FMA and vector ISA) with the engine variant this CPU runs
+ * (fpeg_cpu_isa), and the sha256 of every default of
  * FPEG_PARAM_LIST and fpeg_integrator_default as text. */
 void fpeg_journal_build_this(fpeg_journal_build *b);
 /* 0 when a and b are the same build; otherwise 1 with the fields that

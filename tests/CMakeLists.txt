@@ -14,19 +14,20 @@ target_link_libraries(fpeg_testutil PUBLIC fpeg_lib)
 
 # fpeg_fault: the fpeg command with the fault-injection hooks (src/fault.h)
 # compiled in, for tests/test_fault.py; the shipped fpeg has none.
-add_executable(fpeg_fault ${FPEG_LIB_SOURCES} ${FPEG_CLI_SOURCES})
+list(TRANSFORM FPEG_LIB_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/
+     OUTPUT_VARIABLE FPEG_FAULT_SOURCES)
+add_executable(fpeg_fault ${FPEG_FAULT_SOURCES} ${FPEG_CLI_SOURCES})
 target_include_directories(fpeg_fault PRIVATE ${CMAKE_SOURCE_DIR}/include
                            ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(fpeg_fault PRIVATE
-  $<TARGET_PROPERTY:fpeg_lib,COMPILE_DEFINITIONS>)
+  $<TARGET_PROPERTY:fpeg_obj,COMPILE_DEFINITIONS>)
 target_compile_options(fpeg_fault PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT}
                        ${FPEG_FAULT_FLAGS})
-target_link_libraries(fpeg_fault PRIVATE
-  $<TARGET_PROPERTY:fpeg_lib,LINK_LIBRARIES>)
+target_link_libraries(fpeg_fault PRIVATE ${FPEG_LIB_DEPS})
 
 function(fpeg_test_env name)
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_FAULT_BIN=$<TARGET_FILE:fpeg_fault>;FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
+    "FPEG_BIN=$<TARGET_FILE:fpeg>;FPEG_FAULT_BIN=$<TARGET_FILE:fpeg_fault>;FPEG_BUILD_DIR=${CMAKE_BINARY_DIR};FPEG_SOURCE_DIR=${CMAKE_SOURCE_DIR};FPEG_PYTHON=${FPEG_PYTHON};FPEG_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp_${name}"
     TIMEOUT 600)
 endfunction()
 
