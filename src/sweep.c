@@ -365,8 +365,12 @@ int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
     }
     if (m == 0)
         return 0;
-    fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab, m,
-                   threads);
+    /* Nothing journaled when the lanes cannot be had: a resume runs these
+     * again (test_fault.py found them journaled as invalid). */
+    if (fpeg_run_batch(w->spec->model, &w->spec->integ, w->params, w->slab, m,
+                       threads) != 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_SWEEP_EFAIL,
+                               "out of memory running a slab of %zu cases", m);
     int rc = fpeg_journal_append(w->journal, w->idx, w->slab, m, err, errlen);
     if (rc != 0)
         return fpeg_sweep_journal_rc(rc);
