@@ -26,6 +26,7 @@ void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen)
     u->err = err;
     u->errlen = err ? errlen : 0;
     u->failed = 0;
+    u->code = FPEG_OK;
     u->saved_fn = NULL;
     u->saved_data = NULL;
     if (u->errlen > 0)
@@ -62,31 +63,33 @@ int fpeg_h5u_fail(fpeg_h5u *u, const char *call, const char *object)
 {
     fpeg_h5u_detail d;
     if (u->failed)
-        return -1;
+        return FPEG_EIO;
     u->failed = 1;
+    u->code = FPEG_EIO;
     d.text[0] = '\0';
     d.found = 0;
     H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, fpeg_h5u_walk, &d);
     if (u->errlen == 0)
-        return -1;
+        return FPEG_EIO;
     if (object)
         snprintf(u->err, u->errlen, "%s: %s '%s' failed%s%s", u->file, call,
                  object, d.found ? ": " : "", d.text);
     else
         snprintf(u->err, u->errlen, "%s: %s failed%s%s", u->file, call,
                  d.found ? ": " : "", d.text);
-    return -1;
+    return FPEG_EIO;
 }
 
-int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
+int fpeg_h5u_failf(fpeg_h5u *u, int code, const char *fmt, ...)
 {
     va_list ap;
     size_t n;
     if (u->failed)
-        return -1;
+        return code;
     u->failed = 1;
+    u->code = code;
     if (u->errlen == 0)
-        return -1;
+        return code;
     snprintf(u->err, u->errlen, "%s: ", u->file);
     n = strlen(u->err);
     if (n < u->errlen) {
@@ -94,37 +97,38 @@ int fpeg_h5u_failf(fpeg_h5u *u, const char *fmt, ...)
         vsnprintf(u->err + n, u->errlen - n, fmt, ap);
         va_end(ap);
     }
-    return -1;
+    return code;
 }
 
-char *fpeg_h5u_tmp_path(fpeg_h5u *u, const char *path)
+/* A failure of the file-I/O module: its message is already in err. */
+static int fpeg_h5u_fileio_failed(fpeg_h5u *u, int code)
 {
-    size_t n = strlen(path);
-    char *tmp = malloc(n + 5);
-    if (!tmp) {
-        fpeg_h5u_failf(u, "out of memory");
-        return NULL;
+    if (!u->failed) {
+        u->failed = 1;
+        u->code = code;
     }
-    memcpy(tmp, path, n);
-    memcpy(tmp + n, ".tmp", 5);
-    return tmp;
+    return code;
 }
 
 /* The file is built in memory (HDF5's core driver, no backing store) and
- * written out by fpeg_h5u_commit with plain write/fsync/rename.  HDF5 1.10
+ * written out by fpeg_h5u_commit through the file-I/O module.  HDF5 1.10
  * never sees a failing write: when a write of its own driver fails (a full
  * disk), H5Dclose/H5Fclose fail after freeing the object but leave its id
  * registered, and the library's atexit shutdown (H5_term_library ->
  * H5F__close_cb) then dereferences freed memory: the exit-139 crash of
- * issue 14.  The price is the compressed file held in memory twice while it
- * is written (the image and its copy). */
+ * issue 14.  The price is the compressed file held in memory while it is
+ * built.  HDF5 never opens the temporary file by its name either. */
 #define FPEG_H5U_CORE_INCREMENT ((size_t)4 << 20)
 
-hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
+hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
 {
     hid_t fcpl, fapl, file;
-    int fd;
     const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
+    /* The temporary file first, so an unwritable place is reported before
+     * the file is built; commit fills it. */
+    int rc = fpeg_fileio_tmp_open(t, path, u->err, u->errlen);
+    if (rc != FPEG_OK)
+        return fpeg_h5u_fileio_failed(u, rc);
     fcpl = H5Pcreate(H5P_FILE_CREATE);
     fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fcpl < 0 || fapl < 0 || H5Pset_link_creation_order(fcpl, order) < 0 ||
@@ -138,75 +142,21 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, const char *tmp)
             H5Pclose(fcpl);
         if (fapl >= 0)
             H5Pclose(fapl);
+        fpeg_fileio_tmp_discard(t);
         return -1;
     }
-    /* tmp is created now, so an unwritable place is reported before the
-     * file is built; commit fills it. */
-    fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd < 0 || close(fd) != 0) {
-        fpeg_h5u_failf(u, "cannot create '%s': %s", tmp, strerror(errno));
-        file = -1;
-    } else {
-        file = fpeg_fault_hdf5() ? -1
-                                 : H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, fapl);
-        if (file < 0) {
-            fpeg_h5u_fail(u, "H5Fcreate", tmp);
-            remove(tmp);
-        }
-    }
+    /* In memory under the temporary name (no backing store: not opened). */
+    file = fpeg_fault_hdf5() ? -1 : H5Fcreate(t->tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    if (file < 0)
+        fpeg_h5u_fail(u, "H5Fcreate", t->tmp);
     H5Pclose(fcpl);
     H5Pclose(fapl);
+    if (file < 0)
+        fpeg_fileio_tmp_discard(t);
     return file;
 }
 
-/* Writes n bytes to tmp (made by fpeg_h5u_create), syncs it, renames it over path and syncs the
- * directory; on failure removes tmp and nothing at path changes. */
-static int fpeg_h5u_write_atomic(fpeg_h5u *u, const char *tmp,
-                                 const char *path, const unsigned char *buf,
-                                 size_t n)
-{
-    int fd = open(tmp, O_WRONLY | O_TRUNC | O_CLOEXEC);
-    size_t done = 0;
-    if (fd < 0) {
-        fpeg_h5u_failf(u, "cannot open '%s': %s", tmp, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    while (done < n) {
-        ssize_t w = write(fd, buf + done, n - done);
-        if (w < 0 && errno == EINTR)
-            continue;
-        if (w <= 0) {
-            fpeg_h5u_failf(u, "cannot write '%s': %s", tmp,
-                           w < 0 ? strerror(errno) : "no progress");
-            close(fd);
-            remove(tmp);
-            return -1;
-        }
-        done += (size_t)w;
-    }
-    /* The data must be on disk before the name points at them. */
-    if (fsync(fd) != 0) {
-        fpeg_h5u_failf(u, "cannot sync '%s': %s", tmp, strerror(errno));
-        close(fd);
-        remove(tmp);
-        return -1;
-    }
-    if (close(fd) != 0) {
-        fpeg_h5u_failf(u, "cannot close '%s': %s", tmp, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    if (rename(tmp, path) != 0) {
-        fpeg_h5u_failf(u, "cannot rename '%s' to '%s': %s", tmp, path,
-                       strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    return 0;
-}
-
-int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
+int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
 {
     ssize_t size;
     void *handle = NULL;
@@ -218,32 +168,39 @@ int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, const char *tmp, const char *path)
      * flags of a version-2 superblock in it without updating the checksum,
      * so the copy cannot be opened. */
     if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
-        fpeg_h5u_fail(u, "H5Fflush", tmp);
-        fpeg_h5u_discard(file, tmp);
-        return -1;
+        rc = fpeg_h5u_fail(u, "H5Fflush", t->tmp);
+        fpeg_h5u_discard(file, t);
+        return rc;
     }
     size = H5Fget_file_image(file, NULL, 0);
     if (size <= 0 || H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 ||
         !handle || !*(unsigned char **)handle) {
-        fpeg_h5u_fail(u, "H5Fget_file_image/H5Fget_vfd_handle", tmp);
-        fpeg_h5u_discard(file, tmp);
-        return -1;
+        rc = fpeg_h5u_fail(u, "H5Fget_file_image/H5Fget_vfd_handle", t->tmp);
+        fpeg_h5u_discard(file, t);
+        return rc;
     }
-    rc = fpeg_h5u_write_atomic(u, tmp, path, *(unsigned char **)handle,
-                               (size_t)size);
-    if (H5Fclose(file) < 0 && rc == 0) { /* in memory: nothing to write */
-        remove(path);
-        rc = fpeg_h5u_fail(u, "H5Fclose", tmp);
+    if (fpeg_fileio_pwrite_all(t->fd, *(unsigned char **)handle,
+                               (size_t)size, 0) != 0) {
+        rc = fpeg_h5u_failf(u, FPEG_EIO, "cannot write '%s': %s", t->tmp,
+                            strerror(errno));
+        fpeg_h5u_discard(file, t);
+        return rc;
     }
-    return rc;
+    if (H5Fclose(file) < 0) { /* in memory: nothing to write */
+        rc = fpeg_h5u_fail(u, "H5Fclose", t->tmp);
+        fpeg_fileio_tmp_discard(t);
+        return rc;
+    }
+    /* The data must be on disk before the name points at them. */
+    rc = fpeg_fileio_tmp_commit(t, u->err, u->errlen);
+    return rc ? fpeg_h5u_fileio_failed(u, rc) : FPEG_OK;
 }
 
-void fpeg_h5u_discard(hid_t file, const char *tmp)
+void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t)
 {
     if (file >= 0)
         H5Fclose(file); /* in memory: nothing to write, cannot fail so */
-    if (tmp)
-        remove(tmp);
+    fpeg_fileio_tmp_discard(t);
 }
 
 int fpeg_h5u_attr_str(fpeg_h5u *u, hid_t obj, const char *name,
@@ -366,7 +323,7 @@ int fpeg_h5u_provenance(fpeg_h5u *u, hid_t f, const fpeg_h5_meta *m,
 #define FPEG_X(field, meaning) rc |= fpeg_h5u_attr_str(u, f, #field, bi.field);
     FPEG_BUILDINFO_LIST(FPEG_X)
 #undef FPEG_X
-    return rc ? -1 : 0;
+    return rc ? FPEG_EIO : 0;
 }
 
 int fpeg_h5u_attr_integrator(fpeg_h5u *u, hid_t obj, const fpeg_integrator *in)
@@ -389,7 +346,8 @@ int fpeg_h5u_attr_array(fpeg_h5u *u, hid_t obj, const char *name,
     hsize_t dim = n;
     hid_t space;
     if (n == 0)
-        return fpeg_h5u_failf(u, "attribute '%s' has no values", name);
+        return fpeg_h5u_failf(u, FPEG_EINVAL, "attribute '%s' has no values",
+                              name);
     space = H5Screate_simple(1, &dim, NULL);
     if (space < 0)
         return fpeg_h5u_fail(u, "H5Screate_simple", name);
@@ -434,8 +392,9 @@ hid_t fpeg_h5u_dataset(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
     int k, empty = 0;
     size_t elsize;
     if (rank < 1 || rank > H5S_MAX_RANK) {
-        fpeg_h5u_failf(u, "dataset '%s': rank %d out of range 1..%d", name,
-                       rank, H5S_MAX_RANK);
+        fpeg_h5u_failf(u, FPEG_EINVAL,
+                       "dataset '%s': rank %d out of range 1..%d", name, rank,
+                       H5S_MAX_RANK);
         return -1;
     }
     for (k = 0; k < rank; k++)
@@ -517,7 +476,8 @@ int fpeg_h5u_write_slabs(fpeg_h5u *u, hid_t ds, hid_t memtype,
         goto done;
     }
     if (elsize == 0 || bufbytes < elsize) {
-        fpeg_h5u_failf(u, "dataset '%s': slab buffer too small", name);
+        fpeg_h5u_failf(u, FPEG_EINVAL, "dataset '%s': slab buffer too small",
+                       name);
         goto done;
     }
     maxel = bufbytes / elsize;
@@ -630,4 +590,27 @@ hid_t fpeg_h5u_coord(fpeg_h5u *u, hid_t loc, const char *name, hid_t filetype,
         return -1;
     }
     return ds;
+}
+
+/* CF flag attributes of `status`, from the one status list. */
+#define FPEG_X(id, num, name) " " name
+static const char fpeg_h5u_flag_meanings[] = FPEG_STATUS_LIST(FPEG_X);
+#undef FPEG_X
+#define FPEG_X(id, num, name) num,
+static const signed char fpeg_h5u_flag_values[] = {FPEG_STATUS_LIST(FPEG_X)};
+#undef FPEG_X
+
+_Static_assert(FPEG_STATUS_COUNT <= 127, "status must fit int8");
+_Static_assert(sizeof fpeg_h5u_flag_values == FPEG_STATUS_COUNT,
+               "one flag value per status");
+
+int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds)
+{
+    if (fpeg_h5u_attr_array(u, ds, "flag_values", H5T_STD_I8LE,
+                            H5T_NATIVE_SCHAR, FPEG_STATUS_COUNT,
+                            fpeg_h5u_flag_values) < 0)
+        return FPEG_EIO;
+    /* " ok invalid ...": the list's leading blank dropped */
+    return fpeg_h5u_attr_str(u, ds, "flag_meanings",
+                             fpeg_h5u_flag_meanings + 1);
 }
