@@ -17,8 +17,9 @@
 #include "fpeg/engine.h"
 #include "fpeg/error.h"
 
-/* 2: integrator in FPEG_INTEGRATOR_LIST order; 3: the build's identity */
-#define FPEG_JOURNAL_VERSION 3
+/* 2: integrator in FPEG_INTEGRATOR_LIST order; 3: no test-only integrator
+ * switches; 4: the build's identity */
+#define FPEG_JOURNAL_VERSION 4
 #define FPEG_JOURNAL_TIME_LEN 32 /* "2024-05-01T12:00:00Z" and the NUL */
 #define FPEG_JOURNAL_NOTE_MAX 4096
 #define FPEG_JOURNAL_BUILD_FLAGS_LEN 192
@@ -65,7 +66,7 @@ fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
                                 int *rc, char *err, size_t errlen);
 /* The next good record: 1 with *index and *r filled, 0 at the end (a clean
  * end, a short record or a bad checksum: everything from there on is
- * dropped, and the next append overwrites it), or FPEG_JOURNAL_EIO. */
+ * dropped, and the next append overwrites it), or FPEG_EIO. */
 int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
                       char *err, size_t errlen);
 /* Bytes after the last good record that fpeg_journal_next gave up on. */

@@ -195,15 +195,24 @@ def fnv1a(b):
     return h
 
 
-# Journal header (format 3, journal.c): the build's fields and where they are.
-J_VERSION, J_GIT, J_FLAGS, J_DEFAULTS = (216, 32), (248, 64), (312, 192), (504, 64)
+# Journal header (format 4, journal.c): the build's identity follows the
+# integrator settings: version[32], git describe[64], flags[192],
+# defaults_sha256[64].  Offsets from where the version field starts.
+J_VERSION, J_GIT, J_FLAGS, J_DEFAULTS = (0, 32), (32, 64), (96, 192), (288, 64)
+VERSION = fpeg("--version").stdout.split()[1].encode()
+
+
+def build_at(b):
+    """Offset of the version field: after the two sha256 fields (168)."""
+    return b.index(VERSION + b"\0", 168)
 
 
 def patch_journal(src, dst, field, value):
     b = bytearray(open(src, "rb").read())
-    check(struct.unpack_from("=I", b, 8)[0] == 3, "journal format 3")
+    check(struct.unpack_from("=I", b, 8)[0] == 4, "journal format 4")
     hsize = struct.unpack_from("=I", b, 16)[0]
     off, n = field
+    off += build_at(b)
     b[off:off + n] = value.ljust(n, b"\0")[:n]
     struct.pack_into("=Q", b, hsize - 8, fnv1a(b[:hsize - 8]))
     open(dst, "wb").write(b)
@@ -224,8 +233,10 @@ def build_check():
     keep = j + ".keep"
     shutil.copy(j, keep)
     b = open(j, "rb").read()
-    check(b[J_VERSION[0]:J_VERSION[0] + 32].rstrip(b"\0") ==
-          fpeg("--version").stdout.split()[1].encode(), "the journal names the version")
+    at = build_at(b)
+    check(b[at + J_DEFAULTS[0]:at + J_DEFAULTS[0] + 64].isalnum() and
+          b"engine" in b[at + J_FLAGS[0]:at + J_FLAGS[0] + 192],
+          "the journal holds the build's identity")
     for field, value, name in ((J_DEFAULTS, b"0" * 64, "parameter defaults"),
                                (J_VERSION, b"0.0.9", "fpeg version '0.0.9'"),
                                (J_FLAGS, b"gcc 1.0 -O fast-math", "build flags"),
