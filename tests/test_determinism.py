@@ -23,7 +23,7 @@ import numpy as np
 
 from fpeg_testlib import Checks
 
-BIN = os.environ.get("FPEG_BIN", "build/fpeg")
+BIN = os.path.abspath(os.environ.get("FPEG_BIN", "build/fpeg"))
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_det_")
 
 CORNER = """model: otto
@@ -74,6 +74,7 @@ def single(coords, idx):
 
 
 def main():
+    os.makedirs(TMP, exist_ok=True)
     with open(os.path.join(TMP, "corner.yaml"), "w") as f:
         f.write(CORNER)
     runs = [sweep(1, "t1a.h5"), sweep(2, "t2a.h5"), sweep(1, "t1b.h5"), sweep(2, "t2b.h5")]
