@@ -17,6 +17,7 @@
 
 #include <hdf5_hl.h>
 
+#include "fault.h"
 #include "fpeg/buildinfo.h"
 
 void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen)
@@ -109,25 +110,22 @@ static int fpeg_h5u_fileio_failed(fpeg_h5u *u, int code)
     return code;
 }
 
-/* HDF5's sec2 driver holds the file descriptor it opened. */
-static int fpeg_h5u_is_ours(hid_t file, const fpeg_fileio_tmp *t)
-{
-    void *handle = NULL;
-    hid_t fapl = H5Fget_access_plist(file);
-    int ours = 0;
-    if (fapl < 0)
-        return 0;
-    if (H5Pget_driver(fapl) == H5FD_SEC2 &&
-        H5Fget_vfd_handle(file, fapl, &handle) >= 0 && handle)
-        ours = fpeg_fileio_tmp_same(t, *(int *)handle);
-    H5Pclose(fapl);
-    return ours;
-}
+/* The file is built in memory (HDF5's core driver, no backing store) and
+ * written out by fpeg_h5u_commit through the file-I/O module.  HDF5 1.10
+ * never sees a failing write: when a write of its own driver fails (a full
+ * disk), H5Dclose/H5Fclose fail after freeing the object but leave its id
+ * registered, and the library's atexit shutdown (H5_term_library ->
+ * H5F__close_cb) then dereferences freed memory: the exit-139 crash of
+ * issue 14.  The price is the compressed file held in memory while it is
+ * built.  HDF5 never opens the temporary file by its name either. */
+#define FPEG_H5U_CORE_INCREMENT ((size_t)4 << 20)
 
 hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
 {
     hid_t fcpl, fapl, file;
     const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
+    /* The temporary file first, so an unwritable place is reported before
+     * the file is built; commit fills it. */
     int rc = fpeg_fileio_tmp_open(t, path, u->err, u->errlen);
     if (rc != FPEG_OK)
         return fpeg_h5u_fileio_failed(u, rc);
@@ -135,7 +133,7 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
     fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fcpl < 0 || fapl < 0 || H5Pset_link_creation_order(fcpl, order) < 0 ||
         H5Pset_attr_creation_order(fcpl, order) < 0 ||
-        H5Pset_fapl_sec2(fapl) < 0 ||
+        H5Pset_fapl_core(fapl, FPEG_H5U_CORE_INCREMENT, 0) < 0 ||
         /* 1.8 file format: creation order and dense (large) attributes,
          * readable by netCDF-C built on HDF5 1.8 or later. */
         H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) {
@@ -147,18 +145,12 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
         fpeg_fileio_tmp_discard(t);
         return -1;
     }
-    /* The name is one we just created: truncating it truncates our file. */
-    file = H5Fcreate(t->tmp, H5F_ACC_TRUNC, fcpl, fapl);
+    /* In memory under the temporary name (no backing store: not opened). */
+    file = fpeg_fault_hdf5() ? -1 : H5Fcreate(t->tmp, H5F_ACC_TRUNC, fcpl, fapl);
     if (file < 0)
         fpeg_h5u_fail(u, "H5Fcreate", t->tmp);
     H5Pclose(fcpl);
     H5Pclose(fapl);
-    if (file >= 0 && !fpeg_h5u_is_ours(file, t)) {
-        fpeg_h5u_failf(u, FPEG_EIO,
-                       "'%s' was replaced while it was being created", t->tmp);
-        H5Fclose(file);
-        file = -1;
-    }
     if (file < 0)
         fpeg_fileio_tmp_discard(t);
     return file;
@@ -166,11 +158,38 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
 
 int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
 {
+    ssize_t size;
+    void *handle = NULL;
     int rc;
-    if (H5Fclose(file) < 0) {
-        fpeg_h5u_fail(u, "H5Fclose", t->tmp);
+    /* Everything flushed into the in-memory image.  The image is the core
+     * driver's own buffer (its file handle), of the file's size (what
+     * H5Fget_file_image gives without a buffer): no copy of it is made.
+     * H5Fget_file_image's copy is not used: HDF5 1.10.8 clears the status
+     * flags of a version-2 superblock in it without updating the checksum,
+     * so the copy cannot be opened. */
+    if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
+        rc = fpeg_h5u_fail(u, "H5Fflush", t->tmp);
+        fpeg_h5u_discard(file, t);
+        return rc;
+    }
+    size = H5Fget_file_image(file, NULL, 0);
+    if (size <= 0 || H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 ||
+        !handle || !*(unsigned char **)handle) {
+        rc = fpeg_h5u_fail(u, "H5Fget_file_image/H5Fget_vfd_handle", t->tmp);
+        fpeg_h5u_discard(file, t);
+        return rc;
+    }
+    if (fpeg_fileio_pwrite_all(t->fd, *(unsigned char **)handle,
+                               (size_t)size, 0) != 0) {
+        rc = fpeg_h5u_failf(u, FPEG_EIO, "cannot write '%s': %s", t->tmp,
+                            strerror(errno));
+        fpeg_h5u_discard(file, t);
+        return rc;
+    }
+    if (H5Fclose(file) < 0) { /* in memory: nothing to write */
+        rc = fpeg_h5u_fail(u, "H5Fclose", t->tmp);
         fpeg_fileio_tmp_discard(t);
-        return FPEG_EIO;
+        return rc;
     }
     /* The data must be on disk before the name points at them. */
     rc = fpeg_fileio_tmp_commit(t, u->err, u->errlen);
@@ -180,7 +199,7 @@ int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
 void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t)
 {
     if (file >= 0)
-        H5Fclose(file);
+        H5Fclose(file); /* in memory: nothing to write, cannot fail so */
     fpeg_fileio_tmp_discard(t);
 }
 
@@ -433,7 +452,8 @@ fail:
 int fpeg_h5u_write(fpeg_h5u *u, hid_t ds, hid_t memtype, const void *buf,
                    const char *name)
 {
-    if (H5Dwrite(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+    if (fpeg_fault_hdf5() ||
+        H5Dwrite(ds, memtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
         return fpeg_h5u_fail(u, "H5Dwrite", name);
     return 0;
 }
@@ -546,7 +566,8 @@ int fpeg_h5u_write_slab(fpeg_h5u *u, hid_t ds, hid_t memtype,
         fpeg_h5u_fail(u, "H5Sselect_hyperslab", name);
         goto done;
     }
-    if (H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
+    if (fpeg_fault_hdf5() ||
+        H5Dwrite(ds, memtype, mem, space, H5P_DEFAULT, buf) < 0) {
         fpeg_h5u_fail(u, "H5Dwrite", name);
         goto done;
     }

@@ -62,13 +62,14 @@ int fpeg_h5u_choice_flags(fpeg_h5u *u, hid_t ds, int param);
 int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds);
 
 /* Atomic files, through the file-I/O module (fileio.h).  fpeg_h5u_create
- * creates a fresh temporary file for path (never through a symbolic link),
- * has HDF5 create its file on that name with creation-order tracking on
- * links and attributes, and checks that HDF5 opened the very file created
- * (a name swapped in between is refused); negative on failure, t released.
- * fpeg_h5u_commit closes file, syncs it and renames it over path; on failure
- * it removes the temporary file.  fpeg_h5u_discard closes file (if valid)
- * and removes the temporary file, for error paths. */
+ * creates a fresh temporary file for path (never through a symbolic link)
+ * and an HDF5 file in memory (HDF5's core driver: HDF5 itself never writes
+ * to disk, see h5util.c) with creation-order tracking on links and
+ * attributes; negative on failure, t released.  fpeg_h5u_commit writes the
+ * image to the temporary file, syncs it, renames it over path and closes
+ * file; on failure it removes the temporary file and path is untouched.
+ * fpeg_h5u_discard closes file (if valid) and removes the temporary file,
+ * for error paths. */
 hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path);
 int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t);
 void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t);

@@ -135,7 +135,10 @@ static int fpeg_opt_should_stop(fpeg_opt_run *R)
         R->stop_budget = 1;
         return 1;
     }
-    if (isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
+    /* max_time: never before the first evaluation, so a search always
+     * reports what it finished (however loaded the machine). */
+    if (R->evals > 0 && isfinite(P->deadline) &&
+        fpeg_opt_now() >= P->deadline) {
         R->stop_time = 1;
         return 1;
     }

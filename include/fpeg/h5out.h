@@ -68,7 +68,9 @@ typedef struct {
  * whose name equals an axis or varied parameter (a sweep over dp_comb or
  * q_comb) is not written again: the coordinate holds it.  Data go out in slabs
  * of at most 1 MiB, so no second copy of the results is made (all variables
- * are filled in one pass, a slab of cases at a time).  meta may be NULL.
+ * are filled in one pass, a slab of cases at a time); the (compressed) file
+ * is built in memory and written with write/fsync/rename, so a full disk or
+ * an I/O error is a message, never a crash inside HDF5.  meta may be NULL.
  * Returns FPEG_OK, or an fpeg_err (FPEG_EIO for a failing HDF5 or system
  * call, FPEG_ENOMEM, FPEG_EINVAL for a bad layout) with a message naming the
  * file and the failing call in err (errlen bytes; err may be NULL). */
@@ -89,6 +91,13 @@ int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
                              fpeg_h5_read_fn read, void *user,
                              const fpeg_h5_meta *meta, char *err,
                              size_t errlen);
+
+/* Reads the root string attribute `name` of an fpeg file into buf (len
+ * bytes, NUL-terminated, cut to fit).  Returns FPEG_OK, or an fpeg_err
+ * (FPEG_EIO when path is not an HDF5 file or has no such attribute) with a
+ * message in err. */
+int fpeg_h5_read_root_attr(const char *path, const char *name, char *buf,
+                           size_t len, char *err, size_t errlen);
 
 #ifdef __cplusplus
 }

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "fpeg/h5out.h"
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
 #ifdef FPEG_HAVE_MPI
@@ -59,7 +60,12 @@ static void sweep_usage(FILE *f)
         "the\n"
         "HDF5 file is written only when all cases are done.  SIGINT or "
         "SIGTERM\n"
-        "stops after the slab in flight; --resume then runs the rest.\n"
+        "stops after the slab in flight; --resume then runs the rest.  A "
+        "signal\n"
+        "during the final write lets it finish (exit 0).  --resume when OUT.h5 "
+        "of\n"
+        "this spec exists and the journal is gone says it is complete (exit "
+        "0).\n"
         "\n"
         "Exit status: 0 when the sweep was written (cases with statuses other\n"
         "than ok are results), 1 on a failure, 2 for invalid input, 130 or "
@@ -261,9 +267,23 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     if (o->resume && have_journal) {
         resume = 1;
     } else if (o->resume && have_out) {
+        /* A finished run: the output appears only when complete, and then
+         * the journal is gone.  Exit 0 when it is this spec's output, so a
+         * "resume until done" loop ends. */
+        char sha[80], why[512];
+        if (fpeg_h5_read_root_attr(out, "spec_sha256", sha, sizeof sha, why,
+                                   sizeof why) == FPEG_OK &&
+            strcmp(sha, s->sha256) == 0) {
+            fprintf(stderr,
+                    "fpeg: sweep: '%s' is complete; nothing to resume\n",
+                    out);
+            fpeg_sweep_destroy(w);
+            return FPEG_EXIT_OK;
+        }
         fprintf(stderr,
-                "fpeg: sweep: --resume: '%s' exists and there is no journal "
-                "'%s' to resume; use --force to overwrite it\n",
+                "fpeg: sweep: --resume: '%s' exists but is not the output of "
+                "this spec, and there is no journal '%s' to resume; use "
+                "--force to overwrite it\n",
                 out, jpath);
         fpeg_sweep_destroy(w);
         return FPEG_EXIT_USAGE;
@@ -398,6 +418,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
             fprintf(stderr, "fpeg: sweep: %s\n", err);
             status = FPEG_EXIT_FAIL;
         } else {
+            /* A signal during the final write does not stop it: every case
+             * is done, so the file is completed and the exit status is 0. */
+            if (fpeg_cli_signal && !o->quiet)
+                fprintf(stderr,
+                        "fpeg: sweep: %s arrived while writing '%s'; "
+                        "the file is complete\n",
+                        fpeg_cli_signal == SIGTERM ? "SIGTERM" : "SIGINT",
+                        out);
             char counts[512], el[32];
             status_summary(w, counts, sizeof counts);
             fmt_duration(now_s() - pr.t0, el, sizeof el);
@@ -434,6 +462,7 @@ static int sweep_main(int argc, char **argv)
         {NULL, 0, NULL, 0}};
     sweep_opts o = {NULL, NULL, 0, 0, 0, 0};
     char err[2048];
+    char optbuf[64]; /* the refused option, for messages */
     optind = 1;
     opterr = 0;
     int c;
@@ -469,12 +498,12 @@ static int sweep_main(int argc, char **argv)
             return FPEG_EXIT_OK;
         case ':':
             fprintf(stderr, "fpeg: sweep: option '%s' requires an argument\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         default:
             fprintf(stderr, "fpeg: sweep: unrecognized option '%s'\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg sweep --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         }
