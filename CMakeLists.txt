@@ -11,6 +11,8 @@ set(CMAKE_C_EXTENSIONS OFF)
 
 option(FPEG_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(FPEG_WERROR "Treat warnings as errors" OFF)
+option(FPEG_FAULT_INJECTION
+       "Fault-injection hooks (src/fault.h) in fpeg itself; the tests build their own tests/fpeg_fault" OFF)
 
 include(GNUInstallDirs)
 # --- MPI build (issue 12) -------------------------------------------------
@@ -99,6 +101,11 @@ target_compile_definitions(fpeg_obj PRIVATE
 target_compile_options(fpeg_obj PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT}
                        -fno-semantic-interposition)
 target_link_libraries(fpeg_obj PRIVATE ${FPEG_LIB_DEPS})
+# Fault injection (tests only): src/fault.h first in every fpeg source.
+set(FPEG_FAULT_FLAGS -DFPEG_FAULT_INJECTION -include ${CMAKE_SOURCE_DIR}/src/fault.h)
+if(FPEG_FAULT_INJECTION)
+  target_compile_options(fpeg_obj PRIVATE ${FPEG_FAULT_FLAGS})
+endif()
 
 add_library(fpeg_lib STATIC $<TARGET_OBJECTS:fpeg_obj>)
 target_include_directories(fpeg_lib PUBLIC ${FPEG_PUBLIC_INCLUDE})
@@ -125,6 +132,9 @@ file(GLOB FPEG_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/cli/*.c)
 add_executable(fpeg ${FPEG_CLI_SOURCES})
 target_include_directories(fpeg PRIVATE ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
 target_compile_options(fpeg PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT})
+if(FPEG_FAULT_INJECTION)
+  target_compile_options(fpeg PRIVATE ${FPEG_FAULT_FLAGS})
+endif()
 target_link_libraries(fpeg PRIVATE fpeg_lib)
 
 if(FPEG_MPI_ENABLED) # MPI build (issue 12): the rank driver

@@ -19,7 +19,8 @@
 /* ----------------------------------------------------------- global stage */
 
 /* Runs the points u (n x d) in batches into the log as start -1.  Stops
- * early (between batches) on an interrupt or the deadline. */
+ * early (between batches) on an interrupt or, after the first batch, the
+ * deadline. */
 int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
                     int threads, fpeg_opt_evals *log, int *stop_interrupt,
                     int *stop_time)
@@ -40,7 +41,8 @@ int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
             *stop_interrupt = 1;
             break;
         }
-        if (isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
+        /* max_time: checked after the first batch, which always runs */
+        if (i0 > 0 && isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
             *stop_time = 1;
             break;
         }

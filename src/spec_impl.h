@@ -140,9 +140,11 @@ int fpeg_sy_index(fpeg_spec_ctx *c, yaml_node_t *root);
  * (fpeg_spec_warnings); out of memory drops it. */
 void fpeg_spec_warn_at(fpeg_spec *s, const char *file, size_t line, size_t col,
                        const char *msg);
-/* Reads a whole regular file; 0, or -1 with the reason in why. */
-int fpeg_spec_read_file(const char *path, char **text, size_t *len, char *why,
-                        size_t whylen);
+/* Reads a whole regular file of at most max bytes (a FIFO, device or
+ * directory is refused before anything is read); 0, or -1 with the reason
+ * in why. */
+int fpeg_spec_read_file(const char *path, size_t max, char **text,
+                        size_t *len, char *why, size_t whylen);
 int fpeg_spec_sec_axes(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v);
 int fpeg_spec_sec_design(fpeg_spec_ctx *c, yaml_node_t *key, yaml_node_t *v);
 int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v);

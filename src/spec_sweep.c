@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "design.h"
+#include "fail.h"
 #include "sha256.h"
 #include "spec_impl.h"
 
@@ -194,6 +195,17 @@ static int fpeg_spec_grid_axis(fpeg_spec_ctx *c, yaml_node_t *key,
     }
     if (ax->n > 1)
         ax->values[ax->n - 1] = to;
+    /* A range narrower than num steps of a double repeats coordinates (a
+     * `values:` list with duplicates is refused the same way). */
+    for (size_t i = 1; i < ax->n; i++)
+        if (!(ax->values[i] > ax->values[i - 1]))
+            return fpeg_sy_fail(
+                c, vnum,
+                "axis '%s': the %ld points from %s to %s repeat the value %s "
+                "(points %zu and %zu): the range is too narrow for a double; "
+                "use fewer points or a wider range",
+                info->name, num, fpeg_num(from).s, fpeg_num(to).s,
+                fpeg_num(ax->values[i]).s, i, i + 1);
     return 0;
 }
 
@@ -329,7 +341,8 @@ int fpeg_spec_sec_cases(fpeg_spec_ctx *c, yaml_node_t *v)
         return fpeg_sy_fail(c, v, "out of memory");
     memcpy(s->cases_path, c->path, dirlen);
     memcpy(s->cases_path + dirlen, file, flen + 1);
-    if (fpeg_spec_read_file(s->cases_path, &text, &len, why, sizeof why))
+    if (fpeg_spec_read_file(s->cases_path, FPEG_SPEC_MAX_CSV_BYTES, &text, &len,
+                            why, sizeof why))
         return fpeg_sy_fail(c, v, "cases: cannot read '%s': %s", s->cases_path,
                             why);
     fpeg_sha256_hex(text, len, s->cases_sha256);

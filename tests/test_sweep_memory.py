@@ -59,8 +59,8 @@ def run(args):
 
 small, large = spec(100), spec(1000)
 out_s, out_l = os.path.join(TMP, "small.h5"), os.path.join(TMP, "large.h5")
-_, rss_s = run(["sweep", small, "-o", out_s, "--force", "-q", "-j", "2"])
-_, rss_l = run(["sweep", large, "-o", out_l, "--force", "-q", "-j", "2"])
+_, rss_s = run(["sweep", small, "-o", out_s, "--force", "-q", "-T", "2"])
+_, rss_l = run(["sweep", large, "-o", out_l, "--force", "-q", "-T", "2"])
 print(f"peak RSS: 100k cases {rss_s / 1024:.1f} MiB, "
       f"1M cases {rss_l / 1024:.1f} MiB")
 check(rss_l - rss_s < 16 * 1024,
@@ -81,7 +81,7 @@ journal = out_r + ".partial"
 for p in (out_r, journal):
     if os.path.exists(p):
         os.remove(p)
-p = subprocess.Popen([BIN, "sweep", large, "-o", out_r, "-q", "-j", "2"],
+p = subprocess.Popen([BIN, "sweep", large, "-o", out_r, "-q", "-T", "2"],
                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
 t0 = time.time()
 while p.poll() is None and time.time() - t0 < 120:
@@ -92,7 +92,7 @@ while p.poll() is None and time.time() - t0 < 120:
 err = p.communicate()[1].decode()
 if check(p.returncode == 143, f"SIGTERM: exit {p.returncode}: {err}"):
     check("--resume" in err, f"no resume hint: {err}")
-    run(["sweep", large, "-o", out_r, "--resume", "-q", "-j", "1"])
+    run(["sweep", large, "-o", out_r, "--resume", "-q", "-T", "1"])
     with h5py.File(out_r, "r") as f:
         for k, v in ref.items():
             check(k in f and f[k][()].tobytes() == v.tobytes(),

@@ -68,6 +68,9 @@ void fpeg_cli_append_shell_word(char *buf, size_t len, const char *word);
  * directory.  Returns malloc'ed text (NULL when out of memory). */
 char *fpeg_cli_output_path(const char *opt, const char *spec_output,
                            const char *spec_path, const char *suffix);
+/* The option getopt_long just refused (its '?' or ':' case): "--name"
+ * (without "=value") or "-c", written to buf. */
+const char *fpeg_cli_bad_option(char **argv, char *buf, size_t len);
 /* Human table: name, value, unit, long name.  Values in the display units
  * (mm, bar, degC, kW from 1 kW, % for efficiency; 6 significant digits), or
  * in SI with all 17 when si is set. */

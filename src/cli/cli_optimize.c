@@ -46,7 +46,9 @@ static void optimize_usage(FILE *f)
         "change above 1e-6 (or a status change) is reported as a warning.\n"
         "max_time (in the spec) and SIGINT/SIGTERM stop the search cleanly: "
         "the\n"
-        "best design so far is reported and the file written.\n"
+        "best design so far is reported and the file written.  max_time is\n"
+        "checked after the first batch of evaluations, which always "
+        "completes.\n"
         "\n"
         "Algorithms (optimize: algorithm:): auto (default: a Sobol sample of "
         "the\n"
@@ -306,6 +308,7 @@ static int optimize_main(int argc, char **argv)
     char *out;
     FILE *probe;
 
+    char optbuf[64]; /* the refused option, for messages */
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":o:T:jfvh", opts, NULL)) != -1) {
@@ -341,13 +344,13 @@ static int optimize_main(int argc, char **argv)
         case ':':
             fprintf(stderr,
                     "fpeg: optimize: option '%s' requires an argument\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr,
                     "Try 'fpeg optimize --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         default:
             fprintf(stderr, "fpeg: optimize: unrecognized option '%s'\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr,
                     "Try 'fpeg optimize --help' for more information.\n");
             return FPEG_EXIT_USAGE;
@@ -433,12 +436,14 @@ static int optimize_main(int argc, char **argv)
 #endif
     fpeg_cli_signals_catch(&sigs); /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
-    fpeg_cli_signals_restore(&sigs);
 #ifdef FPEG_HAVE_MPI
     if (fpeg_mpi_size() > 1)
         fpeg_mpi_batch_release();
 #endif
+    /* The handlers stay through the file's write: a signal then lets it
+     * finish (no temporary file is left), a second one kills. */
     if (rc != FPEG_OK) {
+        fpeg_cli_signals_restore(&sigs);
         fprintf(stderr, "%s\n", err);
         free(out);
         fpeg_spec_destroy(s);
@@ -518,6 +523,7 @@ static int optimize_main(int argc, char **argv)
     }
     if (r->stop == FPEG_OPT_STOP_INTERRUPTED && fpeg_cli_signal)
         status = fpeg_cli_signal_status(fpeg_cli_signal);
+    fpeg_cli_signals_restore(&sigs);
     fpeg_opt_result_destroy(r);
     free(out);
     fpeg_spec_destroy(s);

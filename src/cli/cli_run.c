@@ -125,6 +125,7 @@ int fpeg_cli_run(int argc, char **argv)
     unsigned char given[FPEG_PARAM_COUNT] = {0};
     fpeg_params_default(&p);
     fpeg_integrator_default(&in);
+    char optbuf[64]; /* the refused option, for messages */
     unsigned diag = 0; /* --no-split, --paper-sign: diagnostics (hidden) */
     optind = 1;
     opterr = 0;
@@ -196,10 +197,11 @@ int fpeg_cli_run(int argc, char **argv)
             in.time_transform = 0;
             break;
         case 6:
+            /* the same as --set gamma_model=... */
             if (!strcmp(optarg, "constant"))
-                in.gamma_constant = 1;
+                p.gamma_model = FPEG_GAMMA_MODEL_CONSTANT;
             else if (!strcmp(optarg, "nasa"))
-                in.gamma_constant = 0;
+                p.gamma_model = FPEG_GAMMA_MODEL_NASA;
             else {
                 fprintf(
                     stderr,
@@ -219,12 +221,12 @@ int fpeg_cli_run(int argc, char **argv)
             break;
         case ':':
             fprintf(stderr, "fpeg: run: option '%s' requires an argument\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg run --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         default:
             fprintf(stderr, "fpeg: run: unrecognized option '%s'\n",
-                    argv[optind - 1]);
+                    fpeg_cli_bad_option(argv, optbuf, sizeof optbuf));
             fprintf(stderr, "Try 'fpeg run --help' for more information.\n");
             return FPEG_EXIT_USAGE;
         }
