@@ -59,10 +59,13 @@ int fpeg_fault_rename(const char *from, const char *to);
 
 /* At fpeg's own HDF5 calls: nonzero when the call is to fail. */
 #define fpeg_fault_hdf5() fpeg_fault_hit(FPEG_FAULT_HDF5)
+/* At a reservation of disk space (counted as a write). */
+#define fpeg_fault_space() fpeg_fault_hit(FPEG_FAULT_WRITE)
 
 #else
 
-#define fpeg_fault_hdf5() 0
+#define fpeg_fault_hdf5()  0
+#define fpeg_fault_space() 0
 
 #endif
 #endif

@@ -345,14 +345,24 @@ int fpeg_h5_write_sweep_from(const char *path, const fpeg_h5_layout *lay,
         fpeg_h5u_failf(&u, FPEG_ENOMEM, "out of memory");
         goto done;
     }
-    f = fpeg_h5u_create(&u, &tmp, path);
+    /* Upper bound of the file: every output and coordinate a double per
+     * case (compression only shrinks them; incompressible chunks grow by
+     * well under 2 %), the status byte, and the metadata. */
+    double ncase = 1.0;
+    for (int k = 0; k < rank; k++)
+        ncase *= (double)shape[k];
+    double per = 8.0 * (FPEG_OUT_COUNT + (lay->kind == FPEG_H5_CASES
+                                              ? lay->nvars
+                                              : lay->ndims)) + 1.0;
+    size_t bound = (size_t)(1.02 * per * ncase) + ((size_t)4 << 20);
+    f = fpeg_h5u_create(&u, &tmp, path, bound);
     if (f < 0)
         goto done;
     if (fpeg_h5u_provenance(&u, f, meta,
                             lay->kind == FPEG_H5_GRID ? "grid" : "cases",
                             lay->model, "fpeg sweep") < 0 ||
         fpeg_h5_body(&u, f, lay, read, user, rank, shape, buf, res) < 0) {
-        fpeg_h5u_discard(f, &tmp);
+        fpeg_h5u_discard(&u, f, &tmp);
         goto done;
     }
     fpeg_h5u_commit(&u, f, &tmp);

@@ -2,7 +2,7 @@
  * References: HDF5 1.10 reference manual (H5P creation order, H5Z filters,
  * H5DS dimension scales); netCDF-4 format spec ("NetCDF-4 Format", Unidata)
  * for what a netCDF reader expects of a plain HDF5 file. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* fallocate */
 
 #include "h5util.h"
 
@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <hdf5_hl.h>
@@ -110,17 +111,37 @@ static int fpeg_h5u_fileio_failed(fpeg_h5u *u, int code)
     return code;
 }
 
-/* The file is built in memory (HDF5's core driver, no backing store) and
- * written out by fpeg_h5u_commit through the file-I/O module.  HDF5 1.10
- * never sees a failing write: when a write of its own driver fails (a full
- * disk), H5Dclose/H5Fclose fail after freeing the object but leave its id
- * registered, and the library's atexit shutdown (H5_term_library ->
- * H5F__close_cb) then dereferences freed memory: the exit-139 crash of
- * issue 14.  The price is the compressed file held in memory while it is
- * built.  HDF5 never opens the temporary file by its name either. */
+/* HDF5 1.10 must never see a failing write: when a write of its own driver
+ * fails (a full disk), H5Dclose/H5Fclose fail after freeing the object but
+ * leave its id registered, and the library's atexit shutdown
+ * (H5_term_library -> H5F__close_cb) then dereferences freed memory: the
+ * exit-139 crash of issue 14.  So a file is built in memory (HDF5's core
+ * driver, no backing store) and written out by fpeg_h5u_commit through the
+ * file-I/O module, at the price of the compressed file held in memory while
+ * it is built.  A file that may be larger than FPEG_H5U_CORE_MAX (a sweep
+ * larger than memory, issue 12) is built by HDF5 on the temporary file
+ * instead, after the disk space for its upper bound has been reserved
+ * (fallocate, keeping the size), so the writes that follow cannot run out
+ * of space; the reservation beyond the end is released at commit. */
 #define FPEG_H5U_CORE_INCREMENT ((size_t)4 << 20)
 
-hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
+/* Reserves n bytes of disk for t's file: FPEG_OK, or a message. */
+static int fpeg_h5u_reserve(fpeg_h5u *u, fpeg_fileio_tmp *t, size_t n)
+{
+    int e = 0;
+    if (fpeg_fault_space())
+        e = ENOSPC;
+    else if (fallocate(t->fd, FALLOC_FL_KEEP_SIZE, 0, (off_t)n) != 0)
+        e = errno;
+    if (e == 0 || e == EOPNOTSUPP || e == ENOSYS)
+        return FPEG_OK; /* where it cannot be reserved: best effort */
+    return fpeg_h5u_failf(u, FPEG_EIO,
+                          "cannot reserve %.0f MB of disk for '%s': %s",
+                          (double)n / 1e6, t->tmp, strerror(e));
+}
+
+hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path,
+                      size_t bound)
 {
     hid_t fcpl, fapl, file;
     const unsigned order = H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED;
@@ -129,11 +150,17 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
     int rc = fpeg_fileio_tmp_open(t, path, u->err, u->errlen);
     if (rc != FPEG_OK)
         return fpeg_h5u_fileio_failed(u, rc);
+    u->on_disk = bound > FPEG_H5U_CORE_MAX;
+    if (u->on_disk && fpeg_h5u_reserve(u, t, bound) != FPEG_OK) {
+        fpeg_fileio_tmp_discard(t);
+        return -1;
+    }
     fcpl = H5Pcreate(H5P_FILE_CREATE);
     fapl = H5Pcreate(H5P_FILE_ACCESS);
     if (fcpl < 0 || fapl < 0 || H5Pset_link_creation_order(fcpl, order) < 0 ||
         H5Pset_attr_creation_order(fcpl, order) < 0 ||
-        H5Pset_fapl_core(fapl, FPEG_H5U_CORE_INCREMENT, 0) < 0 ||
+        (u->on_disk ? H5Pset_fapl_sec2(fapl)
+                    : H5Pset_fapl_core(fapl, FPEG_H5U_CORE_INCREMENT, 0)) < 0 ||
         /* 1.8 file format: creation order and dense (large) attributes,
          * readable by netCDF-C built on HDF5 1.8 or later. */
         H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_V18) < 0) {
@@ -145,10 +172,22 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
         fpeg_fileio_tmp_discard(t);
         return -1;
     }
-    /* In memory under the temporary name (no backing store: not opened). */
+    /* In memory under the temporary name (no backing store: not opened),
+     * or on the temporary file, which must be the one we created */
     file = fpeg_fault_hdf5() ? -1 : H5Fcreate(t->tmp, H5F_ACC_TRUNC, fcpl, fapl);
     if (file < 0)
         fpeg_h5u_fail(u, "H5Fcreate", t->tmp);
+    if (file >= 0 && u->on_disk) {
+        void *h = NULL;
+        if (H5Fget_vfd_handle(file, H5P_DEFAULT, &h) < 0 || !h ||
+            !fpeg_fileio_tmp_same(t, *(int *)h)) {
+            fpeg_h5u_failf(u, FPEG_EIO,
+                           "'%s' was replaced while it was being written",
+                           t->tmp);
+            H5Fclose(file);
+            file = -1;
+        }
+    }
     H5Pclose(fcpl);
     H5Pclose(fapl);
     if (file < 0)
@@ -156,11 +195,34 @@ hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path)
     return file;
 }
 
+/* Closes an on-disk file and releases the reserved space beyond its end. */
+static int fpeg_h5u_commit_disk(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
+{
+    struct stat st;
+    int rc;
+    if (fpeg_fault_hdf5() || H5Fclose(file) < 0) {
+        rc = fpeg_h5u_fail(u, "H5Fclose", t->tmp);
+        fpeg_fileio_tmp_discard(t);
+        return rc;
+    }
+    /* the reservation kept the size HDF5 wrote; blocks past it go back */
+    if (fstat(t->fd, &st) != 0 || ftruncate(t->fd, st.st_size) != 0) {
+        rc = fpeg_h5u_failf(u, FPEG_EIO, "cannot truncate '%s': %s", t->tmp,
+                            strerror(errno));
+        fpeg_fileio_tmp_discard(t);
+        return rc;
+    }
+    rc = fpeg_fileio_tmp_commit(t, u->err, u->errlen);
+    return rc ? fpeg_h5u_fileio_failed(u, rc) : FPEG_OK;
+}
+
 int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
 {
     ssize_t size;
     void *handle = NULL;
     int rc;
+    if (u->on_disk)
+        return fpeg_h5u_commit_disk(u, file, t);
     /* Everything flushed into the in-memory image.  The image is the core
      * driver's own buffer (its file handle), of the file's size (what
      * H5Fget_file_image gives without a buffer): no copy of it is made.
@@ -169,21 +231,21 @@ int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
      * so the copy cannot be opened. */
     if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) {
         rc = fpeg_h5u_fail(u, "H5Fflush", t->tmp);
-        fpeg_h5u_discard(file, t);
+        fpeg_h5u_discard(u, file, t);
         return rc;
     }
     size = H5Fget_file_image(file, NULL, 0);
     if (size <= 0 || H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0 ||
         !handle || !*(unsigned char **)handle) {
         rc = fpeg_h5u_fail(u, "H5Fget_file_image/H5Fget_vfd_handle", t->tmp);
-        fpeg_h5u_discard(file, t);
+        fpeg_h5u_discard(u, file, t);
         return rc;
     }
     if (fpeg_fileio_pwrite_all(t->fd, *(unsigned char **)handle,
                                (size_t)size, 0) != 0) {
         rc = fpeg_h5u_failf(u, FPEG_EIO, "cannot write '%s': %s", t->tmp,
                             strerror(errno));
-        fpeg_h5u_discard(file, t);
+        fpeg_h5u_discard(u, file, t);
         return rc;
     }
     if (H5Fclose(file) < 0) { /* in memory: nothing to write */
@@ -196,10 +258,11 @@ int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
     return rc ? fpeg_h5u_fileio_failed(u, rc) : FPEG_OK;
 }
 
-void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t)
+void fpeg_h5u_discard(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t)
 {
+    (void)u;
     if (file >= 0)
-        H5Fclose(file); /* in memory: nothing to write, cannot fail so */
+        H5Fclose(file); /* in memory, or within the reserved space */
     fpeg_fileio_tmp_discard(t);
 }
 

@@ -40,6 +40,7 @@ typedef struct {
     int code;   /* the first failure's fpeg_err, FPEG_OK before */
     H5E_auto2_t saved_fn;
     void *saved_data;
+    int on_disk; /* the file being built is HDF5's own (sec2), not in memory */
 } fpeg_h5u;
 
 void fpeg_h5u_begin(fpeg_h5u *u, const char *file, char *err, size_t errlen);
@@ -63,16 +64,21 @@ int fpeg_h5u_status_flags(fpeg_h5u *u, hid_t ds);
 
 /* Atomic files, through the file-I/O module (fileio.h).  fpeg_h5u_create
  * creates a fresh temporary file for path (never through a symbolic link)
- * and an HDF5 file in memory (HDF5's core driver: HDF5 itself never writes
- * to disk, see h5util.c) with creation-order tracking on links and
- * attributes; negative on failure, t released.  fpeg_h5u_commit writes the
- * image to the temporary file, syncs it, renames it over path and closes
- * file; on failure it removes the temporary file and path is untouched.
- * fpeg_h5u_discard closes file (if valid) and removes the temporary file,
- * for error paths. */
-hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path);
+ * and the HDF5 file, with creation-order tracking on links and attributes;
+ * bound is an upper bound of the file's size [bytes].  A file up to
+ * FPEG_H5U_CORE_MAX is built in memory (HDF5's core driver: HDF5 itself
+ * never writes to disk); a larger one (a sweep larger than memory) on the
+ * temporary file itself, after the disk space for bound is reserved, so a
+ * full disk is found before HDF5 writes (see h5util.c).  Negative on
+ * failure, t released.  fpeg_h5u_commit writes out or closes the file,
+ * syncs it, renames it over path; on failure it removes the temporary file
+ * and path is untouched.  fpeg_h5u_discard closes file (if valid) and
+ * removes the temporary file, for error paths. */
+#define FPEG_H5U_CORE_MAX ((size_t)64 << 20)
+hid_t fpeg_h5u_create(fpeg_h5u *u, fpeg_fileio_tmp *t, const char *path,
+                      size_t bound);
 int fpeg_h5u_commit(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t);
-void fpeg_h5u_discard(hid_t file, fpeg_fileio_tmp *t);
+void fpeg_h5u_discard(fpeg_h5u *u, hid_t file, fpeg_fileio_tmp *t);
 
 /* Attributes on a file, group or dataset.  Strings: fixed length
  * (strlen + 1, at least 2 so no reader takes them for a single char),

@@ -263,7 +263,12 @@ int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
         fpeg_h5u_failf(&u, FPEG_EINVAL, "no output path or result given");
         goto done;
     }
-    f = fpeg_h5u_create(&u, &tmp, path);
+    /* upper bound: each evaluation's variables, constraints and outputs as
+     * doubles, and the metadata (see fpeg_h5u_create) */
+    size_t bound = r->evals.n * 8u *
+                       (size_t)(r->evals.nvars + r->evals.ncons + 8) +
+                   ((size_t)4 << 20);
+    f = fpeg_h5u_create(&u, &tmp, path, bound);
     if (f < 0)
         goto done;
     if (fpeg_opt_h5_root(&u, f, r, meta) < 0 ||
@@ -272,7 +277,7 @@ int fpeg_opt_write_h5(const char *path, const fpeg_opt_result *r,
          (fpeg_opt_h5_design(&u, f, "best", r, &r->best, r->best_steps) < 0 ||
           fpeg_opt_h5_design(&u, f, "best_refined", r, &r->refined,
                              r->refine_steps) < 0))) {
-        fpeg_h5u_discard(f, &tmp);
+        fpeg_h5u_discard(&u, f, &tmp);
         goto done;
     }
     fpeg_h5u_commit(&u, f, &tmp);

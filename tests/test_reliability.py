@@ -31,6 +31,7 @@ from fpeg_testlib import OPT_SPEC, Checks, h5_content as data, tmp_files as left
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_rel_")
+os.makedirs(TMP, exist_ok=True)
 check = Checks()
 
 
@@ -324,6 +325,43 @@ def full_disk():
         umount(mnt)
 
 
+LARGE = """model: linear
+axes:
+  p_intake: {from: 1 bar, to: 2 bar, num: 600}
+  stroke:   {from: 30 mm, to: 40 mm, num: 500}
+"""
+
+
+def full_disk_large():
+    """A file too large to build in memory (issue 12) is built by HDF5 on the
+    disk once its space is reserved: a disk too small for it fails there,
+    with the message, before HDF5 writes anything."""
+    mnt = os.path.join(TMP, "small")
+    if not mount_tmpfs(mnt, "size=200m"):
+        print("SKIP: cannot mount a tmpfs here (not root?): large full-disk case")
+        return
+    try:
+        write("l.yaml", LARGE, mnt)
+        fill(mnt, 100 << 20)  # the 70 MB journal fits, the 80 MB reserve not
+        p = fpeg("sweep", "l.yaml", "-o", "l.h5", "-q", cwd=mnt)
+        check(p.returncode == 1 and "No space left on device" in p.stderr and
+              "reserve" in p.stderr,
+              "large file, full disk: exit %d %r" % (p.returncode, p.stderr))
+        check(not os.path.exists(os.path.join(mnt, "l.h5")) and not leftovers(mnt),
+              "large file, full disk: no output, no tmp: %r" % os.listdir(mnt))
+        os.remove(os.path.join(mnt, "filler"))
+        os.remove(os.path.join(mnt, "l.h5.partial"))
+        p = fpeg("sweep", "l.yaml", "-o", "l.h5", "-q", cwd=mnt)
+        import h5py
+        ok = p.returncode == 0
+        if ok:
+            with h5py.File(os.path.join(mnt, "l.h5"), "r") as f:
+                ok = f["f"].shape == (600, 500) and f["status"].shape == (600, 500)
+        check(ok, "large file on a free disk: exit %d %r" % (p.returncode, p.stderr))
+    finally:
+        umount(mnt)
+
+
 def read_only():
     mnt = os.path.join(TMP, "ro")
     if os.geteuid() == 0:
@@ -361,6 +399,7 @@ def main():
     completed_and_signals()
     build_check()
     full_disk()
+    full_disk_large()
     read_only()
     print("test_reliability: %d failed checks" % check.failed)
     return 1 if check.failed else 0
