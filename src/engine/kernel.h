@@ -71,23 +71,11 @@ enum {
         COMPS(FPEG_ST_FIELD_)                                                  \
     } T;
 
-/* The rod's part of dy/ds for a gas (or forcing) force f: Newton's law
- * m x'' = f - (c_mag + c_vis) x' and the quadratures, scaled by g. */
-#define FPEG_ROD_RHS(d, L, l, y, f, g)                                         \
-    do {                                                                       \
-        double a_ = ((f) - ((L)->cmag[l] + (L)->cvis[l]) * (y).v) *            \
-                    (L)->inv_m[l];                                             \
-        (d).x = (g) * (y).v;                                                   \
-        (d).v = (g) * a_;                                                      \
-        (d).t = (g);                                                           \
-        (d).el = (g) * (L)->cmag[l] * (y).v * (y).v;                           \
-        (d).ev = (g) * (L)->cvis[l] * (y).v * (y).v;                           \
-        (d).wg = (g) * (f) * (y).v;                                            \
-    } while (0)
-
-/* The same with a force fx that is not the gas's (friction, a generator
- * current): it acts on the rod but stays out of the gas-work quadrature wg,
- * so wg remains the indicated work. */
+/* The rod's part of dy/ds for a gas (or forcing) force f and a force fx
+ * that is not the gas's (friction, a generator current): Newton's law
+ * m x'' = f + fx - (c_mag + c_vis) x' and the quadratures, scaled by g; fx
+ * stays out of the gas-work quadrature wg, so wg remains the indicated
+ * work.  FPEG_ROD_RHS: no such force. */
 #define FPEG_ROD_RHS_X(d, L, l, y, f, fx, g)                                   \
     do {                                                                       \
         double a_ = ((f) + (fx) - ((L)->cmag[l] + (L)->cvis[l]) * (y).v) *     \
@@ -99,6 +87,7 @@ enum {
         (d).ev = (g) * (L)->cvis[l] * (y).v * (y).v;                           \
         (d).wg = (g) * (f) * (y).v;                                            \
     } while (0)
+#define FPEG_ROD_RHS(d, L, l, y, f, g) FPEG_ROD_RHS_X(d, L, l, y, f, 0.0, g)
 
 /* dt/ds = 1 - (x/Ls)^2 (ils2 = 0 turns the transformation off). */
 FPEG_INLINE double fpeg_time_g(const fpeg_lanes *L, int l, double x)
