@@ -157,6 +157,14 @@ static void fix_step(fpeg_lanes *L, int l, double xr, double xl,
 /* The first jump (one sample, slope from the damping ratio) is taken only
  * for a defect below this fraction of the turning point. */
 #define FPEG_SECANT_FIRST 0.1
+
+/* The contraction over one period of a linear oscillator with damping ratio
+ * zeta (the return map's slope before two samples give it); 0 past zeta 1. */
+static double damping_contraction(double zeta)
+{
+    return zeta < 1.0 ? exp(-2.0 * M_PI * zeta / sqrt(1.0 - zeta * zeta)) : 0.0;
+}
+
 static int secant(fpeg_lanes *L, int l, double *y, double z, double fz,
                   double xl, fpeg_status *st)
 {
@@ -173,10 +181,9 @@ static int secant(fpeg_lanes *L, int l, double *y, double z, double fz,
         /* One sample: the contraction of a linear oscillator with this
          * damping ratio over one period stands in for the slope, once the
          * defect is small (far out, a transient is no linear decay). */
-        double zeta = c->d.zeta;
-        if (!(zeta < 1.0) || !(fabs(fz) <= FPEG_SECANT_FIRST * fabs(z)))
+        if (!(c->d.zeta < 1.0) || !(fabs(fz) <= FPEG_SECANT_FIRST * fabs(z)))
             return 0;
-        r = exp(-2.0 * M_PI * zeta / sqrt(1.0 - zeta * zeta));
+        r = damping_contraction(c->d.zeta);
     } else if (z == zp || fz == fp) {
         return 0;
     } else {
@@ -202,11 +209,9 @@ static int secant(fpeg_lanes *L, int l, double *y, double z, double fz,
  * capped at FPEG_SECANT_MAX_R. */
 static double map_contraction(const fpeg_lane_ctl *c, double z, double fz)
 {
-    double r = 0.0;
+    double r = damping_contraction(c->d.zeta);
     if (c->have_sample && z != c->zp && fz != c->fp)
         r = 1.0 + (fz - c->fp) / (z - c->zp);
-    else if (c->d.zeta < 1.0)
-        r = exp(-2.0 * M_PI * c->d.zeta / sqrt(1.0 - c->d.zeta * c->d.zeta));
     if (!(fabs(r) <= FPEG_SECANT_MAX_R))
         r = FPEG_SECANT_MAX_R;
     return r;
@@ -311,18 +316,18 @@ static void cycle_end(fpeg_lanes *L, int l, double *y, double xr, double ttp)
         fpeg_lane_finish(L, l, FPEG_STATUS_STALLED);
         return;
     }
-    if (use_map && c->fixed_cycle) {
-        /* The defect F(z) is held against the scale the outputs vary on
-         * (the amplitude, or the gap near a head) times 1 - |r|: the
-         * distance to the fixed point is |F| / (1 - r), and a lightly
-         * damped cycle's power is sensitive to its closure in proportion. */
+    if (use_map) {
+        /* The defect F(z) of a cycle on the final step is held against the
+         * scale the outputs vary on (the amplitude, or the gap near a head)
+         * times 1 - |r|: the distance to the fixed point is |F| / (1 - r),
+         * and a lightly damped cycle's power is sensitive to its closure in
+         * proportion. */
         double scale = fmin(fmin(amp, r.v[FPEG_OUT_gap]), ls);
         double contr = 1.0 - fabs(map_contraction(c, z, fz));
-        if (fabs(fz) <= tol * scale * contr ||
-            interpolate(c, z, fz, scale, contr, tol, &r))
+        if (c->fixed_cycle &&
+            (fabs(fz) <= tol * scale * contr ||
+             interpolate(c, z, fz, scale, contr, tol, &r)))
             c->stable = FPEG_STABLE_CYCLES;
-    } else if (use_map) {
-        ;
     } else if (c->segment >= 2 &&
                rel_close(period, c->prev_period, period, tol) &&
                rel_close(xr, c->prev_xr, ls, tol) &&
