@@ -61,6 +61,8 @@ void fpeg_opt_options_default(fpeg_opt_options *o)
     o->active_rtol = 0.01;
     o->batch = NULL;
     o->batch_user = NULL;
+    o->searches = NULL;
+    o->searches_user = NULL;
 }
 
 const char *fpeg_opt_format(char *buf, size_t len, fpeg_dim dim, double si)

@@ -81,9 +81,13 @@ typedef struct {
                  const fpeg_params *cases, fpeg_result *results, size_t n,
                  int threads);
     void *batch_user;
+    /* fpeg_opt_options' runner of the local searches (NULL: none) */
+    int (*searches)(void *user, fpeg_opt_search *const *runs, int k,
+                    int threads);
+    void *searches_user;
 } fpeg_opt_problem;
 
-typedef struct {
+struct fpeg_opt_run {
     const fpeg_opt_problem *P;
     int id;
     fpeg_opt_origin origin;
@@ -114,7 +118,8 @@ typedef struct {
     int stop_budget, stop_time, stop_interrupt, oom;
     nlopt_result result;
     int segments; /* searches run (auto continues unfinished ones) */
-} fpeg_opt_run;
+};
+typedef struct fpeg_opt_run fpeg_opt_run;
 
 /* opt_check.c */
 int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
@@ -150,7 +155,23 @@ long fpeg_opt_share(long total, int k, int i);
 void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs, int nruns,
                        long used_before, long b_min, double step, int threads);
 void fpeg_opt_runs_free(fpeg_opt_run *runs, int k);
-void fpeg_opt_runs_exec(fpeg_opt_run *runs, int k, int threads);
+/* Runs sel[0..k-1]'s searches: through P->searches when there is one and
+ * more than one search, else (or when it declines) on `threads` threads. */
+void fpeg_opt_exec(const fpeg_opt_problem *P, fpeg_opt_run *const *sel, int k,
+                   int threads);
+void fpeg_opt_runs_exec(const fpeg_opt_problem *P, fpeg_opt_run *runs, int k,
+                        int threads);
+/* A search's whole state as bytes, for a run elsewhere (fpeg_opt_search_*
+ * in fpeg/optimize.h): the size, and the bytes into buf. */
+size_t fpeg_opt_run_packed_size(const fpeg_opt_run *R);
+/* ... and the most it can be once its search has run. */
+size_t fpeg_opt_run_packed_bound(const fpeg_opt_run *R);
+void fpeg_opt_run_pack(const fpeg_opt_run *R, unsigned char *buf);
+/* R's state from len bytes of fpeg_opt_run_pack (R's own log is freed
+ * first), bound to P: FPEG_OK, FPEG_EINVAL for bytes that are not a search
+ * of P's shape, FPEG_ENOMEM. */
+int fpeg_opt_run_unpack(fpeg_opt_run *R, const fpeg_opt_problem *P,
+                        const unsigned char *buf, size_t len);
 
 /* opt_sample.c */
 int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,

@@ -367,12 +367,7 @@ void fpeg_opt_continue(const fpeg_opt_problem *P, fpeg_opt_run *runs, int nruns,
                 R->log.cons + (size_t)row * (size_t)P->o->ncons);
             sel[i] = R;
         }
-        {
-            int nth = threads < m ? threads : m;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(nth)
-            for (i = 0; i < m; i++)
-                fpeg_opt_run_search(sel[i]);
-        }
+        fpeg_opt_exec(P, sel, m, threads);
     }
 done:
     free(pick);
@@ -389,9 +384,18 @@ void fpeg_opt_runs_free(fpeg_opt_run *runs, int k)
     free(runs);
 }
 
-void fpeg_opt_runs_exec(fpeg_opt_run *runs, int k, int threads)
+void fpeg_opt_search_exec(fpeg_opt_search *run)
+{
+    fpeg_opt_run_search(run);
+}
+
+void fpeg_opt_exec(const fpeg_opt_problem *P, fpeg_opt_run *const *sel, int k,
+                   int threads)
 {
     int i;
+    if (k > 1 && P->searches &&
+        P->searches(P->searches_user, sel, k, threads) == FPEG_OK)
+        return;
     if (threads <= 0)
         threads = omp_get_max_threads();
     if (threads > k)
@@ -400,5 +404,111 @@ void fpeg_opt_runs_exec(fpeg_opt_run *runs, int k, int threads)
         threads = 1;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
     for (i = 0; i < k; i++)
-        fpeg_opt_run_search(&runs[i]);
+        fpeg_opt_run_search(sel[i]);
+}
+
+void fpeg_opt_runs_exec(const fpeg_opt_problem *P, fpeg_opt_run *runs, int k,
+                        int threads)
+{
+    fpeg_opt_run **sel = malloc((size_t)(k > 0 ? k : 1) * sizeof *sel);
+    int i;
+    if (!sel) {
+        /* no memory for k pointers: one search after the other */
+        for (i = 0; i < k; i++)
+            fpeg_opt_run_search(&runs[i]);
+        return;
+    }
+    for (i = 0; i < k; i++)
+        sel[i] = &runs[i];
+    fpeg_opt_exec(P, sel, k, threads);
+    free(sel);
+}
+
+/* ------------------------------------------------------------ as bytes */
+
+/* The bytes: the struct (pointers meaningless elsewhere, rebound at
+ * unpack; every rank of a job runs one build), then the log's n rows,
+ * doubles first: x, objective, cons, then start, index, feasible, status. */
+static size_t fpeg_opt_log_bytes(size_t n, size_t nv, size_t nc)
+{
+    return n * (nv + 1 + nc) * sizeof(double) + 2 * n * sizeof(int32_t) +
+           2 * n;
+}
+
+size_t fpeg_opt_run_packed_size(const fpeg_opt_run *R)
+{
+    return sizeof *R + fpeg_opt_log_bytes(R->log.n, (size_t)R->log.nvars,
+                                          (size_t)R->log.ncons);
+}
+
+#define FPEG_OPT_PUT(p, src, bytes)                                            \
+    do {                                                                       \
+        if ((bytes) > 0)                                                       \
+            memcpy(p, src, bytes);                                             \
+        p += (bytes);                                                          \
+    } while (0)
+
+size_t fpeg_opt_run_packed_bound(const fpeg_opt_run *R)
+{
+    /* a search stops at its budget: one row an evaluation */
+    size_t rows = R->log.n, b = R->budget > 0 ? (size_t)R->budget + 2 : 2;
+    if (b > rows)
+        rows = b;
+    return sizeof *R + fpeg_opt_log_bytes(rows, (size_t)R->log.nvars,
+                                          (size_t)R->log.ncons);
+}
+
+void fpeg_opt_run_pack(const fpeg_opt_run *R, unsigned char *buf)
+{
+    const fpeg_opt_evals *e = &R->log;
+    size_t n = e->n, nv = (size_t)e->nvars, nc = (size_t)e->ncons;
+    unsigned char *p = buf;
+    FPEG_OPT_PUT(p, R, sizeof *R);
+    FPEG_OPT_PUT(p, e->x, n * nv * sizeof *e->x);
+    FPEG_OPT_PUT(p, e->objective, n * sizeof *e->objective);
+    FPEG_OPT_PUT(p, e->cons, n * nc * sizeof *e->cons);
+    FPEG_OPT_PUT(p, e->start, n * sizeof *e->start);
+    FPEG_OPT_PUT(p, e->index, n * sizeof *e->index);
+    FPEG_OPT_PUT(p, e->feasible, n);
+    FPEG_OPT_PUT(p, e->status, n);
+}
+
+int fpeg_opt_run_unpack(fpeg_opt_run *R, const fpeg_opt_problem *P,
+                        const unsigned char *buf, size_t len)
+{
+    fpeg_opt_run in;
+    fpeg_opt_evals view;
+    size_t n, nv = (size_t)P->n, nc = (size_t)P->o->ncons;
+    const unsigned char *p = buf + sizeof in;
+    if (len < sizeof in)
+        return FPEG_EINVAL;
+    memcpy(&in, buf, sizeof in);
+    n = in.log.n;
+    if (in.log.nvars != P->n || in.log.ncons != P->o->ncons ||
+        n > (len - sizeof in) / (sizeof(double) * (nv + 1 + nc)) ||
+        len != sizeof in + fpeg_opt_log_bytes(n, nv, nc))
+        return FPEG_EINVAL;
+    /* The rows, read in place (doubles first: aligned as buf is). */
+    memset(&view, 0, sizeof view);
+    view.n = n;
+    view.nvars = P->n;
+    view.ncons = P->o->ncons;
+    view.x = (double *)(uintptr_t)p;
+    view.objective = view.x + n * nv;
+    view.cons = view.objective + n;
+    view.start = (int32_t *)(void *)(view.cons + n * nc);
+    view.index = view.start + n;
+    view.feasible = (signed char *)(view.index + n);
+    view.status = view.feasible + n;
+    fpeg_opt_evals_free(&R->log);
+    *R = in;
+    R->P = P;
+    R->opt = NULL;
+    fpeg_opt_evals_init(&R->log, P->n, P->o->ncons);
+    if (fpeg_opt_evals_append(&R->log, &view)) {
+        R->oom = 1; /* its rows are lost: it stops the optimizer */
+        R->best_row = R->lv_row = -1;
+        return FPEG_ENOMEM;
+    }
+    return FPEG_OK;
 }

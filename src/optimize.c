@@ -183,7 +183,7 @@ static int fpeg_opt_plan_auto(fpeg_opt_driver *D)
     snprintf(D->R->plan, sizeof D->R->plan,
              "auto: %zu-point Sobol sample + %d LN_COBYLA start%s", D->sample.n,
              D->nruns, D->nruns == 1 ? "" : "s");
-    fpeg_opt_runs_exec(D->runs, D->nruns, D->threads);
+    fpeg_opt_runs_exec(P, D->runs, D->nruns, D->threads);
     fpeg_opt_continue(P, D->runs, D->nruns, (long)D->sample.n, b_min, h,
                       D->threads);
     return FPEG_OK;
@@ -227,7 +227,7 @@ static int fpeg_opt_plan_multistart(fpeg_opt_driver *D)
     fpeg_opt_algo_name(&P->algo, name, sizeof name);
     snprintf(D->R->plan, sizeof D->R->plan, "%s multistart from %d point%s",
              name, D->nruns, D->nruns == 1 ? "" : "s");
-    fpeg_opt_runs_exec(D->runs, D->nruns, D->threads);
+    fpeg_opt_runs_exec(P, D->runs, D->nruns, D->threads);
     return FPEG_OK;
 }
 

@@ -25,7 +25,7 @@ target_compile_options(fpeg_fault PRIVATE ${FPEG_WARNINGS} ${FPEG_OPT}
                        ${FPEG_FAULT_FLAGS})
 target_link_libraries(fpeg_fault PRIVATE ${FPEG_LIB_DEPS})
 if(FPEG_MPI_ENABLED) # the MPI build's CLI calls the rank driver
-  target_sources(fpeg_fault PRIVATE ${CMAKE_SOURCE_DIR}/src/mpi/sweep_mpi.c)
+  target_sources(fpeg_fault PRIVATE ${FPEG_MPI_SOURCES})
   target_compile_definitions(fpeg_fault PRIVATE FPEG_HAVE_MPI=1)
 endif()
 

@@ -6,7 +6,8 @@
  *  - a two-variable otto problem with an active constraint: at least as good
  *    as the best feasible cell of a 41 x 41 sweep of the same box (run
  *    through fpeg_run_batch) and meeting every constraint;
- *  - the same answer, bit for bit, on 1 and 2 threads;
+ *  - the same answer, bit for bit, on 1 and 2 threads, and through a
+ *    searches runner (fpeg_opt_options.searches) that runs them elsewhere;
  *  - every evaluation logged, feasibility consistent, budget respected, the
  *    best the best feasible row, for each kind of algorithm;
  *  - an infeasible problem explained, interrupts and max_time honoured;
@@ -293,45 +294,117 @@ static void test_otto_vs_sweep(void)
 
 /* ---------------------------------------------------------- determinism */
 
+/* r1 and r2 are one answer, bit for bit: every evaluation and the best. */
+static void check_same(const fpeg_opt_result *r1, const fpeg_opt_result *r2,
+                       int nvars, const char *what)
+{
+    const fpeg_opt_evals *e1 = &r1->evals, *e2 = &r2->evals;
+    CHECK(r1->found && r2->found, "%s: found %d %d", what, r1->found,
+          r2->found);
+    CHECK(e1->n == e2->n, "%s: %zu vs %zu evaluations", what, e1->n, e2->n);
+    CHECK(memcmp(r1->best_x, r2->best_x, (size_t)nvars * sizeof(double)) == 0,
+          "%s: best point differs: %.17g vs %.17g", what, r1->best_x[0],
+          r2->best_x[0]);
+    CHECK(r1->best_eval == r2->best_eval, "%s: best row %zu vs %zu", what,
+          r1->best_eval, r2->best_eval);
+    if (e1->n == e2->n) {
+        CHECK(memcmp(e1->x, e2->x, e1->n * (size_t)e1->nvars * sizeof(double)) ==
+                  0,
+              "%s: the evaluation logs differ", what);
+        CHECK(memcmp(e1->start, e2->start, e1->n * sizeof *e1->start) == 0,
+              "%s: the start columns differ", what);
+    }
+}
+
+/* otto2 with another algorithm. */
+static fpeg_spec *otto2_with(const char *alg)
+{
+    char text[2048];
+    const char *at = strstr(otto2, "  starts:");
+    snprintf(text, sizeof text, "%.*s  algorithm: %s\n%s", (int)(at - otto2),
+             otto2, alg, at);
+    return parse(text, "threads.yaml");
+}
+
 static void test_threads(void)
 {
     static const char *const algs[] = {"auto", "LN_COBYLA", "GN_CRS2_LM"};
     int a;
     for (a = 0; a < 3; a++) {
-        char text[2048];
-        fpeg_spec *s;
+        fpeg_spec *s = otto2_with(algs[a]);
         fpeg_opt_result *r1, *r2;
-        const char *at = strstr(otto2, "  starts:");
-        snprintf(text, sizeof text, "%.*s  algorithm: %s\n%s",
-                 (int)(at - otto2), otto2, algs[a], at);
-        s = parse(text, "threads.yaml");
         if (!s)
             continue;
         r1 = run(s, 1);
         r2 = run(s, 2);
-        if (r1 && r2) {
-            const fpeg_opt_evals *e1 = &r1->evals, *e2 = &r2->evals;
-            CHECK(r1->found && r2->found, "%s: found %d %d", algs[a], r1->found,
-                  r2->found);
-            CHECK(e1->n == e2->n, "%s: %zu vs %zu evaluations", algs[a], e1->n,
-                  e2->n);
-            CHECK(memcmp(r1->best_x, r2->best_x,
-                         (size_t)s->opt.nvars * sizeof(double)) == 0,
-                  "%s: best point differs: load %.17g vs %.17g", algs[a],
-                  r1->best_x[0], r2->best_x[0]);
-            CHECK(r1->best_eval == r2->best_eval, "%s: best row %zu vs %zu",
-                  algs[a], r1->best_eval, r2->best_eval);
-            if (e1->n == e2->n) {
-                CHECK(memcmp(e1->x, e2->x,
-                             e1->n * (size_t)e1->nvars * sizeof(double)) == 0,
-                      "%s: the evaluation logs differ", algs[a]);
-                CHECK(memcmp(e1->start, e2->start, e1->n * sizeof *e1->start) ==
-                          0,
-                      "%s: the start columns differ", algs[a]);
-            }
-        }
+        if (r1 && r2)
+            check_same(r1, r2, s->opt.nvars, algs[a]);
         fpeg_opt_result_destroy(r1);
         fpeg_opt_result_destroy(r2);
+        fpeg_spec_destroy(s);
+    }
+}
+
+/* fpeg_opt_options.searches (what the MPI build spreads over ranks): a
+ * runner that takes each stage's searches last first, one after the other,
+ * gives the answer of the default one; a runner that declines (returns an
+ * error) leaves them to the optimizer, which runs them itself. */
+typedef struct {
+    int calls, searches, most, decline;
+} hook_log;
+
+static int reverse_runner(void *user, fpeg_opt_search *const *runs, int k,
+                          int threads)
+{
+    hook_log *h = user;
+    (void)threads;
+    h->calls++;
+    if (k > h->most)
+        h->most = k;
+    if (h->decline)
+        return FPEG_ENOMEM;
+    for (int i = k - 1; i >= 0; i--)
+        fpeg_opt_search_exec(runs[i]);
+    h->searches += k;
+    return FPEG_OK;
+}
+
+static void test_search_hook(void)
+{
+    static const char *const algs[] = {"auto", "LN_BOBYQA", "GN_CRS2_LM"};
+    for (int a = 0; a < 3; a++) {
+        fpeg_spec *s = otto2_with(algs[a]);
+        for (int decline = 0; s && decline < 2; decline++) {
+            fpeg_opt_options o;
+            fpeg_opt_result *r1 = run(s, 2), *r2 = NULL;
+            hook_log h = {0, 0, 0, decline};
+            char err[1024], what[64];
+            fpeg_opt_options_default(&o);
+            o.threads = 1;
+            o.searches = reverse_runner;
+            o.searches_user = &h;
+            int rc = fpeg_optimize(s, &o, &r2, err, sizeof err);
+            snprintf(what, sizeof what, "%s through the hook%s", algs[a],
+                     decline ? " (declined)" : "");
+            CHECK(rc == FPEG_OK, "%s: %d %s", what, rc, err);
+            if (r1 && r2) {
+                check_same(r1, r2, s->opt.nvars, what);
+                if (a < 2) {
+                    /* the starts go through it together; a global run is
+                     * one search and does not */
+                    CHECK(h.calls >= 1 && h.most == r1->nstarts, "%s: %d calls,"
+                          " at most %d searches, %d starts", what, h.calls,
+                          h.most, r1->nstarts);
+                    CHECK(decline || h.searches >= r1->nstarts,
+                          "%s: %d searches through it, %d starts", what,
+                          h.searches, r1->nstarts);
+                } else {
+                    CHECK(h.calls == 0, "%s: %d calls", what, h.calls);
+                }
+            }
+            fpeg_opt_result_destroy(r1);
+            fpeg_opt_result_destroy(r2);
+        }
         fpeg_spec_destroy(s);
     }
 }
@@ -526,6 +599,7 @@ int main(void)
     test_linear_closed_form();
     test_otto_vs_sweep();
     test_threads();
+    test_search_hook();
     test_algorithms();
     test_infeasible();
     test_stops();

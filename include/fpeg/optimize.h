@@ -102,6 +102,9 @@ const char *fpeg_opt_origin_str(fpeg_opt_origin o);
 /* NLopt's name of an nlopt_result ("XTOL_REACHED", ...). */
 const char *fpeg_opt_nlopt_str(int code);
 
+/* One local search of the optimizer, opaque (fpeg_opt_options.searches). */
+typedef struct fpeg_opt_run fpeg_opt_search;
+
 typedef struct {
     int threads; /* <= 0: the OpenMP default */
     /* NULL, or a flag (set by a SIGINT handler) polled at every evaluation:
@@ -123,9 +126,22 @@ typedef struct {
                  const fpeg_params *cases, fpeg_result *results, size_t n,
                  int threads);
     void *batch_user;
+    /* NULL (the default): the local searches of one stage (the starts,
+     * then each continuation round) run on this process's threads.  Else
+     * searches runs them: runs[0..k-1] are independent, each is finished
+     * with fpeg_opt_search_exec wherever it runs (the MPI build ships them
+     * to other ranks and back), and it returns FPEG_OK once every one holds
+     * its finished state, or an fpeg_err having touched none (they then run
+     * here).  The answer does not depend on where a search ran. */
+    int (*searches)(void *user, fpeg_opt_search *const *runs, int k,
+                    int threads);
+    void *searches_user;
 } fpeg_opt_options;
 
 void fpeg_opt_options_default(fpeg_opt_options *o);
+/* Runs one search handed to fpeg_opt_options.searches, on the calling
+ * thread (any thread: searches share nothing). */
+void fpeg_opt_search_exec(fpeg_opt_search *run);
 
 /* Every evaluation, in output order: the global sample (start -1), then each
  * start's evaluations in the order its search made them, starts by id. */

@@ -18,6 +18,7 @@
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
 #ifdef FPEG_HAVE_MPI
+#include "mpi/opt_mpi.h"
 #include "mpi/sweep_mpi.h"
 #endif
 
@@ -381,8 +382,15 @@ static int optimize_main(int argc, char **argv)
     }
 #ifdef FPEG_HAVE_MPI
     if (fpeg_mpi_rank() > 0) {
-        /* A worker: the global sample's batches rank 0 hands out. */
-        rc = fpeg_mpi_batch_serve();
+        /* A worker: the sample's batches and the searches rank 0 hands out;
+         * a SIGINT or SIGTERM (mpirun forwards it) stops its searches as it
+         * stops rank 0's. */
+        fpeg_opt_options_default(&op);
+        op.threads = threads;
+        op.interrupt = &fpeg_cli_signal;
+        fpeg_cli_signals_catch(&sigs);
+        rc = fpeg_mpi_opt_serve(s, &op);
+        fpeg_cli_signals_restore(&sigs);
         fpeg_spec_destroy(s);
         return fpeg_cli_exit_status(rc);
     }
@@ -431,14 +439,17 @@ static int optimize_main(int argc, char **argv)
     op.threads = threads;
     op.interrupt = &fpeg_cli_signal; /* polled at every evaluation */
 #ifdef FPEG_HAVE_MPI
-    if (fpeg_mpi_size() > 1)
+    if (fpeg_mpi_size() > 1) {
         op.batch = fpeg_mpi_batch; /* the sample over every rank */
+        op.searches = fpeg_mpi_searches; /* and the local searches */
+        op.searches_user = s;
+    }
 #endif
     fpeg_cli_signals_catch(&sigs); /* a second signal kills */
     rc = fpeg_optimize(s, &op, &r, err, sizeof err);
 #ifdef FPEG_HAVE_MPI
     if (fpeg_mpi_size() > 1)
-        fpeg_mpi_batch_release();
+        fpeg_mpi_opt_release();
 #endif
     /* The handlers stay through the file's write: a signal then lets it
      * finish (no temporary file is left), a second one kills. */
@@ -532,7 +543,7 @@ static int optimize_main(int argc, char **argv)
 
 int fpeg_cli_optimize(int argc, char **argv)
 {
-    /* Under mpirun/srun rank 0 runs the search and the other ranks run the
-     * global sample with it (fpeg_mpi_batch). */
+    /* Under mpirun/srun rank 0 runs the search; the other ranks run the
+     * global sample and the local searches with it (mpi/opt_mpi.h). */
     return fpeg_cli_with_mpi("optimize", optimize_main, argc, argv);
 }

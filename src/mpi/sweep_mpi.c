@@ -25,22 +25,14 @@
 #include <unistd.h>
 
 #include "fail.h"
+#include "opt_mpi.h"
 
 enum {
     FPEG_TAG_HELLO = 1,
     FPEG_TAG_WORK,
     FPEG_TAG_DONE,
-    FPEG_TAG_FAIL,
-    FPEG_TAG_BATCH,  /* 0 -> k: fpeg_mpi_batch_hdr + count fpeg_params */
-    FPEG_TAG_RESULTS /* k -> 0: rc, then count fpeg_result */
+    FPEG_TAG_FAIL
 };
-
-/* One share of a batch (fpeg_mpi_batch); stop: no more batches. */
-typedef struct {
-    uint64_t count;
-    int32_t model, threads, stop, pad;
-    fpeg_integrator integ;
-} fpeg_mpi_batch_hdr;
 
 typedef struct {
     int32_t go, pad;
@@ -70,9 +62,6 @@ _Static_assert(sizeof(fpeg_mpi_done) % sizeof(double) == 0,
     (FPEG_MPI_HDR + FPEG_MPI_MAX_SLAB * sizeof(fpeg_result))
 
 static int fpeg_mpi_hello_sent = 0;
-static int fpeg_mpi_batch_done = 0;
-/* fpeg_mpi_batch: batches run and cases each rank ran (FPEG_MPI_STATS) */
-static size_t fpeg_mpi_batches = 0, *fpeg_mpi_batch_cases = NULL;
 static int fpeg_mpi_started = 0;
 
 /* FNV-1a over 64-bit words (then bytes): tells a slab damaged on its way
@@ -90,7 +79,7 @@ static uint64_t fpeg_mpi_hash(const unsigned char *p, size_t n)
     return h;
 }
 
-static double fpeg_mpi_clock(void)
+double fpeg_mpi_clock(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -118,8 +107,7 @@ static int fpeg_mpi_up(void)
     return up && !down;
 }
 
-/* Grows a slab's cases and results to m; 0, or -1 (both still valid). */
-static int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap,
+int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap,
                             size_t m)
 {
     if (m <= *cap)
@@ -199,8 +187,8 @@ void fpeg_mpi_end(void)
      * next batch, it hears there is none. */
     if (fpeg_mpi_rank() == 0 && !fpeg_mpi_hello_sent)
         fpeg_mpi_send_hello(NULL, 0);
-    if (fpeg_mpi_rank() == 0 && !fpeg_mpi_batch_done)
-        fpeg_mpi_batch_release();
+    if (fpeg_mpi_rank() == 0)
+        fpeg_mpi_opt_release();
     if (fpeg_mpi_started) {
         MPI_Finalize();
         fpeg_mpi_started = 0;
@@ -603,134 +591,5 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
     free(buf[0]);
     free(buf[1]);
     free(params);
-    return rc;
-}
-
-/* ------------------------------------------------------ batches (optimize) */
-
-/* Share k of n cases over size ranks: contiguous, sizes differing by one. */
-static void fpeg_mpi_share(size_t n, int size, int k, size_t *first,
-                           size_t *count)
-{
-    size_t base = n / (size_t)size, extra = n % (size_t)size, kk = (size_t)k;
-    *first = kk * base + (kk < extra ? kk : extra);
-    *count = base + (kk < extra ? 1 : 0);
-}
-
-int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
-                   const fpeg_params *cases, fpeg_result *results, size_t n,
-                   int threads)
-{
-    int size = fpeg_mpi_size(), rc = FPEG_OK;
-    size_t first, count;
-    int32_t *ready = calloc((size_t)size, sizeof *ready);
-    (void)user;
-    if (!ready)
-        return FPEG_ENOMEM;
-    /* Each worker hears its share's size and says whether it can take it;
-     * the share of one that cannot is run here. */
-    for (int k = 1; k < size; k++) {
-        fpeg_mpi_batch_hdr h;
-        memset(&h, 0, sizeof h);
-        fpeg_mpi_share(n, size, k, &first, &count);
-        h.count = count;
-        h.model = (int32_t)model;
-        h.threads = threads;
-        h.integ = *in;
-        MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_BATCH,
-                 MPI_COMM_WORLD);
-    }
-    for (int k = 1; k < size; k++) {
-        MPI_Recv(&ready[k], (int)sizeof ready[k], MPI_BYTE, k, FPEG_TAG_RESULTS,
-                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        fpeg_mpi_share(n, size, k, &first, &count);
-        if (ready[k] == FPEG_OK && count)
-            MPI_Send(cases + first, (int)(count * sizeof *cases), MPI_BYTE, k,
-                     FPEG_TAG_BATCH, MPI_COMM_WORLD);
-    }
-    if (!fpeg_mpi_batch_cases)
-        fpeg_mpi_batch_cases = calloc((size_t)size, sizeof(size_t));
-    fpeg_mpi_batches++;
-    for (int k = 0; k < size && rc == FPEG_OK; k++) {
-        fpeg_mpi_share(n, size, k, &first, &count);
-        if ((k == 0 || ready[k] != FPEG_OK) && count)
-            rc = fpeg_run_batch(model, in, cases + first, results + first,
-                                count, threads);
-        if (fpeg_mpi_batch_cases)
-            fpeg_mpi_batch_cases[ready[k] == FPEG_OK ? k : 0] += count;
-    }
-    for (int k = 1; k < size; k++) {
-        int32_t wrc = FPEG_OK;
-        fpeg_mpi_share(n, size, k, &first, &count);
-        if (ready[k] != FPEG_OK || !count)
-            continue;
-        MPI_Recv(&wrc, (int)sizeof wrc, MPI_BYTE, k, FPEG_TAG_RESULTS,
-                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        if (wrc == FPEG_OK)
-            MPI_Recv(results + first, (int)(count * sizeof *results), MPI_BYTE,
-                     k, FPEG_TAG_RESULTS, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        else if (rc == FPEG_OK)
-            rc = (int)wrc;
-    }
-    free(ready);
-    return rc;
-}
-
-void fpeg_mpi_batch_release(void)
-{
-    fpeg_mpi_batch_hdr h;
-    if (getenv("FPEG_MPI_STATS") && fpeg_mpi_batch_cases) {
-        fprintf(stderr,
-                "fpeg: optimize: %zu sample batches; cases run by "
-                "rank:",
-                fpeg_mpi_batches);
-        for (int k = 0; k < fpeg_mpi_size(); k++)
-            fprintf(stderr, "%s %zu", k ? "," : "", fpeg_mpi_batch_cases[k]);
-        fputc('\n', stderr);
-    }
-    free(fpeg_mpi_batch_cases);
-    fpeg_mpi_batch_cases = NULL;
-    memset(&h, 0, sizeof h);
-    h.stop = 1;
-    for (int k = 1; k < fpeg_mpi_size(); k++)
-        MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_BATCH,
-                 MPI_COMM_WORLD);
-    fpeg_mpi_batch_done = 1;
-}
-
-int fpeg_mpi_batch_serve(void)
-{
-    fpeg_params *cases = NULL;
-    fpeg_result *res = NULL;
-    size_t cap = 0;
-    int rc = FPEG_OK;
-    for (;;) {
-        fpeg_mpi_batch_hdr h;
-        MPI_Recv(&h, (int)sizeof h, MPI_BYTE, 0, FPEG_TAG_BATCH, MPI_COMM_WORLD,
-                 MPI_STATUS_IGNORE);
-        if (h.stop)
-            break;
-        size_t m = (size_t)h.count;
-        int32_t ready = FPEG_OK, wrc;
-        if (fpeg_mpi_reserve(&cases, &res, &cap, m) != 0)
-            ready = FPEG_ENOMEM; /* rank 0 runs this share itself */
-        MPI_Send(&ready, (int)sizeof ready, MPI_BYTE, 0, FPEG_TAG_RESULTS,
-                 MPI_COMM_WORLD);
-        if (ready != FPEG_OK || m == 0)
-            continue;
-        MPI_Recv(cases, (int)(m * sizeof *cases), MPI_BYTE, 0, FPEG_TAG_BATCH,
-                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        wrc = fpeg_run_batch((fpeg_model)h.model, &h.integ, cases, res, m,
-                             h.threads);
-        MPI_Send(&wrc, (int)sizeof wrc, MPI_BYTE, 0, FPEG_TAG_RESULTS,
-                 MPI_COMM_WORLD);
-        if (wrc == FPEG_OK)
-            MPI_Send(res, (int)(m * sizeof *res), MPI_BYTE, 0, FPEG_TAG_RESULTS,
-                     MPI_COMM_WORLD);
-        else
-            rc = wrc;
-    }
-    free(cases);
-    free(res);
     return rc;
 }

@@ -74,16 +74,10 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
 int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
                         volatile sig_atomic_t *stop);
 
-/* fpeg optimize over ranks: the global sample's batches (the local
- * searches stay on rank 0, on its threads).  fpeg_mpi_batch, on rank 0, is
- * an fpeg_opt_options batch runner: it splits each batch into one
- * contiguous share per rank, runs its own and gathers the others' (results
- * bit for bit fpeg_run_batch's).  Ranks > 0 run fpeg_mpi_batch_serve until
- * rank 0 calls fpeg_mpi_batch_release (fpeg_mpi_end does, if it has not). */
-int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
-                   const fpeg_params *cases, fpeg_result *results, size_t n,
-                   int threads);
-void fpeg_mpi_batch_release(void);
-int fpeg_mpi_batch_serve(void);
+/* Shared by the MPI drivers (sweep_mpi.c, opt_mpi.c): a monotonic clock in
+ * seconds, and growing a slab's cases and results to m (0, or -1 with both
+ * still valid). */
+double fpeg_mpi_clock(void);
+int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap, size_t m);
 
 #endif

@@ -1,0 +1,52 @@
+/* fpeg: `fpeg optimize` over MPI ranks (the MPI build only, FPEG_HAVE_MPI),
+ * private to the library and the fpeg program.
+ *
+ * Rank 0 runs fpeg_optimize and leads; ranks 1 .. N-1 serve
+ * (fpeg_mpi_opt_serve) until rank 0 releases them.  Two stages go over the
+ * ranks, through fpeg_opt_options' two hooks:
+ *
+ *   the global sample (fpeg_mpi_batch, the `batch` hook): each batch is cut
+ *   into one contiguous share per rank; every rank runs its share on its
+ *   threads and rank 0 gathers the results;
+ *
+ *   the local searches (fpeg_mpi_searches, the `searches` hook): the starts,
+ *   then each continuation round.  Search i goes to rank i mod N with its
+ *   whole state as bytes (fpeg_opt_run_pack: start point, budget, step, the
+ *   evaluations so far); each rank runs its searches on its threads and
+ *   sends the finished states back.  A search is a deterministic function of
+ *   that state (NLopt is seeded from the search's id), so the answer is the
+ *   serial one, bit for bit, on any number of ranks and threads.
+ *
+ * A rank that cannot take its share (out of memory) says so and rank 0 runs
+ * it; one that dies takes the job with it (mpirun, srun).  max_time is rank
+ * 0's: each stage tells the workers the seconds left.  SIGINT or SIGTERM
+ * (mpirun forwards them to every rank) stops every search cleanly at its
+ * next evaluation, as in the serial run.  Every MPI call is made from the
+ * main thread of its rank, outside OpenMP regions (MPI_THREAD_FUNNELED). */
+#ifndef FPEG_OPT_MPI_H
+#define FPEG_OPT_MPI_H
+
+#include <stddef.h>
+
+#include "fpeg/optimize.h"
+#include "fpeg/spec.h"
+
+/* Rank 0: the fpeg_opt_options.batch hook (the global sample). */
+int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
+                   const fpeg_params *cases, fpeg_result *results, size_t n,
+                   int threads);
+/* Rank 0: the fpeg_opt_options.searches hook; user: the spec (its sha256
+ * is checked on each worker against the spec it loaded). */
+int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
+                      int threads);
+/* Rank 0: tells the workers there is nothing more (once; fpeg_mpi_end
+ * calls it if the program has not).  FPEG_MPI_STATS=1 prints what each rank
+ * ran. */
+void fpeg_mpi_opt_release(void);
+/* Ranks > 0: serves rank 0's batches and searches for the optimize spec s
+ * with the options op (threads, the interrupt flag) until released.
+ * Returns FPEG_OK or the fpeg_err of a share it failed (also told to rank
+ * 0, which ran that share itself). */
+int fpeg_mpi_opt_serve(const fpeg_spec *s, const fpeg_opt_options *op);
+
+#endif
