@@ -21,6 +21,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+#include <omp.h>
 
 #include "opt_impl.h"
 #include "sweep_mpi.h"
@@ -47,6 +50,8 @@ static int fpeg_mpi_opt_released = 0;
 /* what each rank ran (FPEG_MPI_STATS) */
 static size_t fpeg_mpi_batches = 0, *fpeg_mpi_batch_cases = NULL;
 static size_t fpeg_mpi_stages = 0, *fpeg_mpi_stage_searches = NULL;
+/* seconds the search stages took */
+static double fpeg_mpi_t_stages = 0.0;
 
 static void fpeg_mpi_opt_send(const void *buf, size_t bytes, int to, int tag)
 {
@@ -162,171 +167,272 @@ static size_t fpeg_mpi_pad8(size_t n)
     return (n + 7) & ~(size_t)7;
 }
 
-/* Bytes of runs[i] for i = first, first + step, ... < k, packed (now, or
- * at most once they have run: bound). */
-static size_t fpeg_mpi_packed(fpeg_opt_run *const *runs, int k, int first,
-                              int step, int bound)
+/* Bytes of sel[0..m-1], packed: now, or (bound) at most once they ran. */
+static size_t fpeg_mpi_packed(fpeg_opt_run *const *sel, int m, int bound)
 {
     size_t b = 0;
-    for (int i = first; i < k; i += step)
+    for (int i = 0; i < m; i++)
         b += sizeof(uint64_t) +
-             fpeg_mpi_pad8(bound ? fpeg_opt_run_packed_bound(runs[i])
-                                 : fpeg_opt_run_packed_size(runs[i]));
+             fpeg_mpi_pad8(bound ? fpeg_opt_run_packed_bound(sel[i])
+                                 : fpeg_opt_run_packed_size(sel[i]));
     return b;
 }
 
-static void fpeg_mpi_pack(fpeg_opt_run *const *runs, int k, int first,
-                          int step, unsigned char *buf)
+static void fpeg_mpi_pack(fpeg_opt_run *const *sel, int m, unsigned char *buf)
 {
-    for (int i = first; i < k; i += step) {
-        uint64_t len = (uint64_t)fpeg_opt_run_packed_size(runs[i]);
+    for (int i = 0; i < m; i++) {
+        uint64_t len = (uint64_t)fpeg_opt_run_packed_size(sel[i]);
         memcpy(buf, &len, sizeof len);
         buf += sizeof len;
         memset(buf, 0, fpeg_mpi_pad8((size_t)len));
-        fpeg_opt_run_pack(runs[i], buf);
+        fpeg_opt_run_pack(sel[i], buf);
         buf += fpeg_mpi_pad8((size_t)len);
     }
 }
 
-/* Unpacks into runs[first], runs[first + step], ... from bytes of
- * fpeg_mpi_pack; done[i] set for each one unpacked.  FPEG_OK, or the first
- * failure (those not unpacked keep their state). */
-static int fpeg_mpi_unpack(fpeg_opt_run *const *runs, int k, int first,
-                           int step, const fpeg_opt_problem *P,
-                           const unsigned char *buf, size_t bytes, char *done)
+/* Unpacks sel[0..m-1] from bytes of fpeg_mpi_pack: FPEG_OK, or the first
+ * failure, with *got (may be NULL) the number unpacked (the rest keep
+ * their state). */
+static int fpeg_mpi_unpack(fpeg_opt_run *const *sel, int m,
+                           const fpeg_opt_problem *P, const unsigned char *buf,
+                           size_t bytes, int *got)
 {
     size_t at = 0;
-    for (int i = first; i < k; i += step) {
+    int rc = FPEG_OK, i;
+    for (i = 0; i < m && rc == FPEG_OK; i++) {
         uint64_t len;
         if (bytes - at < sizeof len)
-            return FPEG_EINVAL;
+            break;
         memcpy(&len, buf + at, sizeof len);
         at += sizeof len;
         if (len > bytes - at || fpeg_mpi_pad8((size_t)len) > bytes - at)
-            return FPEG_EINVAL;
-        int rc = fpeg_opt_run_unpack(runs[i], P, buf + at, (size_t)len);
-        if (rc != FPEG_OK)
-            return rc;
-        if (done)
-            done[i] = 1;
+            break;
+        rc = fpeg_opt_run_unpack(sel[i], P, buf + at, (size_t)len);
         at += fpeg_mpi_pad8((size_t)len);
     }
-    return at == bytes ? FPEG_OK : FPEG_EINVAL;
+    if (got)
+        *got = rc == FPEG_OK ? i : i - 1;
+    if (rc == FPEG_OK && (i < m || at != bytes))
+        rc = FPEG_EINVAL;
+    return rc;
 }
 
-/* Runs runs[first], runs[first + step], ... here, on `threads` threads. */
-static void fpeg_mpi_run_here(const fpeg_opt_problem *P,
-                              fpeg_opt_run *const *runs, int k, int first,
-                              int step, const char *skip, int threads)
+/* Receives what src sends with tag, polling: the waiting thread sleeps
+ * instead of spinning in MPI (a rank's other threads, or the ranks that
+ * share its cores, keep the CPU). */
+static void fpeg_mpi_poll_recv(void *buf, size_t bytes, int src, int tag)
 {
-    int m = 0;
-    fpeg_opt_run **sel = malloc((size_t)k * sizeof *sel);
-    for (int i = first; i < k; i += step)
-        if (!skip || !skip[i]) {
-            if (sel)
-                sel[m++] = runs[i];
-            else
-                fpeg_opt_search_exec(runs[i]);
-        }
-    if (sel) {
-        fpeg_opt_problem Q = *P;
-        Q.searches = NULL; /* here, not through the hook again */
-        fpeg_opt_exec(&Q, sel, m, threads);
+    long ns = 1000;
+    for (;;) {
+        int flag = 0;
+        MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+        if (flag)
+            break;
+        struct timespec ts = {0, ns};
+        nanosleep(&ts, NULL);
+        if (ns < 1000000)
+            ns *= 2; /* at most 1 ms late */
     }
-    free(sel);
+    fpeg_mpi_opt_recv(buf, bytes, src, tag);
+}
+
+/* The searches of one stage, handed out dynamically: a shared queue
+ * (next) that rank 0's compute threads take searches from one at a time
+ * and its lead thread takes bundles of `threads` from for the workers, one
+ * bundle in flight per worker, the next when it comes back. */
+typedef struct {
+    const fpeg_opt_problem *P;
+    const fpeg_spec *s;
+    fpeg_opt_run *const *runs;
+    int k, size, threads, next;
+    double left; /* seconds to max_time */
+    /* per worker: its bundle in flight (nb searches at bundle[w * threads]),
+     * and the room for it going out and coming back */
+    int *nb;
+    fpeg_opt_run **bundle;
+    unsigned char *buf, *back;
+    size_t backcap;
+    size_t *per;
+} fpeg_mpi_stage;
+
+/* The next search of the queue, or -1. */
+static int fpeg_mpi_take(fpeg_mpi_stage *S)
+{
+    int i;
+#pragma omp atomic capture
+    i = S->next++;
+    return i < S->k ? i : -1;
+}
+
+/* One more search run by rank 0 (its threads count at once). */
+static void fpeg_mpi_count_here(fpeg_mpi_stage *S)
+{
+    if (S->per) {
+#pragma omp atomic
+        S->per[0]++;
+    }
+}
+
+/* Runs bundle w here (a worker could not take it or send it back): the
+ * searches it did send back are finished, the rest run on this thread. */
+static void fpeg_mpi_take_back(fpeg_mpi_stage *S, int w, int from)
+{
+    for (int i = from; i < S->nb[w]; i++) {
+        fpeg_opt_search_exec(S->bundle[w * S->threads + i]);
+        fpeg_mpi_count_here(S);
+    }
+    S->nb[w] = 0;
+}
+
+/* Hands worker w its next bundle from the queue, if any is left. */
+static void fpeg_mpi_give_bundle(fpeg_mpi_stage *S, int w)
+{
+    fpeg_opt_run **b = &S->bundle[w * S->threads];
+    fpeg_mpi_opt_cmd c;
+    int32_t ready = FPEG_OK;
+    int m = 0, i;
+    while (m < S->threads && (i = fpeg_mpi_take(S)) >= 0)
+        b[m++] = S->runs[i];
+    S->nb[w] = m;
+    if (m == 0)
+        return;
+    memset(&c, 0, sizeof c);
+    c.kind = FPEG_MPI_OPT_SEARCH;
+    c.count = (uint64_t)m;
+    c.bytes = fpeg_mpi_packed(b, m, 0);
+    c.threads = S->threads;
+    c.seconds_left = S->left;
+    snprintf(c.spec_sha256, sizeof c.spec_sha256, "%s", S->s->sha256);
+    /* Room for the bundle both ways, so an answer is never refused for want
+     * of memory: else it runs here. */
+    size_t need = fpeg_mpi_packed(b, m, 1);
+    if (need > S->backcap || !S->buf) {
+        unsigned char *nbuf = need <= INT_MAX ? realloc(S->buf, need) : NULL;
+        unsigned char *nback = nbuf ? realloc(S->back, need) : NULL;
+        if (nbuf)
+            S->buf = nbuf;
+        if (nback) {
+            S->back = nback;
+            S->backcap = need;
+        }
+        if (!nbuf || !nback) {
+            fpeg_mpi_take_back(S, w, 0);
+            return;
+        }
+    }
+    fpeg_mpi_opt_send(&c, sizeof c, w, FPEG_TAG_OPT_CMD);
+    fpeg_mpi_poll_recv(&ready, sizeof ready, w, FPEG_TAG_OPT_REPLY);
+    if (ready != FPEG_OK) {
+        fpeg_mpi_take_back(S, w, 0);
+        return;
+    }
+    fpeg_mpi_pack(b, m, S->buf);
+    fpeg_mpi_opt_send(S->buf, (size_t)c.bytes, w, FPEG_TAG_OPT_DATA);
+}
+
+/* Takes back worker w's finished bundle (its reply is waiting). */
+static void fpeg_mpi_collect_bundle(fpeg_mpi_stage *S, int w)
+{
+    fpeg_mpi_opt_reply r;
+    int got = 0, m = S->nb[w];
+    fpeg_mpi_opt_recv(&r, sizeof r, w, FPEG_TAG_OPT_REPLY);
+    if (r.rc == FPEG_OK && r.bytes <= S->backcap) {
+        fpeg_mpi_opt_recv(S->back, (size_t)r.bytes, w, FPEG_TAG_OPT_REPLY);
+        fpeg_mpi_unpack(&S->bundle[w * S->threads], m, S->P, S->back,
+                        (size_t)r.bytes, &got);
+    } else if (r.rc == FPEG_OK) {
+        /* larger than its bound cannot be; take the message all the same */
+        unsigned char *tmp = malloc((size_t)r.bytes);
+        if (tmp)
+            fpeg_mpi_opt_recv(tmp, (size_t)r.bytes, w, FPEG_TAG_OPT_REPLY);
+        free(tmp);
+    }
+    if (S->per)
+        S->per[w] += (size_t)got;
+    fpeg_mpi_take_back(S, w, got);
+}
+
+/* Rank 0's lead thread: bundles out to the workers and back until the
+ * queue is empty and none is in flight; alone (a team of one) it also
+ * runs searches between looks. */
+static void fpeg_mpi_lead_stage(fpeg_mpi_stage *S, int alone)
+{
+    long ns = 1000;
+    for (int w = 1; w < S->size; w++)
+        fpeg_mpi_give_bundle(S, w);
+    for (;;) {
+        int flag = 0, busy = 0;
+        MPI_Status st;
+        for (int w = 1; w < S->size; w++)
+            busy += S->nb[w] > 0;
+        if (!busy)
+            break;
+        MPI_Iprobe(MPI_ANY_SOURCE, FPEG_TAG_OPT_REPLY, MPI_COMM_WORLD, &flag,
+                   &st);
+        if (flag) {
+            fpeg_mpi_collect_bundle(S, st.MPI_SOURCE);
+            fpeg_mpi_give_bundle(S, st.MPI_SOURCE);
+            ns = 1000;
+            continue;
+        }
+        int i = alone ? fpeg_mpi_take(S) : -1;
+        if (i >= 0) {
+            fpeg_opt_search_exec(S->runs[i]);
+            fpeg_mpi_count_here(S);
+            continue;
+        }
+        struct timespec ts = {0, ns};
+        nanosleep(&ts, NULL);
+        if (ns < 1000000)
+            ns *= 2;
+    }
+    for (int i; alone && (i = fpeg_mpi_take(S)) >= 0;) {
+        fpeg_opt_search_exec(S->runs[i]);
+        fpeg_mpi_count_here(S);
+    }
 }
 
 int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
                       int threads)
 {
-    const fpeg_spec *s = user;
-    const fpeg_opt_problem *P = runs[0]->P;
-    int size = fpeg_mpi_size();
-    int32_t *ready = calloc((size_t)size, sizeof *ready);
-    size_t *bytes = calloc((size_t)size, sizeof *bytes), most = 0;
-    char *done = calloc((size_t)k, 1);
-    size_t *per = fpeg_mpi_counts(&fpeg_mpi_stage_searches);
-    unsigned char *buf = NULL, *back = NULL;
-    double left = isfinite(P->deadline) ? P->deadline - fpeg_opt_now()
-                                        : INFINITY;
-    size_t most_back = 0;
-    for (int w = 1; ready && bytes && w < size; w++) {
-        size_t b = fpeg_mpi_packed(runs, k, w, size, 1);
-        bytes[w] = fpeg_mpi_packed(runs, k, w, size, 0);
-        if (bytes[w] > most)
-            most = bytes[w];
-        if (b > most_back)
-            most_back = b;
-    }
-    /* Room for the largest share sent and for the largest coming back, so
-     * no answer is ever refused for want of memory. */
-    if (most_back <= INT_MAX) {
-        buf = malloc(most ? most : 1);
-        back = malloc(most_back ? most_back : 1);
-    }
-    if (!ready || !bytes || !done || !buf || !back) {
-        free(ready);
-        free(bytes);
-        free(done);
-        free(buf);
-        free(back);
+    fpeg_mpi_stage S;
+    memset(&S, 0, sizeof S);
+    S.P = runs[0]->P;
+    S.s = user;
+    S.runs = runs;
+    S.k = k;
+    S.size = fpeg_mpi_size();
+    S.threads = threads > 0 ? threads : omp_get_max_threads();
+    S.left = isfinite(S.P->deadline) ? S.P->deadline - fpeg_opt_now()
+                                     : INFINITY;
+    S.per = fpeg_mpi_counts(&fpeg_mpi_stage_searches);
+    S.nb = calloc((size_t)S.size, sizeof *S.nb);
+    S.bundle = malloc((size_t)S.size * (size_t)S.threads * sizeof *S.bundle);
+    if (!S.nb || !S.bundle) {
+        free(S.nb);
+        free(S.bundle);
         return FPEG_ENOMEM; /* nothing sent: they all run here */
     }
-    /* Search i goes to rank i mod size: every rank, rank 0 too, gets its
-     * share; the workers first, so they run while rank 0 runs its own. */
-    for (int w = 1; w < size; w++) {
-        fpeg_mpi_opt_cmd c;
-        memset(&c, 0, sizeof c);
-        c.kind = FPEG_MPI_OPT_SEARCH;
-        c.count = (uint64_t)(w < k ? (k - w + size - 1) / size : 0);
-        c.bytes = bytes[w];
-        c.threads = threads;
-        c.seconds_left = left;
-        snprintf(c.spec_sha256, sizeof c.spec_sha256, "%s", s->sha256);
-        fpeg_mpi_opt_send(&c, sizeof c, w, FPEG_TAG_OPT_CMD);
-    }
-    for (int w = 1; w < size; w++) {
-        fpeg_mpi_opt_recv(&ready[w], sizeof ready[w], w, FPEG_TAG_OPT_REPLY);
-        if (ready[w] == FPEG_OK && bytes[w]) {
-            fpeg_mpi_pack(runs, k, w, size, buf);
-            fpeg_mpi_opt_send(buf, bytes[w], w, FPEG_TAG_OPT_DATA);
-        }
-    }
     fpeg_mpi_stages++;
-    fpeg_mpi_run_here(P, runs, k, 0, size, NULL, threads);
-    if (per)
-        per[0] += (size_t)((k + size - 1) / size);
-    for (int w = 1; w < size; w++) {
-        fpeg_mpi_opt_reply r = {FPEG_OK, 0, 0};
-        int urc = ready[w];
-        if (ready[w] == FPEG_OK && bytes[w]) {
-            fpeg_mpi_opt_recv(&r, sizeof r, w, FPEG_TAG_OPT_REPLY);
-            urc = r.rc;
-            if (r.rc == FPEG_OK && r.bytes > most_back) {
-                urc = FPEG_EINVAL; /* cannot be: the worker says how much */
-            } else if (r.rc == FPEG_OK) {
-                fpeg_mpi_opt_recv(back, (size_t)r.bytes, w,
-                                  FPEG_TAG_OPT_REPLY);
-                urc = fpeg_mpi_unpack(runs, k, w, size, P, back,
-                                      (size_t)r.bytes, done);
+    double t0 = fpeg_mpi_clock();
+    /* Thread 0 leads (every MPI call is its: MPI_THREAD_FUNNELED), the
+     * others run searches from the queue. */
+#pragma omp parallel num_threads(S.threads + 1)
+    {
+        if (omp_get_thread_num() == 0) {
+            fpeg_mpi_lead_stage(&S, omp_get_num_threads() == 1);
+        } else {
+            for (int i; (i = fpeg_mpi_take(&S)) >= 0;) {
+                fpeg_opt_search_exec(runs[i]);
+                fpeg_mpi_count_here(&S);
             }
         }
-        if (urc != FPEG_OK) {
-            /* what it could not run or send back runs here */
-            fpeg_mpi_run_here(P, runs, k, w, size, done, threads);
-            if (per)
-                for (int i = w; i < k; i += size)
-                    per[0] += !done[i];
-        }
-        if (per)
-            for (int i = w; i < k; i += size)
-                per[w] += done[i] != 0;
     }
-    free(ready);
-    free(bytes);
-    free(done);
-    free(buf);
-    free(back);
+    fpeg_mpi_t_stages += fpeg_mpi_clock() - t0;
+    free(S.nb);
+    free(S.bundle);
+    free(S.buf);
+    free(S.back);
     return FPEG_OK;
 }
 
@@ -363,13 +469,13 @@ static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c,
                                             : INFINITY;
     for (int i = 0; i < k; i++)
         sel[i] = &runs[i];
-    rc = fpeg_mpi_unpack(sel, k, 0, 1, P, in, (size_t)c->bytes, NULL);
+    rc = fpeg_mpi_unpack(sel, k, P, in, (size_t)c->bytes, NULL);
     if (rc == FPEG_OK) {
         fpeg_opt_exec(P, sel, k, c->threads);
-        r.bytes = fpeg_mpi_packed(sel, k, 0, 1, 0);
+        r.bytes = fpeg_mpi_packed(sel, k, 0);
         out = r.bytes <= INT_MAX ? malloc((size_t)r.bytes) : NULL;
         if (out)
-            fpeg_mpi_pack(sel, k, 0, 1, out);
+            fpeg_mpi_pack(sel, k, out);
         else
             rc = FPEG_ENOMEM;
     }
@@ -409,9 +515,12 @@ void fpeg_mpi_opt_release(void)
         if (fpeg_mpi_batch_cases)
             fpeg_mpi_print_counts("sample batches; cases", fpeg_mpi_batches,
                                   fpeg_mpi_batch_cases);
-        if (fpeg_mpi_stage_searches)
+        if (fpeg_mpi_stage_searches) {
             fpeg_mpi_print_counts("search stages; searches",
                                   fpeg_mpi_stages, fpeg_mpi_stage_searches);
+            fprintf(stderr, "fpeg: optimize: search stages took %.3f s\n",
+                    fpeg_mpi_t_stages);
+        }
     }
     free(fpeg_mpi_batch_cases);
     free(fpeg_mpi_stage_searches);
@@ -438,7 +547,7 @@ int fpeg_mpi_opt_serve(const fpeg_spec *s, const fpeg_opt_options *op)
     for (;;) {
         fpeg_mpi_opt_cmd c;
         int crc = FPEG_OK;
-        fpeg_mpi_opt_recv(&c, sizeof c, 0, FPEG_TAG_OPT_CMD);
+        fpeg_mpi_poll_recv(&c, sizeof c, 0, FPEG_TAG_OPT_CMD);
         if (c.kind == FPEG_MPI_OPT_BATCH)
             crc = fpeg_mpi_serve_batch(&c, &cases, &res, &cap);
         else if (c.kind == FPEG_MPI_OPT_SEARCH)

@@ -10,12 +10,18 @@
  *   threads and rank 0 gathers the results;
  *
  *   the local searches (fpeg_mpi_searches, the `searches` hook): the starts,
- *   then each continuation round.  Search i goes to rank i mod N with its
- *   whole state as bytes (fpeg_opt_run_pack: start point, budget, step, the
- *   evaluations so far); each rank runs its searches on its threads and
- *   sends the finished states back.  A search is a deterministic function of
- *   that state (NLopt is seeded from the search's id), so the answer is the
- *   serial one, bit for bit, on any number of ranks and threads.
+ *   then each continuation round.  They are handed out dynamically (they
+ *   differ several times in length): rank 0's threads take them one at a
+ *   time from a queue, and its lead thread (thread 0, an extra one that
+ *   sleeps between looks) sends each worker a bundle of `threads` of them
+ *   with their whole state as bytes (fpeg_opt_run_pack: start point, budget,
+ *   step, the evaluations so far), the next bundle when the finished states
+ *   come back.  A search is a deterministic function of that state (NLopt
+ *   is seeded from the search's id), so the answer is the serial one, bit
+ *   for bit, on any number of ranks and threads.
+ *
+ * Waiting ranks poll and sleep (at most 1 ms late) instead of spinning in
+ * MPI, so a worker between stages leaves its core to the ranks computing.
  *
  * A rank that cannot take its share (out of memory) says so and rank 0 runs
  * it; one that dies takes the job with it (mpirun, srun).  max_time is rank
