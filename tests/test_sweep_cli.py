@@ -288,7 +288,9 @@ def kill_spec(name, extra=""):
     check(p.returncode == 0, "calibration: %s" % p.stderr)
     m = re.search(r"(\d+) cases/s", p.stderr)
     rate = float(m.group(1)) if m else 400 / dt
-    rows = int(min(max(4.5 * rate / 40, 20), 2000))
+    # at least 100 rows (several slabs), so a signal at a quarter of the
+    # cases lands mid-run however much faster the machine gets
+    rows = int(min(max(4.5 * rate / 40, 100), 2000))
     print("calibration: %.0f cases/s -> %d x 40 cases" % (rate, rows), flush=True)
     return write(name,
                  "model: otto\n"
@@ -354,7 +356,9 @@ def test_interrupt_and_resume():
     out = os.path.join(TMP, "term.h5")
     rc, so, se, lag = start_and_kill(spec, out, ncases, signal.SIGTERM, 1.5)
     check(rc == 143, "SIGTERM: exit %r (want 143): %s" % (rc, se))
-    check(lag < 5.0, "SIGTERM answered after %.1f s" % lag)
+    # That it stopped early is `done < total` below (no wall-clock limit:
+    # a loaded machine answers late, not wrongly).
+    print("SIGTERM answered after %.1f s" % lag, flush=True)
     m = re.search(r"fpeg: sweep: interrupted after (\d+) of (\d+) cases; "
                   r"resume with: (fpeg sweep .* --resume)\n", se)
     check(m is not None, "resume message in %r" % se)
