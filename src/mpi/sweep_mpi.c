@@ -25,6 +25,7 @@
 #include <unistd.h>
 
 #include "fail.h"
+#include "fpeg/buildinfo.h"
 #include "opt_mpi.h"
 
 enum {
@@ -124,6 +125,38 @@ int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap,
     return 0;
 }
 
+/* Every rank's CPU variant to rank 0, which warns when they differ: glibc's
+ * vector exp/log/pow of the AVX-512, AVX2 and SSE variants differ in the
+ * last bits, and the kernel that calls them in the inner loop (the
+ * closed-form polytropic one, which ideal and otto use at heavy damping,
+ * zeta > 0.9) gives results that differ by up to ~1e-13 from a serial run
+ * on rank 0's CPU (measured: bench/compare_builds.py, the release build
+ * against the clone-free ASan one, 101 of 2,400 otto cases, every one with
+ * zeta > 0.9; linear and realgas bit-identical). */
+static void fpeg_mpi_check_isa(void)
+{
+    enum { LEN = 32 };
+    int size = fpeg_mpi_size(), rank = fpeg_mpi_rank();
+    char mine[LEN] = {0}, *all = NULL;
+    snprintf(mine, sizeof mine, "%s", fpeg_cpu_isa());
+    if (rank == 0)
+        all = calloc((size_t)size, LEN);
+    /* a rank 0 without memory still takes part, and does not check */
+    MPI_Gather(mine, LEN, MPI_CHAR, all, all ? LEN : 0, MPI_CHAR, 0,
+               MPI_COMM_WORLD);
+    for (int k = 1; all && k < size; k++)
+        if (strncmp(all, all + (size_t)k * LEN, LEN) != 0) {
+            fprintf(stderr,
+                    "fpeg: warning: rank %d runs on another CPU variant (%.*s) "
+                    "than rank 0 (%.*s): ideal and otto cases with zeta > 0.9 "
+                    "can differ in the last bits (~1e-13) from a serial run "
+                    "on rank 0's CPU\n",
+                    k, LEN, all + (size_t)k * LEN, LEN, all);
+            break;
+        }
+    free(all);
+}
+
 int fpeg_mpi_begin(void)
 {
     int provided;
@@ -133,6 +166,8 @@ int fpeg_mpi_begin(void)
             return -1;
         fpeg_mpi_started = 1;
     }
+    if (fpeg_mpi_up() && fpeg_mpi_size() > 1)
+        fpeg_mpi_check_isa();
     if (fpeg_mpi_rank() > 0) {
         int fd = open("/dev/null", O_WRONLY);
         if (fd >= 0) {
