@@ -64,6 +64,25 @@ static void fpeg_mpi_opt_recv(void *buf, size_t bytes, int from, int tag)
              MPI_STATUS_IGNORE);
 }
 
+/* Receives what src sends with tag, polling: the waiting thread sleeps
+ * instead of spinning in MPI (a rank's other threads, or the ranks that
+ * share its cores, keep the CPU). */
+static void fpeg_mpi_poll_recv(void *buf, size_t bytes, int src, int tag)
+{
+    long ns = 1000;
+    for (;;) {
+        int flag = 0;
+        MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+        if (flag)
+            break;
+        struct timespec ts = {0, ns};
+        nanosleep(&ts, NULL);
+        if (ns < 1000000)
+            ns *= 2; /* at most 1 ms late */
+    }
+    fpeg_mpi_opt_recv(buf, bytes, src, tag);
+}
+
 /* The per-rank counters, allocated on first use; NULL without memory. */
 static size_t *fpeg_mpi_counts(size_t **c)
 {
@@ -107,7 +126,7 @@ int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
         fpeg_mpi_opt_send(&c, sizeof c, k, FPEG_TAG_OPT_CMD);
     }
     for (int k = 1; k < size; k++) {
-        fpeg_mpi_opt_recv(&ready[k], sizeof ready[k], k, FPEG_TAG_OPT_REPLY);
+        fpeg_mpi_poll_recv(&ready[k], sizeof ready[k], k, FPEG_TAG_OPT_REPLY);
         fpeg_mpi_share(n, size, k, &first, &count);
         if (ready[k] == FPEG_OK && count)
             fpeg_mpi_opt_send(cases + first, count * sizeof *cases, k,
@@ -127,7 +146,7 @@ int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
         fpeg_mpi_share(n, size, k, &first, &count);
         if (ready[k] != FPEG_OK || !count)
             continue;
-        fpeg_mpi_opt_recv(&r, sizeof r, k, FPEG_TAG_OPT_REPLY);
+        fpeg_mpi_poll_recv(&r, sizeof r, k, FPEG_TAG_OPT_REPLY);
         if (r.rc == FPEG_OK)
             fpeg_mpi_opt_recv(results + first, count * sizeof *results, k,
                               FPEG_TAG_OPT_REPLY);
@@ -215,25 +234,6 @@ static int fpeg_mpi_unpack(fpeg_opt_run *const *sel, int m,
     if (rc == FPEG_OK && (i < m || at != bytes))
         rc = FPEG_EINVAL;
     return rc;
-}
-
-/* Receives what src sends with tag, polling: the waiting thread sleeps
- * instead of spinning in MPI (a rank's other threads, or the ranks that
- * share its cores, keep the CPU). */
-static void fpeg_mpi_poll_recv(void *buf, size_t bytes, int src, int tag)
-{
-    long ns = 1000;
-    for (;;) {
-        int flag = 0;
-        MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
-        if (flag)
-            break;
-        struct timespec ts = {0, ns};
-        nanosleep(&ts, NULL);
-        if (ns < 1000000)
-            ns *= 2; /* at most 1 ms late */
-    }
-    fpeg_mpi_opt_recv(buf, bytes, src, tag);
 }
 
 /* The searches of one stage, handed out dynamically: a shared queue
