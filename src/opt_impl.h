@@ -87,8 +87,12 @@ typedef struct {
     void *searches_user;
 } fpeg_opt_problem;
 
+typedef struct fpeg_opt_pool fpeg_opt_pool;
+
 struct fpeg_opt_run {
     const fpeg_opt_problem *P;
+    fpeg_opt_pool *pool; /* evaluates its cases (NULL: on its own) */
+    int slot;            /* its place in the pool */
     int id;
     fpeg_opt_origin origin;
     double u0[FPEG_PARAM_COUNT];
@@ -161,6 +165,19 @@ void fpeg_opt_exec(const fpeg_opt_problem *P, fpeg_opt_run *const *sel, int k,
                    int threads);
 void fpeg_opt_runs_exec(const fpeg_opt_problem *P, fpeg_opt_run *runs, int k,
                         int threads);
+/* opt_pool.c: runs the searches runs[take(user)] (until take returns -1;
+ * take is called under the pool's lock) on search threads of their own
+ * whose cases are evaluated together, one batch a round, on `threads`
+ * threads.  FPEG_OK, or FPEG_ENOMEM when no search thread could start
+ * (nothing was taken then). */
+typedef int (*fpeg_opt_take_fn)(void *user);
+int fpeg_opt_pool_run(const fpeg_opt_problem *P, fpeg_opt_run *const *runs,
+                      int k, fpeg_opt_take_fn take, void *take_user,
+                      int threads);
+/* A search thread's case: posted, and its result once the round ran. */
+void fpeg_opt_pool_eval(fpeg_opt_pool *pool, int slot, const fpeg_params *p,
+                        fpeg_result *r);
+
 /* A search's whole state as bytes, for a run elsewhere (fpeg_opt_search_*
  * in fpeg/optimize.h): the size, and the bytes into buf. */
 size_t fpeg_opt_run_packed_size(const fpeg_opt_run *R);

@@ -85,7 +85,10 @@ static void fpeg_opt_simulate(fpeg_opt_run *R, const double *u)
     fpeg_result r;
     int feas;
     fpeg_opt_point(P, u, x, &p);
-    fpeg_run_case(P->model, &P->integ, &p, &r);
+    if (R->pool)
+        fpeg_opt_pool_eval(R->pool, R->slot, &p, &r);
+    else
+        fpeg_run_case(P->model, &P->integ, &p, &r);
     fpeg_opt_row(P, &r, &obj, cons);
     feas = fpeg_opt_feasible(P, (int)r.status, obj, cons);
     if (fpeg_opt_evals_push(&R->log, R->id, (int)R->evals, x, obj, cons, feas,
@@ -389,21 +392,30 @@ void fpeg_opt_search_exec(fpeg_opt_search *run)
     fpeg_opt_run_search(run);
 }
 
+/* The searches of fpeg_opt_exec, in order. */
+typedef struct {
+    int next, k;
+} fpeg_opt_counter;
+
+static int fpeg_opt_counter_take(void *user)
+{
+    fpeg_opt_counter *c = user;
+    return c->next < c->k ? c->next++ : -1;
+}
+
 void fpeg_opt_exec(const fpeg_opt_problem *P, fpeg_opt_run *const *sel, int k,
                    int threads)
 {
-    int i;
+    fpeg_opt_counter c = {0, k};
     if (k > 1 && P->searches &&
         P->searches(P->searches_user, sel, k, threads) == FPEG_OK)
         return;
-    if (threads <= 0)
-        threads = omp_get_max_threads();
-    if (threads > k)
-        threads = k;
-    if (threads < 1)
-        threads = 1;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-    for (i = 0; i < k; i++)
+    /* One search alone gains nothing from a pool; several share lane sets
+     * (opt_pool.c).  Without a pool they run one after the other. */
+    if (k > 1 && fpeg_opt_pool_run(P, sel, k, fpeg_opt_counter_take, &c,
+                                   threads) == FPEG_OK)
+        return;
+    for (int i = c.next; i < k; i++)
         fpeg_opt_run_search(sel[i]);
 }
 
@@ -504,6 +516,7 @@ int fpeg_opt_run_unpack(fpeg_opt_run *R, const fpeg_opt_problem *P,
     *R = in;
     R->P = P;
     R->opt = NULL;
+    R->pool = NULL;
     fpeg_opt_evals_init(&R->log, P->n, P->o->ncons);
     if (fpeg_opt_evals_append(&R->log, &view)) {
         R->oom = 1; /* its rows are lost: it stops the optimizer */

@@ -7,7 +7,9 @@
  *    as the best feasible cell of a 41 x 41 sweep of the same box (run
  *    through fpeg_run_batch) and meeting every constraint;
  *  - the same answer, bit for bit, on 1 and 2 threads, and through a
- *    searches runner (fpeg_opt_options.searches) that runs them elsewhere;
+ *    searches runner (fpeg_opt_options.searches) that runs them one by one,
+ *    each case on its own (the default evaluates the searches' cases
+ *    together, a batch a round: src/opt_pool.c);
  *  - every evaluation logged, feasibility consistent, budget respected, the
  *    best the best feasible row, for each kind of algorithm;
  *  - an infeasible problem explained, interrupts and max_time honoured;

@@ -24,6 +24,7 @@
 #include <time.h>
 
 #include <omp.h>
+#include <pthread.h>
 
 #include "opt_impl.h"
 #include "sweep_mpi.h"
@@ -236,19 +237,20 @@ static int fpeg_mpi_unpack(fpeg_opt_run *const *sel, int m,
     return rc;
 }
 
-/* The searches of one stage, handed out dynamically: a shared queue
- * (next) that rank 0's compute threads take searches from one at a time
- * and its lead thread takes bundles of `threads` from for the workers, one
- * bundle in flight per worker, the next when it comes back. */
+/* The searches of one stage: a shared queue (next) that the lead (rank 0's
+ * main thread) takes bundles of a rank's share from for the workers, one
+ * bundle in flight per worker (the next when it comes back, while any is
+ * left), and rank 0's own pool (opt_pool.c, on a thread of its own) takes
+ * searches from one at a time once the workers have theirs. */
 typedef struct {
     const fpeg_opt_problem *P;
     const fpeg_spec *s;
     fpeg_opt_run *const *runs;
     int k, size, threads, next;
     double left; /* seconds to max_time */
-    /* per worker: its bundle in flight (nb searches at bundle[w * threads]),
+    /* per worker: its bundle in flight (nb searches at bundle[w * cap]),
      * and the room for it going out and coming back */
-    int *nb;
+    int cap, *nb;
     fpeg_opt_run **bundle;
     unsigned char *buf, *back;
     size_t backcap;
@@ -278,7 +280,7 @@ static void fpeg_mpi_count_here(fpeg_mpi_stage *S)
 static void fpeg_mpi_take_back(fpeg_mpi_stage *S, int w, int from)
 {
     for (int i = from; i < S->nb[w]; i++) {
-        fpeg_opt_search_exec(S->bundle[w * S->threads + i]);
+        fpeg_opt_search_exec(S->bundle[w * S->cap + i]);
         fpeg_mpi_count_here(S);
     }
     S->nb[w] = 0;
@@ -287,11 +289,11 @@ static void fpeg_mpi_take_back(fpeg_mpi_stage *S, int w, int from)
 /* Hands worker w its next bundle from the queue, if any is left. */
 static void fpeg_mpi_give_bundle(fpeg_mpi_stage *S, int w)
 {
-    fpeg_opt_run **b = &S->bundle[w * S->threads];
+    fpeg_opt_run **b = &S->bundle[w * S->cap];
     fpeg_mpi_opt_cmd c;
     int32_t ready = FPEG_OK;
     int m = 0, i;
-    while (m < S->threads && (i = fpeg_mpi_take(S)) >= 0)
+    while (m < S->cap && (i = fpeg_mpi_take(S)) >= 0)
         b[m++] = S->runs[i];
     S->nb[w] = m;
     if (m == 0)
@@ -338,7 +340,7 @@ static void fpeg_mpi_collect_bundle(fpeg_mpi_stage *S, int w)
     fpeg_mpi_opt_recv(&r, sizeof r, w, FPEG_TAG_OPT_REPLY);
     if (r.rc == FPEG_OK && r.bytes <= S->backcap) {
         fpeg_mpi_opt_recv(S->back, (size_t)r.bytes, w, FPEG_TAG_OPT_REPLY);
-        fpeg_mpi_unpack(&S->bundle[w * S->threads], m, S->P, S->back,
+        fpeg_mpi_unpack(&S->bundle[w * S->cap], m, S->P, S->back,
                         (size_t)r.bytes, &got);
     } else if (r.rc == FPEG_OK) {
         /* larger than its bound cannot be; take the message all the same */
@@ -352,14 +354,38 @@ static void fpeg_mpi_collect_bundle(fpeg_mpi_stage *S, int w)
     fpeg_mpi_take_back(S, w, got);
 }
 
-/* Rank 0's lead thread: bundles out to the workers and back until the
- * queue is empty and none is in flight; alone (a team of one) it also
- * runs searches between looks. */
-static void fpeg_mpi_lead_stage(fpeg_mpi_stage *S, int alone)
+/* Rank 0's own searches: its pool takes them from the queue. */
+static int fpeg_mpi_pool_take(void *user)
+{
+    fpeg_mpi_stage *S = user;
+    int i = fpeg_mpi_take(S);
+    if (i >= 0)
+        fpeg_mpi_count_here(S);
+    return i;
+}
+
+static void *fpeg_mpi_pool_main(void *user)
+{
+    fpeg_mpi_stage *S = user;
+    fpeg_opt_problem Q = *S->P;
+    Q.searches = NULL; /* here, not through the hook again */
+    /* no search thread: what is left runs on the lead's thread */
+    fpeg_opt_pool_run(&Q, S->runs, S->k, fpeg_mpi_pool_take, S, S->threads);
+    return NULL;
+}
+
+/* Rank 0's lead (its main thread: every MPI call is its, as
+ * MPI_THREAD_FUNNELED wants): bundles out to the workers, then rank 0's
+ * pool started on a thread of its own, then bundles back (and out again
+ * while any is left) until none is in flight.  Without a thread for the
+ * pool it runs searches itself between looks. */
+static void fpeg_mpi_lead_stage(fpeg_mpi_stage *S)
 {
     long ns = 1000;
+    pthread_t pool;
     for (int w = 1; w < S->size; w++)
         fpeg_mpi_give_bundle(S, w);
+    int alone = pthread_create(&pool, NULL, fpeg_mpi_pool_main, S) != 0;
     for (;;) {
         int flag = 0, busy = 0;
         MPI_Status st;
@@ -390,6 +416,8 @@ static void fpeg_mpi_lead_stage(fpeg_mpi_stage *S, int alone)
         fpeg_opt_search_exec(S->runs[i]);
         fpeg_mpi_count_here(S);
     }
+    if (!alone)
+        pthread_join(pool, NULL);
 }
 
 int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
@@ -406,8 +434,10 @@ int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
     S.left = isfinite(S.P->deadline) ? S.P->deadline - fpeg_opt_now()
                                      : INFINITY;
     S.per = fpeg_mpi_counts(&fpeg_mpi_stage_searches);
+    /* a rank's share: its pool runs them together (opt_pool.c) */
+    S.cap = (k + S.size - 1) / S.size;
     S.nb = calloc((size_t)S.size, sizeof *S.nb);
-    S.bundle = malloc((size_t)S.size * (size_t)S.threads * sizeof *S.bundle);
+    S.bundle = malloc((size_t)S.size * (size_t)S.cap * sizeof *S.bundle);
     if (!S.nb || !S.bundle) {
         free(S.nb);
         free(S.bundle);
@@ -415,19 +445,7 @@ int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
     }
     fpeg_mpi_stages++;
     double t0 = fpeg_mpi_clock();
-    /* Thread 0 leads (every MPI call is its: MPI_THREAD_FUNNELED), the
-     * others run searches from the queue. */
-#pragma omp parallel num_threads(S.threads + 1)
-    {
-        if (omp_get_thread_num() == 0) {
-            fpeg_mpi_lead_stage(&S, omp_get_num_threads() == 1);
-        } else {
-            for (int i; (i = fpeg_mpi_take(&S)) >= 0;) {
-                fpeg_opt_search_exec(runs[i]);
-                fpeg_mpi_count_here(&S);
-            }
-        }
-    }
+    fpeg_mpi_lead_stage(&S);
     fpeg_mpi_t_stages += fpeg_mpi_clock() - t0;
     free(S.nb);
     free(S.bundle);
