@@ -10,15 +10,15 @@
  *   threads and rank 0 gathers the results;
  *
  *   the local searches (fpeg_mpi_searches, the `searches` hook): the starts,
- *   then each continuation round.  They are handed out dynamically (they
- *   differ several times in length): rank 0's threads take them one at a
- *   time from a queue, and its lead thread (thread 0, an extra one that
- *   sleeps between looks) sends each worker a bundle of `threads` of them
- *   with their whole state as bytes (fpeg_opt_run_pack: start point, budget,
- *   step, the evaluations so far), the next bundle when the finished states
- *   come back.  A search is a deterministic function of that state (NLopt
- *   is seeded from the search's id), so the answer is the serial one, bit
- *   for bit, on any number of ranks and threads.
+ *   then each continuation round.  Each worker gets a share (ceil(k / N) of
+ *   a stage's k) with the searches' whole state as bytes (fpeg_opt_run_pack:
+ *   start point, budget, step, the evaluations so far), rank 0's pool takes
+ *   the rest from the queue, and a worker that sends its share back gets
+ *   more while any is left.  Every rank runs its share as a pool
+ *   (opt_pool.c: the searches' cases evaluated together, a batch a round).
+ *   A search is a deterministic function of its state (NLopt is seeded from
+ *   the search's id), so the answer is the serial one, bit for bit, on any
+ *   number of ranks and threads.
  *
  * Waiting ranks poll and sleep (at most 1 ms late) instead of spinning in
  * MPI, so a worker between stages leaves its core to the ranks computing.
