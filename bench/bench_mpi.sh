@@ -9,29 +9,12 @@
 set -euo pipefail
 serial=$(realpath "$1") mpi=$(realpath "$2") reps=${3:-3}
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/timing.sh"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 grid=$here/mpi/otto_grid.yaml lin=$here/mpi/linear_grid.yaml
 
-wall() { # wall seconds of one command
-    local t0 t1
-    t0=$(date +%s.%N); "$@" >/dev/null 2>&1; t1=$(date +%s.%N)
-    echo "$t1 - $t0" | bc -l
-}
-median() { sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-row() { # label, command...
-    local label=$1; shift
-    local times=() t
-    for _ in $(seq "$reps"); do
-        rm -f "$tmp"/o.h5*
-        t=$(wall "$@")
-        times+=("$t")
-    done
-    printf '%-34s %8.2f s   (runs: %s)\n' "$label" \
-        "$(printf '%s\n' "${times[@]}" | median)" \
-        "$(printf '%.2f ' "${times[@]}")"
-}
 echo "otto grid: $(grep -c . "$grid") spec lines, 300000 cases; $reps runs each"
 row "serial build, 1 thread" "$serial" sweep "$grid" -o "$tmp/o.h5" -j 1 -q
 row "MPI build, mpirun -np 1, 1 thread" mpirun -np 1 "$mpi" sweep "$grid" -o "$tmp/o.h5" -j 1 -q
