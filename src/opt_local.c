@@ -500,6 +500,10 @@ int fpeg_opt_run_unpack(fpeg_opt_run *R, const fpeg_opt_problem *P,
         n > (len - sizeof in) / (sizeof(double) * (nv + 1 + nc)) ||
         len != sizeof in + fpeg_opt_log_bytes(n, nv, nc))
         return FPEG_EINVAL;
+    /* the rows it points at are rows it has */
+    if (in.best_row < -1 || in.best_row >= (long)n || in.lv_row < -1 ||
+        in.lv_row >= (long)n || in.evals < (long)n || in.id < 0)
+        return FPEG_EINVAL;
     /* The rows, read in place (doubles first: aligned as buf is). */
     memset(&view, 0, sizeof view);
     view.n = n;

@@ -24,6 +24,7 @@
 
 #include "fpeg/optimize.h"
 #include "fpeg/spec.h"
+#include "opt_impl.h"
 #include "testutil.h"
 
 static fpeg_spec *parse(const char *text, const char *name)
@@ -371,6 +372,53 @@ static int reverse_runner(void *user, fpeg_opt_search *const *runs, int k,
     return FPEG_OK;
 }
 
+/* A runner that sends each search over a wire, as the MPI build does: its
+ * state packed, unpacked into a fresh search, run there, packed again and
+ * unpacked back (fpeg_opt_run_pack/unpack).  Damaged bytes are refused. */
+static int wire_runner(void *user, fpeg_opt_search *const *runs, int k,
+                       int threads)
+{
+    hook_log *h = user;
+    (void)threads;
+    h->calls++;
+    for (int i = 0; i < k; i++) {
+        fpeg_opt_run *R = runs[i], there;
+        size_t n = fpeg_opt_run_packed_size(R), bound;
+        unsigned char *b = malloc(fpeg_opt_run_packed_bound(R));
+        if (!b)
+            return FPEG_ENOMEM; /* before any search is touched: i == 0 */
+        fpeg_opt_run_pack(R, b);
+        memset(&there, 0, sizeof there);
+        CHECK(fpeg_opt_run_unpack(&there, R->P, b, n - 1) == FPEG_EINVAL,
+              "a short state is refused");
+        CHECK(fpeg_opt_run_unpack(&there, R->P, b, n) == FPEG_OK,
+              "unpack search %d", R->id);
+        bound = fpeg_opt_run_packed_bound(&there);
+        fpeg_opt_search_exec(&there);
+        n = fpeg_opt_run_packed_size(&there);
+        CHECK(n <= bound, "search %d: %zu bytes after its run, bound %zu",
+              there.id, n, bound);
+        free(b);
+        b = malloc(n);
+        if (b) {
+            fpeg_opt_run bad;
+            fpeg_opt_run_pack(&there, b);
+            memcpy(&bad, b, sizeof bad);
+            bad.best_row = (long)there.log.n; /* a row it does not have */
+            memcpy(b, &bad, sizeof bad);
+            CHECK(fpeg_opt_run_unpack(R, R->P, b, n) == FPEG_EINVAL,
+                  "a state pointing past its rows is refused");
+            fpeg_opt_run_pack(&there, b);
+            CHECK(fpeg_opt_run_unpack(R, R->P, b, n) == FPEG_OK,
+                  "unpack search %d back", there.id);
+        }
+        free(b);
+        fpeg_opt_evals_free(&there.log);
+        h->searches++;
+    }
+    return FPEG_OK;
+}
+
 static void test_search_hook(void)
 {
     static const char *const algs[] = {"auto", "LN_BOBYQA", "GN_CRS2_LM"};
@@ -403,6 +451,45 @@ static void test_search_hook(void)
                 } else {
                     CHECK(h.calls == 0, "%s: %d calls", what, h.calls);
                 }
+            }
+            fpeg_opt_result_destroy(r1);
+            fpeg_opt_result_destroy(r2);
+        }
+        fpeg_spec_destroy(s);
+    }
+    /* Over the wire, and more searches than a pool has threads (64), each
+     * a few cases: the same answer as the default pool's.  (auto starts as
+     * many searches as get 20 (n + 1) cases each.) */
+    static const char *const wide[] = {"auto", "LN_COBYLA"};
+    static const long wide_evals[] = {6000, 700};
+    for (int a = 0; a < 2; a++) {
+        char text[2048], what[64];
+        const char *at = strstr(otto2, "  starts:");
+        snprintf(text, sizeof text,
+                 "%.*s  algorithm: %s\n  starts: 70\n  max_evals: %ld\n"
+                 "  seed: 7\n",
+                 (int)(at - otto2), otto2, wide[a], wide_evals[a]);
+        fpeg_spec *s = parse(text, "wide.yaml");
+        if (!s)
+            continue;
+        for (int wire = 0; wire < 2; wire++) {
+            fpeg_opt_options o;
+            fpeg_opt_result *r1 = run(s, 1), *r2 = NULL;
+            hook_log h = {0, 0, 0, 0};
+            char err[1024];
+            fpeg_opt_options_default(&o);
+            o.threads = 2;
+            o.searches = wire ? wire_runner : reverse_runner;
+            o.searches_user = &h;
+            int rc = fpeg_optimize(s, &o, &r2, err, sizeof err);
+            snprintf(what, sizeof what, "%s, 70 starts, %s", wide[a],
+                     wire ? "over the wire" : "one by one");
+            CHECK(rc == FPEG_OK, "%s: %d %s", what, rc, err);
+            if (r1 && r2) {
+                check_same(r1, r2, s->opt.nvars, what);
+                CHECK(r1->nstarts > 64 && h.searches >= r1->nstarts,
+                      "%s: %d starts, %d searches through the runner", what,
+                      r1->nstarts, h.searches);
             }
             fpeg_opt_result_destroy(r1);
             fpeg_opt_result_destroy(r2);

@@ -84,6 +84,27 @@ static void fpeg_mpi_poll_recv(void *buf, size_t bytes, int src, int tag)
     fpeg_mpi_opt_recv(buf, bytes, src, tag);
 }
 
+/* Rank 0 says once per rank that a worker could not take its share (rank 0
+ * then runs it: the answer is the same, only slower).  A worker's stderr
+ * goes nowhere, so rank 0 speaks for it. */
+static void fpeg_mpi_refused(int rank, int rc)
+{
+    static char *told = NULL;
+    if (!told)
+        told = calloc((size_t)fpeg_mpi_size(), 1);
+    if (told && told[rank])
+        return;
+    if (told)
+        told[rank] = 1;
+    fprintf(stderr,
+            "fpeg: optimize: warning: rank %d could not take its share (%s): "
+            "rank 0 runs it\n",
+            rank,
+            rc == FPEG_EINVAL ? "it read another spec than rank 0: every rank "
+                                "must see the same files"
+                              : fpeg_strerror(rc));
+}
+
 /* The per-rank counters, allocated on first use; NULL without memory. */
 static size_t *fpeg_mpi_counts(size_t **c)
 {
@@ -128,6 +149,8 @@ int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
     }
     for (int k = 1; k < size; k++) {
         fpeg_mpi_poll_recv(&ready[k], sizeof ready[k], k, FPEG_TAG_OPT_REPLY);
+        if (ready[k] != FPEG_OK)
+            fpeg_mpi_refused(k, ready[k]);
         fpeg_mpi_share(n, size, k, &first, &count);
         if (ready[k] == FPEG_OK && count)
             fpeg_mpi_opt_send(cases + first, count * sizeof *cases, k,
@@ -148,19 +171,29 @@ int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
         if (ready[k] != FPEG_OK || !count)
             continue;
         fpeg_mpi_poll_recv(&r, sizeof r, k, FPEG_TAG_OPT_REPLY);
-        if (r.rc == FPEG_OK)
+        if (r.rc == FPEG_OK) {
             fpeg_mpi_opt_recv(results + first, count * sizeof *results, k,
                               FPEG_TAG_OPT_REPLY);
-        else if (rc == FPEG_OK)
-            rc = (int)r.rc;
+        } else {
+            /* it could not run it: here, then */
+            fpeg_mpi_refused(k, r.rc);
+            if (rc == FPEG_OK)
+                rc = fpeg_run_batch(model, in, cases + first, results + first,
+                                    count, threads);
+            if (per) {
+                per[k] -= count;
+                per[0] += count;
+            }
+        }
     }
     free(ready);
     return rc;
 }
 
 /* A worker's batch share: c announced it. */
-static int fpeg_mpi_serve_batch(const fpeg_mpi_opt_cmd *c, fpeg_params **cases,
-                                fpeg_result **res, size_t *cap)
+static int fpeg_mpi_serve_batch(const fpeg_mpi_opt_cmd *c, int threads,
+                                fpeg_params **cases, fpeg_result **res,
+                                size_t *cap)
 {
     size_t m = (size_t)c->count;
     int32_t ready = FPEG_OK;
@@ -172,7 +205,7 @@ static int fpeg_mpi_serve_batch(const fpeg_mpi_opt_cmd *c, fpeg_params **cases,
         return ready;
     fpeg_mpi_opt_recv(*cases, m * sizeof **cases, 0, FPEG_TAG_OPT_DATA);
     r.rc = fpeg_run_batch((fpeg_model)c->model, &c->integ, *cases, *res, m,
-                          c->threads);
+                          threads);
     r.bytes = r.rc == FPEG_OK ? m * sizeof **res : 0;
     fpeg_mpi_opt_send(&r, sizeof r, 0, FPEG_TAG_OPT_REPLY);
     if (r.rc == FPEG_OK)
@@ -247,7 +280,6 @@ typedef struct {
     const fpeg_spec *s;
     fpeg_opt_run *const *runs;
     int k, size, threads, next;
-    double left; /* seconds to max_time */
     /* per worker: its bundle in flight (nb searches at bundle[w * cap]),
      * and the room for it going out and coming back */
     int cap, *nb;
@@ -303,7 +335,10 @@ static void fpeg_mpi_give_bundle(fpeg_mpi_stage *S, int w)
     c.count = (uint64_t)m;
     c.bytes = fpeg_mpi_packed(b, m, 0);
     c.threads = S->threads;
-    c.seconds_left = S->left;
+    /* what is left now: a bundle handed out late gets less */
+    c.seconds_left = isfinite(S->P->deadline)
+                         ? S->P->deadline - fpeg_opt_now()
+                         : INFINITY;
     snprintf(c.spec_sha256, sizeof c.spec_sha256, "%s", S->s->sha256);
     /* Room for the bundle both ways, so an answer is never refused for want
      * of memory: else it runs here. */
@@ -325,6 +360,7 @@ static void fpeg_mpi_give_bundle(fpeg_mpi_stage *S, int w)
     fpeg_mpi_opt_send(&c, sizeof c, w, FPEG_TAG_OPT_CMD);
     fpeg_mpi_poll_recv(&ready, sizeof ready, w, FPEG_TAG_OPT_REPLY);
     if (ready != FPEG_OK) {
+        fpeg_mpi_refused(w, ready);
         fpeg_mpi_take_back(S, w, 0);
         return;
     }
@@ -338,6 +374,8 @@ static void fpeg_mpi_collect_bundle(fpeg_mpi_stage *S, int w)
     fpeg_mpi_opt_reply r;
     int got = 0, m = S->nb[w];
     fpeg_mpi_opt_recv(&r, sizeof r, w, FPEG_TAG_OPT_REPLY);
+    if (r.rc != FPEG_OK)
+        fpeg_mpi_refused(w, r.rc);
     if (r.rc == FPEG_OK && r.bytes <= S->backcap) {
         fpeg_mpi_opt_recv(S->back, (size_t)r.bytes, w, FPEG_TAG_OPT_REPLY);
         fpeg_mpi_unpack(&S->bundle[w * S->cap], m, S->P, S->back,
@@ -369,8 +407,13 @@ static void *fpeg_mpi_pool_main(void *user)
     fpeg_mpi_stage *S = user;
     fpeg_opt_problem Q = *S->P;
     Q.searches = NULL; /* here, not through the hook again */
-    /* no search thread: what is left runs on the lead's thread */
-    fpeg_opt_pool_run(&Q, S->runs, S->k, fpeg_mpi_pool_take, S, S->threads);
+    if (fpeg_opt_pool_run(&Q, S->runs, S->k, fpeg_mpi_pool_take, S,
+                          S->threads) != FPEG_OK) {
+        /* no pool (no thread or memory): this thread runs rank 0's share,
+         * one search after the other (it makes no MPI call) */
+        for (int i; (i = fpeg_mpi_pool_take(S)) >= 0;)
+            fpeg_opt_search_exec(S->runs[i]);
+    }
     return NULL;
 }
 
@@ -431,8 +474,6 @@ int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
     S.k = k;
     S.size = fpeg_mpi_size();
     S.threads = threads > 0 ? threads : omp_get_max_threads();
-    S.left = isfinite(S.P->deadline) ? S.P->deadline - fpeg_opt_now()
-                                     : INFINITY;
     S.per = fpeg_mpi_counts(&fpeg_mpi_stage_searches);
     /* a rank's share: its pool runs them together (opt_pool.c) */
     S.cap = (k + S.size - 1) / S.size;
@@ -455,7 +496,7 @@ int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
 }
 
 /* A worker's searches: c announced them. */
-static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c,
+static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c, int threads,
                                    const fpeg_spec *s, fpeg_opt_problem *P)
 {
     int k = (int)c->count, rc = FPEG_OK;
@@ -489,7 +530,7 @@ static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c,
         sel[i] = &runs[i];
     rc = fpeg_mpi_unpack(sel, k, P, in, (size_t)c->bytes, NULL);
     if (rc == FPEG_OK) {
-        fpeg_opt_exec(P, sel, k, c->threads);
+        fpeg_opt_exec(P, sel, k, threads);
         r.bytes = fpeg_mpi_packed(sel, k, 0);
         out = r.bytes <= INT_MAX ? malloc((size_t)r.bytes) : NULL;
         if (out)
@@ -557,25 +598,26 @@ int fpeg_mpi_opt_serve(const fpeg_spec *s, const fpeg_opt_options *op)
     fpeg_opt_problem P;
     fpeg_opt_options o = *op;
     size_t cap = 0;
-    int rc = FPEG_OK;
+    /* its own threads (-T on this rank, or its cores), not rank 0's */
+    int threads = op->threads > 0 ? op->threads : omp_get_max_threads();
     o.batch = NULL;
     o.searches = NULL; /* a worker runs what it is given here */
     fpeg_opt_problem_init(&P, s, &o, fpeg_opt_now());
     fpeg_opt_algo_parse(s->opt.algorithm, &P.algo, NULL, 0);
     for (;;) {
         fpeg_mpi_opt_cmd c;
-        int crc = FPEG_OK;
         fpeg_mpi_poll_recv(&c, sizeof c, 0, FPEG_TAG_OPT_CMD);
+        /* A share it cannot run, rank 0 runs (and says so): the job's
+         * answer does not depend on it, so neither does this rank's exit
+         * status. */
         if (c.kind == FPEG_MPI_OPT_BATCH)
-            crc = fpeg_mpi_serve_batch(&c, &cases, &res, &cap);
+            (void)fpeg_mpi_serve_batch(&c, threads, &cases, &res, &cap);
         else if (c.kind == FPEG_MPI_OPT_SEARCH)
-            crc = fpeg_mpi_serve_searches(&c, s, &P);
+            (void)fpeg_mpi_serve_searches(&c, threads, s, &P);
         else
             break;
-        if (crc != FPEG_OK && rc == FPEG_OK)
-            rc = crc;
     }
     free(cases);
     free(res);
-    return rc;
+    return FPEG_OK;
 }

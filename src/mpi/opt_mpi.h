@@ -23,11 +23,13 @@
  * Waiting ranks poll and sleep (at most 1 ms late) instead of spinning in
  * MPI, so a worker between stages leaves its core to the ranks computing.
  *
- * A rank that cannot take its share (out of memory) says so and rank 0 runs
- * it; one that dies takes the job with it (mpirun, srun).  max_time is rank
- * 0's: each stage tells the workers the seconds left.  SIGINT or SIGTERM
- * (mpirun forwards them to every rank) stops every search cleanly at its
- * next evaluation, as in the serial run.  Every MPI call is made from the
+ * A rank that cannot take or run its share (out of memory, another spec
+ * than rank 0's) says so and rank 0 runs it and warns; one that dies takes
+ * the job with it (mpirun, srun).  max_time is rank 0's: each share tells
+ * its worker the seconds left when it is handed out.  SIGINT or SIGTERM
+ * (mpirun and scancel signal every rank) stops every search cleanly at its
+ * next evaluation, as in the serial run; a signal to rank 0 alone stops
+ * rank 0's searches, and the workers' shares run to their end.  Every MPI call is made from the
  * main thread of its rank, outside OpenMP regions (MPI_THREAD_FUNNELED). */
 #ifndef FPEG_OPT_MPI_H
 #define FPEG_OPT_MPI_H
@@ -50,9 +52,9 @@ int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
  * ran. */
 void fpeg_mpi_opt_release(void);
 /* Ranks > 0: serves rank 0's batches and searches for the optimize spec s
- * with the options op (threads, the interrupt flag) until released.
- * Returns FPEG_OK or the fpeg_err of a share it failed (also told to rank
- * 0, which ran that share itself). */
+ * with the options op (its threads, the interrupt flag) until released.
+ * A share it cannot take or run (another spec than rank 0's, no memory) it
+ * tells rank 0, which runs it and warns; so it returns FPEG_OK. */
 int fpeg_mpi_opt_serve(const fpeg_spec *s, const fpeg_opt_options *op);
 
 #endif
