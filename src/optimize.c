@@ -317,8 +317,11 @@ static int fpeg_opt_collect(fpeg_opt_driver *D)
         D->stop_time |= Rn->stop_time;
         if (Rn->stop_budget || res == NLOPT_MAXEVAL_REACHED)
             D->stop_budget = 1;
+        /* ROUNDOFF_LIMITED: it got as close as rounding lets it (a search
+         * at a tight xtol_rel), converged too, not out of budget */
         if (!(res == NLOPT_SUCCESS || res == NLOPT_XTOL_REACHED ||
-              res == NLOPT_FTOL_REACHED || res == NLOPT_STOPVAL_REACHED))
+              res == NLOPT_FTOL_REACHED || res == NLOPT_STOPVAL_REACHED ||
+              res == NLOPT_ROUNDOFF_LIMITED))
             D->converged_all = 0;
     }
     return FPEG_OK;

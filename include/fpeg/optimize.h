@@ -67,7 +67,10 @@ extern "C" {
 #endif
 
 /* Why the search ended.  Precedence when several apply: interrupted, then
- * max_time, then max_evals, then converged. */
+ * max_time, then max_evals (a search ran out of its budget, or stopped for
+ * another reason than convergence), then converged (every search reached
+ * xtol_rel or ftol_rel, or as close as rounding lets it: NLopt's
+ * ROUNDOFF_LIMITED). */
 #define FPEG_OPT_STOP_LIST(X)                                                  \
     X(CONVERGED, "converged")                                                  \
     X(MAX_EVALS, "max_evals")                                                  \

@@ -383,8 +383,8 @@ static int optimize_main(int argc, char **argv)
 #ifdef FPEG_HAVE_MPI
     if (fpeg_mpi_rank() > 0) {
         /* A worker: the sample's batches and the searches rank 0 hands out;
-         * a SIGINT or SIGTERM (mpirun forwards it) stops its searches as it
-         * stops rank 0's. */
+         * a SIGINT or SIGTERM (scancel signals every rank) stops its
+         * searches as it stops rank 0's. */
         fpeg_opt_options_default(&op);
         op.threads = threads;
         op.interrupt = &fpeg_cli_signal;

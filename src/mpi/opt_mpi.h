@@ -26,8 +26,9 @@
  * A rank that cannot take or run its share (out of memory, another spec
  * than rank 0's) says so and rank 0 runs it and warns; one that dies takes
  * the job with it (mpirun, srun).  max_time is rank 0's: each share tells
- * its worker the seconds left when it is handed out.  SIGINT or SIGTERM
- * (mpirun and scancel signal every rank) stops every search cleanly at its
+ * its worker the seconds left when it is handed out.  SIGINT or SIGTERM to
+ * every rank (scancel, a SLURM time limit; mpirun itself SIGKILLs its ranks
+ * a second after passing a SIGTERM on) stops every search cleanly at its
  * next evaluation, as in the serial run; a signal to rank 0 alone stops
  * rank 0's searches, and the workers' shares run to their end.  Every MPI call is made from the
  * main thread of its rank, outside OpenMP regions (MPI_THREAD_FUNNELED). */

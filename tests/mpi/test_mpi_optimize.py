@@ -7,13 +7,18 @@ cases and searches (FPEG_MPI_STATS=1).  Specs: the prototype's (auto) for two
 seeds, so the sample is not one lucky draw; a budget that makes auto continue
 two searches in a second stage (both stages over the ranks); a multistart
 of LN_BOBYQA and one of AUGLAG+LN_SBPLX (no sample: searches only).
+Then searches that never converge on 2 ranks: max_time ends them (stop
+reason max_time, exit 0, the file written), and so does SIGTERM to mpirun
+(stop reason interrupted, the file written).
 Scratch: $FPEG_TEST_TMP.
 """
 import json
 import os
 import re
+import signal
 import subprocess
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5same  # noqa: E402
@@ -92,5 +97,60 @@ for name, (text, sample, stages) in SPECS.items():
                 diff = h5same.differences(runs[1][1], runs[n][1])
                 check(not diff, f"{name}: {n} ranks' file: {diff}")
     print(f"-- {name}: identical on 1, 2 and 3 ranks", flush=True)
+
+# Searches far longer than the test waits (the lossy problem of
+# bench/mpi/optimize_losses.yaml at 8,192 steps a cycle, 32 LN_COBYLA starts
+# to xtol_rel 1e-300: minutes of work): on 2 ranks, max_time and SIGTERM
+# stop every rank's searches.
+losses = open(os.path.join(SRC, "bench", "mpi",
+                           "optimize_losses.yaml")).read()
+endless = re.sub(r"(?m)^  algorithm: .*$", "  algorithm: LN_COBYLA", losses)
+endless = re.sub(r"(?m)^  starts: .*$", "  starts: 32\n  xtol_rel: 1e-300",
+                 endless)
+endless = re.sub(r"(?m)^  max_evals: .*$", "  max_evals: 10000000", endless)
+endless += "integrator: {steps_per_cycle: 8192}\n"
+spec = os.path.join(TMP, "endless.yaml")
+with open(spec, "w") as f:
+    f.write(endless)
+out = os.path.join(TMP, "endless_time.h5")
+with open(spec.replace(".yaml", "_time.yaml"), "w") as f:
+    f.write(endless.replace("optimize:\n", "optimize:\n  max_time: 2 s\n", 1))
+p = subprocess.run(mpirun(2, ["optimize", spec.replace(".yaml", "_time.yaml"),
+                              "-o", out, "--force", "--json", "-T", "1"]),
+                   capture_output=True, text=True, env=ENV, cwd=TMP,
+                   timeout=300)
+if check(p.returncode == 0, f"max_time on 2 ranks: rc {p.returncode}: "
+         f"{p.stderr[-500:]}"):
+    ans = json.loads(p.stdout)
+    check(ans["stop_reason"] == "max_time" and os.path.exists(out),
+          f"max_time on 2 ranks: stop {ans['stop_reason']}")
+    _, per = per_rank(p.stderr, "search stages; searches", 2, "max_time")
+    check(len(per) == 2 and all(c > 0 for c in per),
+          f"max_time on 2 ranks: searches per rank {per}")
+    print("-- max_time stops the searches on 2 ranks", flush=True)
+
+# SIGTERM to every rank (what scancel and a SLURM time limit do; mpirun
+# itself gives its ranks 1 s before a SIGKILL) in the searches: every rank
+# stops its searches, rank 0 writes.
+out = os.path.join(TMP, "endless_term.h5")
+proc = subprocess.Popen(mpirun(2, ["optimize", spec, "-o", out, "--force",
+                                   "--json", "-T", "1"]),
+                        stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                        text=True, env=ENV, cwd=TMP)
+time.sleep(3)  # a multistart has no sample: this is in the searches
+still = proc.poll() is None
+check(still, "the endless search ended by itself")
+ranks = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
+                       text=True).stdout.split()
+check(len(ranks) == 2, f"ranks under mpirun: {ranks}")
+for pid in ranks:
+    os.kill(int(pid), signal.SIGTERM)
+so, se = proc.communicate(timeout=120)
+if check(os.path.exists(out), f"SIGTERM on 2 ranks: no file; rc "
+         f"{proc.returncode}: {se[-500:]}"):
+    ans = json.loads(so)
+    check(ans["stop_reason"] == "interrupted",
+          f"SIGTERM on 2 ranks: stop {ans['stop_reason']}")
+    print("-- SIGTERM stops the searches on 2 ranks", flush=True)
 
 finish()
