@@ -379,6 +379,60 @@ fail:
     return NULL;
 }
 
+fpeg_journal *fpeg_journal_create_new(const char *path,
+                                      const fpeg_journal_info *info, int *rc,
+                                      char *err, size_t errlen)
+{
+    unsigned char hdr[FPEG_JOURNAL_FIXED + FPEG_JOURNAL_NOTE_MAX + 8];
+    fpeg_journal *j = fpeg_journal_alloc(path);
+    fpeg_fileio_tmp t;
+    int r;
+    if (!j) {
+        r = fpeg_journal_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+        goto fail;
+    }
+    /* A fresh name (O_EXCL | O_NOFOLLOW), locked, its header written and
+     * synced before rename(2) gives it the journal's name: a kill at any
+     * point leaves either no journal or a whole header. */
+    if ((r = fpeg_fileio_tmp_open(&t, path, err, errlen)) != FPEG_OK)
+        goto fail;
+    j->fd = t.fd;
+    if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
+        goto discard;
+    size_t n = fpeg_journal_header(info, hdr);
+    if (fpeg_fileio_pwrite_all(j->fd, hdr, n, 0) != 0) {
+        r = fpeg_journal_fail(err, errlen, FPEG_EIO,
+                              "cannot write journal '%s': %s", t.tmp,
+                              strerror(errno));
+        goto discard;
+    }
+    if ((r = fpeg_fileio_sync(j->fd, t.tmp, err, errlen)) != FPEG_OK)
+        goto discard;
+    if (rename(t.tmp, path) != 0) {
+        r = fpeg_journal_fail(err, errlen, FPEG_EIO,
+                              "cannot rename '%s' to '%s': %s", t.tmp, path,
+                              strerror(errno));
+        goto discard;
+    }
+    free(t.tmp);
+    free(t.path);
+    if ((r = fpeg_fileio_sync_dir(path, err, errlen)) != FPEG_OK)
+        goto fail;
+    j->end = j->read_pos = n;
+    j->reading = 0;
+    if (rc)
+        *rc = 0;
+    return j;
+discard:
+    j->fd = -1; /* t's to close, and its name to remove */
+    fpeg_fileio_tmp_discard(&t);
+fail:
+    fpeg_journal_close(j);
+    if (rc)
+        *rc = r;
+    return NULL;
+}
+
 fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,
                                 int *rc, char *err, size_t errlen)
 {

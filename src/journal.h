@@ -60,6 +60,14 @@ typedef struct fpeg_journal fpeg_journal;
 fpeg_journal *fpeg_journal_create(const char *path,
                                   const fpeg_journal_info *info, int *rc,
                                   char *err, size_t errlen);
+/* Creates path as fpeg_journal_create does, but atomically and only for a
+ * name that holds no journal: the header is written and synced under a
+ * fresh temporary name (O_EXCL | O_NOFOLLOW), locked, then renamed to path,
+ * so a process killed meanwhile leaves no journal with a torn header (a
+ * per-rank journal of an MPI sweep, created while other ranks run). */
+fpeg_journal *fpeg_journal_create_new(const char *path,
+                                      const fpeg_journal_info *info, int *rc,
+                                      char *err, size_t errlen);
 /* Opens an existing journal for resuming: checks and reads the header into
  * *info; records are then read with fpeg_journal_next. */
 fpeg_journal *fpeg_journal_open(const char *path, fpeg_journal_info *info,

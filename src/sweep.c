@@ -35,15 +35,30 @@
 #include <string.h>
 #include <time.h>
 
+#include <dirent.h>
+#include <errno.h>
+#include <sys/stat.h>
+
 #include "fail.h"
 #include "journal.h"
+#include "sweep_rank.h"
 
 #define fpeg_sweep_fail fpeg_failf
 
-/* Journal records of cases first .. first + count - 1, at byte off on. */
+/* Journal records of cases first .. first + count - 1, at byte off on, in
+ * journal src (0: the main one; k: side[k - 1], a per-rank journal). */
 typedef struct {
     uint64_t first, count, off;
+    uint64_t src;
 } fpeg_sweep_run;
+
+/* A per-rank journal "<OUT>.partial.r<rank>" that holds done cases: open
+ * only while the final write reads it (other ranks write it before). */
+typedef struct {
+    int rank;
+    char *path;
+    fpeg_journal *j;
+} fpeg_sweep_side;
 
 struct fpeg_sweep {
     const fpeg_spec *spec;
@@ -61,6 +76,8 @@ struct fpeg_sweep {
     size_t cursor; /* no case below this is still to do */
     fpeg_journal *journal;
     fpeg_journal_info info;
+    fpeg_sweep_side *side;
+    size_t nside, side_cap;
     /* slab workspace, grown to the largest slab asked for */
     size_t cap;
     size_t *idx;
@@ -99,14 +116,38 @@ static int fpeg_sweep_is_done(const fpeg_sweep *w, size_t i)
     return (int)((w->done[i / 64] >> (i % 64)) & 1u);
 }
 
+static void fpeg_sweep_drop_sides(fpeg_sweep *w)
+{
+    for (size_t k = 0; k < w->nside; k++) {
+        fpeg_journal_close(w->side[k].j);
+        free(w->side[k].path);
+    }
+    w->nside = 0;
+}
+
 static void fpeg_sweep_forget(fpeg_sweep *w)
 {
+    fpeg_sweep_drop_sides(w);
     memset(w->done, 0, (w->n + 63) / 64 * sizeof *w->done);
     memset(w->status_count, 0, sizeof w->status_count);
     w->ndone = 0;
     w->nruns = 0;
     w->unsorted = 0;
     w->cursor = 0;
+}
+
+/* What a journal of spec's sweep says in its header (start time and note
+ * left empty). */
+static void fpeg_sweep_info(const fpeg_spec *spec, fpeg_journal_info *in)
+{
+    memset(in, 0, sizeof *in);
+    snprintf(in->spec_sha256, sizeof in->spec_sha256, "%s", spec->sha256);
+    snprintf(in->cases_sha256, sizeof in->cases_sha256, "%s",
+             spec->cases_sha256);
+    in->ncases = (uint64_t)fpeg_spec_case_count(spec);
+    in->model = (int)spec->model;
+    in->integ = spec->integ;
+    fpeg_journal_build_this(&in->build);
 }
 
 fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
@@ -140,15 +181,7 @@ fpeg_sweep *fpeg_sweep_create(const fpeg_spec *spec, const char *out_path,
         goto oom;
     strcpy(w->journal_path, out_path);
     strcat(w->journal_path, ".partial");
-
-    fpeg_journal_info *in = &w->info;
-    snprintf(in->spec_sha256, sizeof in->spec_sha256, "%s", spec->sha256);
-    snprintf(in->cases_sha256, sizeof in->cases_sha256, "%s",
-             spec->cases_sha256);
-    in->ncases = (uint64_t)n;
-    in->model = (int)spec->model;
-    in->integ = spec->integ;
-    fpeg_journal_build_this(&in->build);
+    fpeg_sweep_info(spec, &w->info);
     return w;
 oom:
     fpeg_sweep_destroy(w);
@@ -162,6 +195,8 @@ void fpeg_sweep_destroy(fpeg_sweep *w)
     if (!w)
         return;
     fpeg_journal_close(w->journal);
+    fpeg_sweep_drop_sides(w);
+    free(w->side);
     free(w->out);
     free(w->journal_path);
     free(w->done);
@@ -215,12 +250,13 @@ size_t fpeg_sweep_status_count(const fpeg_sweep *w, fpeg_status status)
                : 0;
 }
 
-/* Case i, journaled at byte off with status st, is done. */
-static int fpeg_sweep_mark(fpeg_sweep *w, size_t i, uint64_t off,
+/* Case i, journaled at byte off of journal src with status st, is done
+ * (st FPEG_STATUS_COUNT: the caller counts its status). */
+static int fpeg_sweep_mark(fpeg_sweep *w, size_t i, uint64_t src, uint64_t off,
                            fpeg_status st)
 {
     fpeg_sweep_run *last = w->nruns ? &w->runs[w->nruns - 1] : NULL;
-    if (last && last->first + last->count == i &&
+    if (last && last->src == src && last->first + last->count == i &&
         last->off + last->count * fpeg_journal_record_size() == off) {
         last->count++;
     } else {
@@ -234,7 +270,7 @@ static int fpeg_sweep_mark(fpeg_sweep *w, size_t i, uint64_t off,
         }
         if (last && i < last->first)
             w->unsorted = 1;
-        w->runs[w->nruns++] = (fpeg_sweep_run){i, 1, off};
+        w->runs[w->nruns++] = (fpeg_sweep_run){i, 1, off, src};
     }
     w->done[i / 64] |= (uint64_t)1 << (i % 64);
     w->ndone++;
@@ -242,6 +278,132 @@ static int fpeg_sweep_mark(fpeg_sweep *w, size_t i, uint64_t off,
         w->status_count[st]++;
     return 0;
 }
+
+/* ------------------------------------------------- per-rank journals */
+
+char *fpeg_sweep_rank_journal_path(const char *out, int rank)
+{
+    size_t n = strlen(out) + sizeof ".partial.r" + 12;
+    char *p = malloc(n);
+    if (p)
+        snprintf(p, n, "%s.partial.r%d", out, rank);
+    return p;
+}
+
+static int fpeg_sweep_int_cmp(const void *a, const void *b)
+{
+    int x = *(const int *)a, y = *(const int *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* The ranks K of the per-rank journals "<out>.partial.r<K>" in out's
+ * directory, ascending, into *ranks (malloc'ed, *n of them; K has 1 to 9
+ * digits, so "<out>.partial.r1.tmp.<pid>.0" is none). */
+static int fpeg_sweep_list_ranks(const char *out, int **ranks, size_t *n,
+                                 char *err, size_t errlen)
+{
+    const char *slash = strrchr(out, '/');
+    const char *base = slash ? slash + 1 : out;
+    size_t dlen = !slash ? 1 : slash == out ? 1 : (size_t)(slash - out);
+    size_t plen = strlen(base) + strlen(".partial.r"), cap = 0;
+    char *dir = malloc(dlen + 1), *prefix = malloc(plen + 1);
+    DIR *d = NULL;
+    int rc = FPEG_OK;
+    *ranks = NULL;
+    *n = 0;
+    if (!dir || !prefix) {
+        rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+        goto done;
+    }
+    if (slash)
+        memcpy(dir, out, dlen);
+    else
+        dir[0] = '.';
+    dir[dlen] = '\0';
+    snprintf(prefix, plen + 1, "%s.partial.r", base);
+    if (!(d = opendir(dir))) {
+        rc = fpeg_sweep_fail(err, errlen, FPEG_EIO,
+                             "cannot list the directory of '%s': %s", out,
+                             strerror(errno));
+        goto done;
+    }
+    for (struct dirent *e; (e = readdir(d));) {
+        const char *t = e->d_name + plen;
+        size_t nd = 0;
+        if (strncmp(e->d_name, prefix, plen) != 0)
+            continue;
+        while (t[nd] >= '0' && t[nd] <= '9')
+            nd++;
+        if (nd == 0 || nd > 9 || t[nd] != '\0')
+            continue;
+        if (*n == cap) {
+            int *r = realloc(*ranks, (cap ? 2 * cap : 8) * sizeof *r);
+            if (!r) {
+                rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM,
+                                     "out of memory");
+                goto done;
+            }
+            *ranks = r;
+            cap = cap ? 2 * cap : 8;
+        }
+        (*ranks)[(*n)++] = atoi(t);
+    }
+    if (*n)
+        qsort(*ranks, *n, sizeof **ranks, fpeg_sweep_int_cmp);
+done:
+    if (d)
+        closedir(d);
+    free(dir);
+    free(prefix);
+    if (rc != FPEG_OK) {
+        free(*ranks);
+        *ranks = NULL;
+        *n = 0;
+    }
+    return rc;
+}
+
+/* Removes every per-rank journal of out (a fresh start's stale ones, or the
+ * finished sweep's). */
+static int fpeg_sweep_remove_ranks(const char *out, char *err, size_t errlen)
+{
+    int *ranks, rc;
+    size_t n;
+    if ((rc = fpeg_sweep_list_ranks(out, &ranks, &n, err, errlen)) != 0)
+        return rc;
+    for (size_t k = 0; k < n && rc == 0; k++) {
+        char *p = fpeg_sweep_rank_journal_path(out, ranks[k]);
+        rc = p ? fpeg_journal_remove(p, err, errlen)
+               : fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+        free(p);
+    }
+    free(ranks);
+    return rc;
+}
+
+/* The journal index (fpeg_sweep_run.src) of rank's journal, added if new;
+ * 0 when out of memory. */
+static uint64_t fpeg_sweep_side_of(fpeg_sweep *w, int rank)
+{
+    for (size_t k = 0; k < w->nside; k++)
+        if (w->side[k].rank == rank)
+            return k + 1;
+    if (w->nside == w->side_cap) {
+        size_t cap = w->side_cap ? 2 * w->side_cap : 8;
+        fpeg_sweep_side *sd = realloc(w->side, cap * sizeof *sd);
+        if (!sd)
+            return 0;
+        w->side = sd;
+        w->side_cap = cap;
+    }
+    char *p = fpeg_sweep_rank_journal_path(w->out, rank);
+    if (!p)
+        return 0;
+    w->side[w->nside++] = (fpeg_sweep_side){rank, p, NULL};
+    return w->nside;
+}
+
+/* --------------------------------------------------------- begin, resume */
 
 int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen)
 {
@@ -253,43 +415,51 @@ int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen)
     snprintf(w->info.note, sizeof w->info.note, "%s", note ? note : "");
     w->journal =
         fpeg_journal_create(w->journal_path, &w->info, &rc, err, errlen);
-    return w->journal ? 0 : rc;
+    if (!w->journal)
+        return rc;
+    /* The main journal's lock is held: per-rank journals of an earlier run
+     * (not of a live one: its rank 0 holds that lock) are stale. */
+    if ((rc = fpeg_sweep_remove_ranks(w->out, err, errlen)) != 0) {
+        fpeg_journal_close(w->journal);
+        w->journal = NULL;
+    }
+    return rc;
 }
 
-/* Why a journal does not belong to this sweep, or 0. */
-static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
+/* Why journal jp (header j) does not belong to the sweep of s whose journals
+ * say want, or 0. */
+static int fpeg_sweep_match(const fpeg_spec *s, const fpeg_journal_info *want,
+                            const fpeg_journal_info *j, const char *jp,
                             char *err, size_t errlen)
 {
-    const fpeg_spec *s = w->spec;
-    const char *jp = w->journal_path;
-    if (strcmp(j->spec_sha256, w->info.spec_sha256) != 0)
+    if (strcmp(j->spec_sha256, want->spec_sha256) != 0)
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "spec changed since the interrupted run "
                                "(sha256 %s vs %s)",
-                               w->info.spec_sha256, j->spec_sha256);
-    if (strcmp(j->cases_sha256, w->info.cases_sha256) != 0)
+                               want->spec_sha256, j->spec_sha256);
+    if (strcmp(j->cases_sha256, want->cases_sha256) != 0)
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "cases file '%s' changed since the interrupted "
                                "run (sha256 %s vs %s)",
                                s->cases_path ? s->cases_path : "?",
-                               w->info.cases_sha256, j->cases_sha256);
-    if (j->ncases != w->info.ncases || j->model != w->info.model)
+                               want->cases_sha256, j->cases_sha256);
+    if (j->ncases != want->ncases || j->model != want->model)
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "journal '%s' is of a sweep of %llu %s cases; "
                                "this one has %llu %s cases",
                                jp, (unsigned long long)j->ncases,
                                fpeg_model_str((fpeg_model)j->model),
-                               (unsigned long long)w->info.ncases,
+                               (unsigned long long)want->ncases,
                                fpeg_model_str(s->model));
     char what[1024];
-    if (fpeg_journal_build_differs(&j->build, &w->info.build, what,
+    if (fpeg_journal_build_differs(&j->build, &want->build, what,
                                    sizeof what))
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "journal '%s' was written by another build of "
                                "fpeg (%s), whose results cannot be mixed with "
                                "this one's",
                                jp, what);
-    const fpeg_integrator *a = &j->integ, *b = &w->info.integ;
+    const fpeg_integrator *a = &j->integ, *b = &want->integ;
     int same = 1;
 #define FPEG_X(type, field)                                                    \
     same &= memcmp(&a->field, &b->field, sizeof a->field) == 0;
@@ -304,58 +474,105 @@ static int fpeg_sweep_match(const fpeg_sweep *w, const fpeg_journal_info *j,
     return 0;
 }
 
+/* Opens journal path and checks it is one of s's (info: its header). */
+static fpeg_journal *fpeg_sweep_open(const fpeg_spec *s,
+                                     const fpeg_journal_info *want,
+                                     const char *path, fpeg_journal_info *info,
+                                     int *rc, char *err, size_t errlen)
+{
+    fpeg_journal *j = fpeg_journal_open(path, info, rc, err, errlen);
+    if (j && (*rc = fpeg_sweep_match(s, want, info, path, err, errlen)) != 0) {
+        fpeg_journal_close(j);
+        j = NULL;
+    }
+    return j;
+}
+
+/* Takes over the records of journal j (path, journal index src): every
+ * case not done yet.  A case journaled twice, in one journal or two, has
+ * the same result bit for bit (the build is checked); the first record
+ * read stands. */
+static int fpeg_sweep_take(fpeg_sweep *w, fpeg_journal *j, const char *path,
+                           uint64_t src, char *err, size_t errlen)
+{
+    for (;;) {
+        uint64_t i, off = fpeg_journal_tell(j);
+        fpeg_result r;
+        int got = fpeg_journal_next(j, &i, &r, err, errlen);
+        if (got < 0)
+            return got;
+        if (got == 0)
+            break;
+        if (i >= w->n)
+            /* A whole record of a case that does not exist: the file is not
+             * what it claims. */
+            return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
+                                   "journal '%s' names case %llu of a sweep of "
+                                   "%zu cases",
+                                   path, (unsigned long long)i, w->n);
+        if (!fpeg_sweep_is_done(w, (size_t)i) &&
+            fpeg_sweep_mark(w, (size_t)i, src, off, r.status) != 0)
+            return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+    }
+    w->dropped += fpeg_journal_dropped_bytes(j);
+    return 0;
+}
+
 int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
 {
     fpeg_journal_info *ji;
-    int rc;
+    int rc, *ranks = NULL;
+    size_t nranks = 0;
     if (w->journal)
         return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
                                "sweep into '%s' already begun", w->out);
     ji = malloc(sizeof *ji);
     if (!ji)
         return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
-    fpeg_journal *j = fpeg_journal_open(w->journal_path, ji, &rc, err, errlen);
+    fpeg_journal *j = fpeg_sweep_open(w->spec, &w->info, w->journal_path, ji,
+                                      &rc, err, errlen);
     if (!j) {
         free(ji);
         return rc;
     }
-    if ((rc = fpeg_sweep_match(w, ji, err, errlen)) != 0)
+    w->dropped = 0;
+    if ((rc = fpeg_sweep_take(w, j, w->journal_path, 0, err, errlen)) != 0)
         goto fail;
-    for (;;) {
-        uint64_t i, off = fpeg_journal_tell(j);
-        fpeg_result r;
-        int got = fpeg_journal_next(j, &i, &r, err, errlen);
-        if (got < 0) {
-            rc = got;
-            goto fail;
-        }
-        if (got == 0)
-            break;
-        if (i >= w->n) {
-            /* A whole record of a case that does not exist: the file is not
-             * what it claims; keep what came before. */
-            rc = fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
-                                 "journal '%s' names case %llu of a sweep of "
-                                 "%zu cases",
-                                 w->journal_path, (unsigned long long)i, w->n);
-            goto fail;
-        }
-        /* A case journaled twice has the same result (bit for bit); the
-         * first record stands. */
-        if (!fpeg_sweep_is_done(w, (size_t)i) &&
-            fpeg_sweep_mark(w, (size_t)i, off, r.status) != 0) {
+    memcpy(w->info.start_time, ji->start_time, sizeof w->info.start_time);
+    memcpy(w->info.note, ji->note, sizeof w->info.note);
+    /* Then every per-rank journal there is, of any rank count: read, then
+     * closed again, so that the ranks of this run can append to theirs. */
+    if ((rc = fpeg_sweep_list_ranks(w->out, &ranks, &nranks, err, errlen)) !=
+        0)
+        goto fail;
+    for (size_t k = 0; k < nranks; k++) {
+        uint64_t src = fpeg_sweep_side_of(w, ranks[k]);
+        if (src == 0) {
             rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
             goto fail;
         }
+        fpeg_journal_info *si = malloc(sizeof *si);
+        const char *sp = w->side[src - 1].path;
+        fpeg_journal *sj =
+            si ? fpeg_sweep_open(w->spec, &w->info, sp, si, &rc, err, errlen)
+               : NULL;
+        if (!si)
+            rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+        free(si);
+        if (!sj)
+            goto fail;
+        rc = fpeg_sweep_take(w, sj, sp, src, err, errlen);
+        fpeg_journal_close(sj);
+        if (rc != 0)
+            goto fail;
     }
+    free(ranks);
     w->resumed = w->ndone;
-    w->dropped = fpeg_journal_dropped_bytes(j);
-    memcpy(w->info.start_time, ji->start_time, sizeof w->info.start_time);
-    memcpy(w->info.note, ji->note, sizeof w->info.note);
     w->journal = j;
     free(ji);
     return 0;
 fail:
+    free(ranks);
     fpeg_journal_close(j);
     free(ji);
     fpeg_sweep_forget(w);
@@ -410,7 +627,8 @@ static int fpeg_sweep_commit(fpeg_sweep *w, const size_t *idx,
     if (rc != 0)
         return rc;
     for (size_t k = 0; k < m; k++)
-        if (fpeg_sweep_mark(w, idx[k], off + k * rs, results[k].status) != 0)
+        if (fpeg_sweep_mark(w, idx[k], 0, off + k * rs, results[k].status) !=
+            0)
             return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
     return 0;
 }
@@ -445,6 +663,81 @@ int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
     for (size_t k = 0; k < count; k++)
         w->idx[k] = first + k;
     return fpeg_sweep_commit(w, w->idx, results, count, err, errlen);
+}
+
+int fpeg_sweep_record_rank(fpeg_sweep *w, int rank, size_t first,
+                           size_t count, uint64_t off,
+                           const uint64_t *status_count, char *err,
+                           size_t errlen)
+{
+    size_t rs = fpeg_journal_record_size(), sum = 0;
+    int rc = fpeg_sweep_check_range(w, first, count, err, errlen);
+    if (rc != 0)
+        return rc;
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
+        sum += (size_t)status_count[k];
+    if (sum != count)
+        return fpeg_sweep_fail(err, errlen, FPEG_EINVAL,
+                               "rank %d: %zu statuses for %zu cases", rank,
+                               sum, count);
+    for (size_t k = 0; k < count; k++)
+        if (fpeg_sweep_is_done(w, first + k))
+            return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
+                                   "case %zu recorded twice", first + k);
+    uint64_t src = fpeg_sweep_side_of(w, rank);
+    if (src == 0)
+        return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+    for (size_t k = 0; k < count; k++)
+        if (fpeg_sweep_mark(w, first + k, src, off + k * rs,
+                            FPEG_STATUS_COUNT) != 0)
+            return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
+        w->status_count[k] += (size_t)status_count[k];
+    return 0;
+}
+
+fpeg_journal *fpeg_sweep_rank_journal(const fpeg_spec *s, const char *out,
+                                      int rank, int *rc, char *err,
+                                      size_t errlen)
+{
+    fpeg_journal_info *want = malloc(sizeof *want), *got = malloc(sizeof *got);
+    char *path = fpeg_sweep_rank_journal_path(out, rank);
+    fpeg_journal *j = NULL;
+    struct stat st;
+    *rc = FPEG_ENOMEM;
+    if (!want || !got || !path) {
+        fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+        goto done;
+    }
+    fpeg_sweep_info(s, want);
+    if (lstat(path, &st) != 0 && errno == ENOENT) {
+        fpeg_sweep_utc_now(want->start_time, sizeof want->start_time);
+        snprintf(want->note, sizeof want->note, "rank %d", rank);
+        j = fpeg_journal_create_new(path, want, rc, err, errlen);
+        goto done;
+    }
+    /* A resumed run's: rank 0 has read it; its records are read again to
+     * find where the next one goes (a torn tail is cut off there). */
+    if (!(j = fpeg_sweep_open(s, want, path, got, rc, err, errlen)))
+        goto done;
+    for (;;) {
+        uint64_t i;
+        fpeg_result r;
+        int n = fpeg_journal_next(j, &i, &r, err, errlen);
+        if (n == 0)
+            break;
+        if (n < 0) {
+            *rc = n;
+            fpeg_journal_close(j);
+            j = NULL;
+            break;
+        }
+    }
+done:
+    free(want);
+    free(got);
+    free(path);
+    return j;
 }
 
 int fpeg_sweep_step(fpeg_sweep *w, size_t max_cases, int threads, size_t *ran,
@@ -495,6 +788,26 @@ static int fpeg_sweep_run_cmp(const void *a, const void *b)
     return x->first < y->first ? -1 : x->first > y->first;
 }
 
+/* Journal src, a per-rank one opened (and checked) on first use. */
+static fpeg_journal *fpeg_sweep_journal_of(fpeg_sweep *w, uint64_t src,
+                                           int *rc, char *err, size_t errlen)
+{
+    if (src == 0)
+        return w->journal;
+    fpeg_sweep_side *sd = &w->side[src - 1];
+    if (!sd->j) {
+        fpeg_journal_info *info = malloc(sizeof *info);
+        if (!info) {
+            *rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+            return NULL;
+        }
+        sd->j =
+            fpeg_sweep_open(w->spec, &w->info, sd->path, info, rc, err, errlen);
+        free(info);
+    }
+    return sd->j;
+}
+
 int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count, fpeg_result *out,
                     char *err, size_t errlen)
 {
@@ -527,17 +840,20 @@ int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count, fpeg_result *out,
             m = count;
         if (m > sizeof idx / sizeof idx[0])
             m = sizeof idx / sizeof idx[0];
-        rc = fpeg_journal_read_at(w->journal, r->off + (first - r->first) * rs,
-                                  m, idx, out, err, errlen);
+        fpeg_journal *j = fpeg_sweep_journal_of(w, r->src, &rc, err, errlen);
+        if (!j)
+            return rc;
+        rc = fpeg_journal_read_at(j, r->off + (first - r->first) * rs, m, idx,
+                                  out, err, errlen);
         if (rc != 0)
             return rc;
         for (size_t k = 0; k < m; k++)
             if (idx[k] != first + k)
-                return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
-                                       "journal '%s' holds case %llu where "
-                                       "case %zu was written",
-                                       w->journal_path,
-                                       (unsigned long long)idx[k], first + k);
+                return fpeg_sweep_fail(
+                    err, errlen, FPEG_EBADFILE,
+                    "journal '%s' holds case %llu where case %zu was written",
+                    r->src ? w->side[r->src - 1].path : w->journal_path,
+                    (unsigned long long)idx[k], first + k);
         first += m;
         count -= m;
         out += m;
@@ -649,9 +965,13 @@ int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
     free(cols);
     if (rc != 0)
         return rc;
-    /* The file is in place: the journal has served.  Unlink while holding
-     * its lock, then close. */
-    rc = fpeg_journal_remove(w->journal_path, err, errlen);
+    /* The file is in place: the journals have served.  The per-rank ones
+     * first (a kill between leaves the main one, and --resume writes the
+     * file again), then the main one, unlinked while holding its lock. */
+    rc = fpeg_sweep_remove_ranks(w->out, err, errlen);
+    fpeg_sweep_drop_sides(w);
+    if (rc == 0)
+        rc = fpeg_journal_remove(w->journal_path, err, errlen);
     fpeg_journal_close(w->journal);
     w->journal = NULL;
     return rc;

@@ -1,16 +1,21 @@
 /* fpeg: sweeps over MPI ranks (see sweep_mpi.h).
  *
  * The protocol, all point to point on MPI_COMM_WORLD, all bytes:
- *   0 -> k  HELLO {go, spec and cases sha256, case count}: once, first.
+ *   0 -> k  HELLO {go, spec and cases sha256, case count, path length}:
+ *           once, first (small: it is sent eagerly, also to the ranks of an
+ *           optimizer run, which never receive it); when go, the output
+ *           path's bytes follow in a second HELLO.
  *   0 -> k  WORK {first, count}: a slab of consecutive cases; count 0: stop.
- *   k -> 0  DONE {first, count, seconds, checksum, stop} + count
- *           fpeg_result: the slab's results (raw structs: the ranks of one
- *           job run one build on one architecture), refused unless the
- *           checksum matches; stop != 0: the worker stopped on that signal
- *           and sends nothing more.
+ *   k -> 0  DONE {first, count, seconds, offset, status counts, stop}: the
+ *           slab is journaled (and fsynced) in rank k's journal
+ *           "<OUT>.partial.r<k>", its records from byte offset on; stop != 0:
+ *           the worker stopped on that signal and sends nothing more.
  *   k -> 0  FAIL "text": the worker could not go on.
  * Rank 0 sends each worker two slabs up front and one more for each DONE,
- * so a worker always holds the next slab while its last result travels. */
+ * so a worker always holds the next slab while it tells of the last.  Once
+ * every worker is told to stop (or has stopped), all ranks meet in a
+ * barrier after the workers have closed their journals: then rank 0 may
+ * read them. */
 #define _POSIX_C_SOURCE 200809L
 
 #include "sweep_mpi.h"
@@ -25,6 +30,7 @@
 #include <unistd.h>
 
 #include "fail.h"
+#include "sweep_rank.h"
 
 enum {
     FPEG_TAG_HELLO = 1,
@@ -42,8 +48,12 @@ typedef struct {
     fpeg_integrator integ;
 } fpeg_mpi_batch_hdr;
 
+/* The longest output path a sweep over ranks takes. */
+#define FPEG_MPI_PATH_MAX 4096
+
 typedef struct {
-    int32_t go, pad;
+    int32_t go;
+    uint32_t outlen; /* bytes of the output path, sent next */
     uint64_t ncases;
     char spec_sha256[72], cases_sha256[72];
 } fpeg_mpi_hello;
@@ -55,40 +65,22 @@ typedef struct {
 typedef struct {
     uint64_t first, count;
     double seconds;
-    uint64_t sum; /* fpeg_mpi_hash of the results */
+    uint64_t off; /* byte offset of case first's record in k's journal */
+    uint64_t status[FPEG_STATUS_COUNT]; /* cases of each status */
     int32_t stop, pad;
 } fpeg_mpi_done;
 
-/* The header of a DONE message; the results follow it, aligned. */
-#define FPEG_MPI_HDR sizeof(fpeg_mpi_done)
-_Static_assert(sizeof(fpeg_mpi_done) % sizeof(double) == 0,
-               "results after the header stay aligned");
-/* The largest slab handed out (the CLI's serial cap too), so the largest
- * message. */
+/* The largest slab handed out (the CLI's serial cap too). */
 #define FPEG_MPI_MAX_SLAB ((size_t)1 << 16)
-#define FPEG_MPI_MAX_MSG                                                       \
-    (FPEG_MPI_HDR + FPEG_MPI_MAX_SLAB * sizeof(fpeg_result))
+/* The longest FAIL text, so (with a DONE) the largest message to rank 0. */
+#define FPEG_MPI_MAX_MSG 4096
+_Static_assert(sizeof(fpeg_mpi_done) <= FPEG_MPI_MAX_MSG, "DONE fits");
 
 static int fpeg_mpi_hello_sent = 0;
 static int fpeg_mpi_batch_done = 0;
 /* fpeg_mpi_batch: batches run and cases each rank ran (FPEG_MPI_STATS) */
 static size_t fpeg_mpi_batches = 0, *fpeg_mpi_batch_cases = NULL;
 static int fpeg_mpi_started = 0;
-
-/* FNV-1a over 64-bit words (then bytes): tells a slab damaged on its way
- * from one it was sent as, at a few GB/s. */
-static uint64_t fpeg_mpi_hash(const unsigned char *p, size_t n)
-{
-    uint64_t h = 14695981039346656037u, x;
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        memcpy(&x, p + i, 8);
-        h = (h ^ x) * 1099511628211u;
-    }
-    for (; i < n; i++)
-        h = (h ^ p[i]) * 1099511628211u;
-    return h;
-}
 
 static double fpeg_mpi_clock(void)
 {
@@ -184,10 +176,15 @@ static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go)
         h.ncases = (uint64_t)fpeg_sweep_total(w);
         snprintf(h.spec_sha256, sizeof h.spec_sha256, "%s", s->sha256);
         snprintf(h.cases_sha256, sizeof h.cases_sha256, "%s", s->cases_sha256);
+        h.outlen = (uint32_t)strlen(fpeg_sweep_output(w));
     }
-    for (int k = 1; k < fpeg_mpi_size(); k++)
+    for (int k = 1; k < fpeg_mpi_size(); k++) {
         MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_HELLO,
                  MPI_COMM_WORLD);
+        if (go)
+            MPI_Send(fpeg_sweep_output(w), (int)h.outlen, MPI_BYTE, k,
+                     FPEG_TAG_HELLO, MPI_COMM_WORLD);
+    }
     fpeg_mpi_hello_sent = 1;
 }
 
@@ -232,7 +229,7 @@ typedef struct {
     void *user;
     /* what the lead spent on workers' slabs (FPEG_MPI_STATS=1 prints it) */
     size_t slabs;
-    double bytes, t_recv, t_journal;
+    double bytes, t_recv, t_record;
 } fpeg_mpi_lead;
 
 static size_t fpeg_mpi_lo(int threads)
@@ -310,8 +307,8 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
     int src = st->MPI_SOURCE, bytes = 0;
     fpeg_mpi_worker *wk = &L->wk[src];
     MPI_Get_count(st, MPI_BYTE, &bytes);
-    /* No message is longer than the buffer (slabs are at most
-     * FPEG_MPI_MAX_SLAB cases); one that were would be an MPI error. */
+    /* No message is longer than the buffer (a DONE, or a FAIL text of at
+     * most FPEG_MPI_MAX_MSG bytes); one that were would be an MPI error. */
     if ((size_t)bytes >= L->bufcap)
         bytes = (int)L->bufcap - 1;
     double t0 = fpeg_mpi_clock();
@@ -330,14 +327,10 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
     }
     fpeg_mpi_done h;
     memcpy(&h, L->buf, sizeof h);
-    if ((size_t)bytes != FPEG_MPI_HDR + h.count * sizeof(fpeg_result) ||
-        h.sum != fpeg_mpi_hash(L->buf + FPEG_MPI_HDR,
-                               (size_t)bytes - FPEG_MPI_HDR)) {
+    if ((size_t)bytes != sizeof h) {
         if (!L->failed)
             fpeg_failf(L->err, L->errlen, FPEG_EIO,
-                       "rank %d sent a damaged slab (%d bytes for %llu "
-                       "results)",
-                       src, bytes, (unsigned long long)h.count);
+                       "rank %d sent a damaged notice (%d bytes)", src, bytes);
         fpeg_mpi_fail(L, FPEG_EIO);
         wk->gone = wk->stopped = 1;
         return;
@@ -350,11 +343,10 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
             wk->rate = (double)h.count / h.seconds;
         if (!L->failed) {
             t0 = fpeg_mpi_clock();
-            int rc = fpeg_sweep_record(
-                L->w, (size_t)h.first, (size_t)h.count,
-                (const fpeg_result *)(const void *)(L->buf + FPEG_MPI_HDR),
-                L->err, L->errlen);
-            L->t_journal += fpeg_mpi_clock() - t0;
+            int rc = fpeg_sweep_record_rank(L->w, src, (size_t)h.first,
+                                            (size_t)h.count, h.off, h.status,
+                                            L->err, L->errlen);
+            L->t_record += fpeg_mpi_clock() - t0;
             L->slabs++;
             if (rc != 0)
                 fpeg_mpi_fail(L, rc);
@@ -396,6 +388,13 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     *stopped = 0;
     L.wk = calloc((size_t)L.size, sizeof *L.wk);
     L.bufcap = FPEG_MPI_MAX_MSG + 1;
+    if (strlen(fpeg_sweep_output(w)) >= FPEG_MPI_PATH_MAX) {
+        free(L.wk);
+        fpeg_mpi_send_hello(NULL, 0);
+        return fpeg_failf(err, errlen, FPEG_EINVAL,
+                          "output path longer than %d bytes",
+                          FPEG_MPI_PATH_MAX - 1);
+    }
     L.buf = malloc(L.bufcap);
     if (!L.wk || !L.buf) {
         free(L.wk);
@@ -469,19 +468,21 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
         MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
         fpeg_mpi_handle(&L, &st);
     }
+    /* Every worker is told to stop or has stopped: once they have closed
+     * their journals, rank 0 may read them. */
+    MPI_Barrier(MPI_COMM_WORLD);
     if (per_rank)
         for (int k = 0; k < L.size; k++)
             per_rank[k] = L.wk[k].cases;
     if (getenv("FPEG_MPI_STATS") && L.slabs)
         fprintf(stderr,
-                "fpeg: sweep: lead: %zu worker slabs, %.1f MB received; "
-                "per slab %.0f cases, %.0f kB, receive %.3f ms, journal "
+                "fpeg: sweep: lead: %zu worker slabs, %.1f kB received; "
+                "per slab %.0f cases, %.0f bytes, receive %.3f ms, record "
                 "%.3f ms\n",
-                L.slabs, L.bytes / 1e6,
+                L.slabs, L.bytes / 1e3,
                 (double)(fpeg_sweep_done(w) - L.wk[0].cases) / (double)L.slabs,
-                L.bytes / (double)L.slabs / 1e3,
-                1e3 * L.t_recv / (double)L.slabs,
-                1e3 * L.t_journal / (double)L.slabs);
+                L.bytes / (double)L.slabs, 1e3 * L.t_recv / (double)L.slabs,
+                1e3 * L.t_record / (double)L.slabs);
     free(params);
     free(res);
     free(L.wk);
@@ -497,8 +498,42 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
 
 static int fpeg_mpi_tell_fail(int rc, const char *msg)
 {
-    MPI_Send(msg, (int)strlen(msg), MPI_BYTE, 0, FPEG_TAG_FAIL, MPI_COMM_WORLD);
+    size_t n = strnlen(msg, FPEG_MPI_MAX_MSG);
+    MPI_Send(msg, (int)n, MPI_BYTE, 0, FPEG_TAG_FAIL, MPI_COMM_WORLD);
     return rc;
+}
+
+/* Runs slab cur (cases, results: room for it) and journals it to *j, opened
+ * on the first slab; fills d for rank 0.  0, or an fpeg_err with the
+ * message in err. */
+static int fpeg_mpi_run_slab(const fpeg_spec *s, const char *out, int threads,
+                             const fpeg_mpi_work *cur, fpeg_params *params,
+                             fpeg_result *res, size_t *idx, fpeg_journal **j,
+                             fpeg_mpi_done *d, char *err, size_t errlen)
+{
+    size_t m = (size_t)cur->count;
+    int rc;
+    for (size_t i = 0; i < m; i++) {
+        idx[i] = (size_t)cur->first + i;
+        fpeg_spec_case_params(s, idx[i], &params[i]);
+    }
+    double t0 = fpeg_mpi_clock();
+    rc = fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
+    if (rc != FPEG_OK)
+        return fpeg_failf(err, errlen, rc, "cannot run a slab of %zu cases: %s",
+                          m, fpeg_strerror(rc));
+    d->seconds = fpeg_mpi_clock() - t0;
+    if (!*j && !(*j = fpeg_sweep_rank_journal(s, out, fpeg_mpi_rank(), &rc,
+                                              err, errlen)))
+        return rc;
+    d->first = cur->first;
+    d->count = cur->count;
+    d->off = fpeg_journal_tell(*j);
+    memset(d->status, 0, sizeof d->status);
+    for (size_t i = 0; i < m; i++)
+        if ((int)res[i].status >= 0 && res[i].status < FPEG_STATUS_COUNT)
+            d->status[res[i].status]++;
+    return fpeg_journal_append(*j, idx, res, m, err, errlen);
 }
 
 int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
@@ -506,82 +541,67 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
 {
     fpeg_mpi_hello h;
     fpeg_mpi_work cur, next;
+    char out[FPEG_MPI_PATH_MAX];
     MPI_Request rreq = MPI_REQUEST_NULL;
-    MPI_Request sreq[2] = {MPI_REQUEST_NULL, MPI_REQUEST_NULL};
-    unsigned char *buf[2] = {NULL, NULL};
-    size_t bufcap[2] = {0, 0}, pcap = 0;
     fpeg_params *params = NULL;
-    int k = 0, rc = 0;
+    fpeg_result *res = NULL;
+    size_t *idx = NULL, cap = 0, icap = 0;
+    fpeg_journal *j = NULL;
+    char err[2048];
+    int rc = 0;
 
     MPI_Recv(&h, (int)sizeof h, MPI_BYTE, 0, FPEG_TAG_HELLO, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
     if (!h.go)
         return 0; /* rank 0 failed before the run and says why */
+    /* rank 0 sends no path of FPEG_MPI_PATH_MAX bytes or more */
+    MPI_Recv(out, (int)sizeof out - 1, MPI_BYTE, 0, FPEG_TAG_HELLO,
+             MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    out[h.outlen < sizeof out ? h.outlen : sizeof out - 1] = '\0';
     h.spec_sha256[sizeof h.spec_sha256 - 1] = '\0';
     h.cases_sha256[sizeof h.cases_sha256 - 1] = '\0';
     if (strcmp(h.spec_sha256, s->sha256) != 0 ||
         strcmp(h.cases_sha256, s->cases_sha256) != 0 ||
         h.ncases != (uint64_t)fpeg_spec_case_count(s)) {
-        char msg[512];
-        snprintf(msg, sizeof msg,
+        snprintf(err, sizeof err,
                  "reads another spec (sha256 %s vs %s): every rank must see "
                  "the same files",
                  s->sha256, h.spec_sha256);
-        return fpeg_mpi_tell_fail(FPEG_EINVAL, msg);
+        rc = fpeg_mpi_tell_fail(FPEG_EINVAL, err);
+        goto done;
     }
     MPI_Recv(&cur, (int)sizeof cur, MPI_BYTE, 0, FPEG_TAG_WORK, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
     while (cur.count > 0) {
         size_t m = (size_t)cur.count;
-        size_t bytes = FPEG_MPI_HDR + m * sizeof(fpeg_result);
+        fpeg_mpi_done d;
+        memset(&d, 0, sizeof d);
         MPI_Irecv(&next, (int)sizeof next, MPI_BYTE, 0, FPEG_TAG_WORK,
                   MPI_COMM_WORLD, &rreq);
-        MPI_Wait(&sreq[k], MPI_STATUS_IGNORE); /* buffer k is free again */
-        if (bytes > bufcap[k]) {
-            unsigned char *b = realloc(buf[k], bytes);
-            if (b) {
-                buf[k] = b;
-                bufcap[k] = bytes;
+        if (m > icap) {
+            size_t *ni = realloc(idx, m * sizeof *ni);
+            if (ni) {
+                idx = ni;
+                icap = m;
             }
         }
-        if (m > pcap) {
-            fpeg_params *p = realloc(params, m * sizeof *p);
-            if (p) {
-                params = p;
-                pcap = m;
-            }
+        if (fpeg_mpi_reserve(&params, &res, &cap, m) != 0 || m > icap) {
+            rc = FPEG_ENOMEM;
+            snprintf(err, sizeof err, "out of memory for a slab of %zu cases",
+                     m);
+        } else {
+            rc = fpeg_mpi_run_slab(s, out, threads, &cur, params, res, idx,
+                                   &j, &d, err, sizeof err);
         }
-        if (bytes > bufcap[k] || m > pcap) {
+        if (rc != 0) {
             MPI_Cancel(&rreq);
             MPI_Wait(&rreq, MPI_STATUS_IGNORE);
-            rc = fpeg_mpi_tell_fail(FPEG_ENOMEM, "out of memory for a slab");
+            fpeg_mpi_tell_fail(rc, err);
             break;
         }
-        for (size_t i = 0; i < m; i++)
-            fpeg_spec_case_params(s, (size_t)cur.first + i, &params[i]);
-        fpeg_result *res = (fpeg_result *)(void *)(buf[k] + FPEG_MPI_HDR);
-        double t0 = fpeg_mpi_clock();
-        int brc = fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
-        if (brc != FPEG_OK) {
-            char msg[256];
-            snprintf(msg, sizeof msg, "cannot run a slab of %zu cases: %s", m,
-                     fpeg_strerror(brc));
-            MPI_Cancel(&rreq);
-            MPI_Wait(&rreq, MPI_STATUS_IGNORE);
-            rc = fpeg_mpi_tell_fail(brc, msg);
-            break;
-        }
-        fpeg_mpi_done d = {
-            cur.first,
-            cur.count,
-            fpeg_mpi_clock() - t0,
-            fpeg_mpi_hash((const unsigned char *)res, m * sizeof *res),
-            (int32_t)*stop,
-            0};
-        memcpy(buf[k], &d, sizeof d);
-        MPI_Isend(buf[k], (int)bytes, MPI_BYTE, 0, FPEG_TAG_DONE,
-                  MPI_COMM_WORLD, &sreq[k]);
-        k ^= 1;
+        d.stop = (int32_t)*stop;
+        MPI_Send(&d, (int)sizeof d, MPI_BYTE, 0, FPEG_TAG_DONE,
+                 MPI_COMM_WORLD);
         if (d.stop) {
             MPI_Cancel(&rreq);
             MPI_Wait(&rreq, MPI_STATUS_IGNORE);
@@ -591,18 +611,21 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
         cur = next;
         if (cur.count > 0 && *stop) {
             /* Stopped between slabs: this one is not started; say so. */
-            fpeg_mpi_done e = {cur.first,      0, 0.0, fpeg_mpi_hash(NULL, 0),
-                               (int32_t)*stop, 0};
-            MPI_Wait(&sreq[k], MPI_STATUS_IGNORE);
-            MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_DONE,
+            memset(&d, 0, sizeof d);
+            d.first = cur.first;
+            d.stop = (int32_t)*stop;
+            MPI_Send(&d, (int)sizeof d, MPI_BYTE, 0, FPEG_TAG_DONE,
                      MPI_COMM_WORLD);
             break;
         }
     }
-    MPI_Waitall(2, sreq, MPI_STATUSES_IGNORE);
-    free(buf[0]);
-    free(buf[1]);
+done:
+    /* Closed before the barrier: rank 0 reads it after. */
+    fpeg_journal_close(j);
     free(params);
+    free(res);
+    free(idx);
+    MPI_Barrier(MPI_COMM_WORLD);
     return rc;
 }
 
