@@ -8,6 +8,11 @@
  *  - an interrupted sweep (destroyed after a few slabs) resumes to the same
  *    results; a changed spec is refused; finish writes the file and removes
  *    the journal; finish before the end is refused;
+ *  - per-rank journals (the MPI driver's, written here without MPI): rank 0
+ *    records cases other ranks journaled; a serial resume takes over every
+ *    one there is (a case rank 0 never heard of, one in two journals, a torn
+ *    tail), finish reads from all and removes them, begin removes stale
+ *    ones, another sweep's is refused;
  *  - count_invalid / any_valid / estimate on a grid with invalid cases.
  * Scratch files go to $FPEG_TEST_TMP (default /tmp/fpeg_test_sweep). */
 #define _POSIX_C_SOURCE 200809L
@@ -26,6 +31,7 @@
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
 #include "journal.h"
+#include "sweep_rank.h"
 #include "testutil.h"
 
 static char scratch[1024];
@@ -513,6 +519,186 @@ done:
     fpeg_spec_destroy(s);
 }
 
+/* Rank k's journal of s into out holds ref[first .. first + n - 1] (written
+ * as an MPI worker does); returns the byte offset of the first record. */
+static uint64_t rank_append(const fpeg_spec *s, const char *out, int rank,
+                            const fpeg_result *ref, size_t first, size_t n)
+{
+    char err[512];
+    int rc;
+    size_t idx[12];
+    uint64_t off = 0;
+    fpeg_journal *j = fpeg_sweep_rank_journal(s, out, rank, &rc, err,
+                                              sizeof err);
+    CHECK(j != NULL, "rank %d journal: %s", rank, err);
+    if (!j)
+        return 0;
+    for (size_t k = 0; k < n; k++)
+        idx[k] = first + k;
+    off = fpeg_journal_tell(j);
+    CHECK(fpeg_journal_append(j, idx, ref + first, n, err, sizeof err) == 0,
+          "rank %d append: %s", rank, err);
+    fpeg_journal_close(j);
+    return off;
+}
+
+static void count_status(const fpeg_result *r, size_t n, uint64_t *count)
+{
+    memset(count, 0, FPEG_STATUS_COUNT * sizeof *count);
+    for (size_t k = 0; k < n; k++)
+        count[r[k].status]++;
+}
+
+/* Per-rank journals (the MPI driver's, driven here without MPI): rank 0
+ * records what ranks journaled elsewhere; a serial resume takes over every
+ * per-rank journal there is, with a case a rank journaled but rank 0 never
+ * heard of, a case in two journals, a torn tail in one; finish reads from
+ * all and removes them; begin removes stale ones; a per-rank journal of
+ * another sweep is refused. */
+static void test_sweep_rank_journals(void)
+{
+    char out[1100], err[512], r1[1200], r2[1200], r3[1200], r9[1200];
+    fpeg_spec *s = grid_spec(grid_text);
+    if (!s)
+        return;
+    size_t n = fpeg_spec_case_count(s), first, got_n;
+    fpeg_result ref[12], got[12];
+    uint64_t st[FPEG_STATUS_COUNT];
+    size_t want[FPEG_STATUS_COUNT] = {0};
+    for (size_t i = 0; i < n; i++) {
+        fpeg_params p;
+        fpeg_spec_case_params(s, i, &p);
+        fpeg_run_case(s->model, &s->integ, &p, &ref[i]);
+        want[ref[i].status]++;
+    }
+    path_in(out, sizeof out, "ranks.h5");
+    snprintf(r1, sizeof r1, "%s.partial.r1", out);
+    snprintf(r2, sizeof r2, "%s.partial.r2", out);
+    snprintf(r3, sizeof r3, "%s.partial.r3", out);
+    snprintf(r9, sizeof r9, "%s.partial.r9", out);
+    remove(out);
+    /* A stale per-rank journal of an earlier run, and a file of that name
+     * that is not one: begin removes both. */
+    {
+        FILE *f = fopen(r9, "w");
+        if (f) {
+            fputs("not a journal", f);
+            fclose(f);
+        }
+    }
+    fpeg_sweep *w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(w != NULL, "%s", err);
+    if (!w)
+        goto done;
+    CHECK(fpeg_sweep_begin(w, "ranks", err, sizeof err) == 0, "%s", err);
+    fpeg_sweep_destroy(w);
+    rank_append(s, out, 3, ref, 0, 2);
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(fpeg_sweep_begin(w, "ranks", err, sizeof err) == 0, "%s", err);
+    CHECK(!exists(r9) && !exists(r3), "stale per-rank journals after begin");
+
+    /* Rank 1 ran 0..4 and said so; rank 2 ran 9..11 and was killed before
+     * it could; rank 0 ran 5..6; rank 3 journaled case 0 again. */
+    CHECK(fpeg_sweep_claim(w, 5, &first) == 5 && first == 0, "claim");
+    uint64_t off = rank_append(s, out, 1, ref, 0, 5);
+    count_status(ref, 5, st);
+    st[0]++;
+    CHECK(fpeg_sweep_record_rank(w, 1, 0, 5, off, st, err, sizeof err) ==
+              FPEG_EINVAL,
+          "statuses that do not add up: %s", err);
+    st[0]--;
+    CHECK(fpeg_sweep_record_rank(w, 1, 0, 5, off, st, err, sizeof err) == 0,
+          "%s", err);
+    count_status(ref + 4, 1, st);
+    CHECK(fpeg_sweep_record_rank(w, 1, 4, 1, off, st, err, sizeof err) ==
+              FPEG_ESTATE,
+          "case 4 recorded twice: %s", err);
+    CHECK(fpeg_sweep_record(w, 5, 2, ref + 5, err, sizeof err) == 0, "%s",
+          err);
+    rank_append(s, out, 2, ref, 9, 3);
+    rank_append(s, out, 3, ref, 0, 1);
+    CHECK(fpeg_sweep_done(w) == 7, "done %zu", fpeg_sweep_done(w));
+    CHECK(fpeg_sweep_read(w, 0, 7, got, err, sizeof err) == 0, "read: %s",
+          err);
+    for (size_t i = 0; i < 7; i++)
+        CHECK(same_result(&got[i], &ref[i]), "case %zu read back", i);
+    fpeg_sweep_destroy(w); /* killed */
+
+    /* A torn tail in rank 2's journal: half of a record more. */
+    {
+        FILE *f = fopen(r2, "ab");
+        char junk[100];
+        memset(junk, 0x5a, sizeof junk);
+        if (f) {
+            fwrite(junk, 1, sizeof junk, f);
+            fclose(f);
+        }
+    }
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    if (!w)
+        goto done;
+    CHECK(fpeg_sweep_resume(w, err, sizeof err) == 0, "resume: %s", err);
+    CHECK(fpeg_sweep_resumed(w) == 10, "resumed %zu of 10",
+          fpeg_sweep_resumed(w));
+    CHECK(fpeg_sweep_dropped_bytes(w) == 100, "dropped %llu",
+          fpeg_sweep_dropped_bytes(w));
+    got_n = fpeg_sweep_claim(w, 100, &first);
+    CHECK(first == 7 && got_n == 2, "claim after resume: %zu+%zu", first,
+          got_n);
+    /* Rank 2 of the resumed run appends after its torn tail. */
+    off = rank_append(s, out, 2, ref, 7, 2);
+    CHECK(off == (uint64_t)file_size(r2) - 2 * fpeg_journal_record_size(),
+          "rank 2 appended at %llu, file %ld", (unsigned long long)off,
+          file_size(r2));
+    count_status(ref + 7, 2, st);
+    CHECK(fpeg_sweep_record_rank(w, 2, 7, 2, off, st, err, sizeof err) == 0,
+          "%s", err);
+    CHECK(fpeg_sweep_read(w, 0, n, got, err, sizeof err) == 0, "%s", err);
+    for (size_t i = 0; i < n; i++)
+        CHECK(same_result(&got[i], &ref[i]), "resumed: case %zu", i);
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
+        CHECK(fpeg_sweep_status_count(w, (fpeg_status)k) == want[k],
+              "status %d: %zu, want %zu", k,
+              fpeg_sweep_status_count(w, (fpeg_status)k), want[k]);
+    CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == 0, "finish: %s",
+          err);
+    CHECK(exists(out) && !exists(fpeg_sweep_journal_path(w)) && !exists(r1) &&
+              !exists(r2) && !exists(r3),
+          "output and journals after finish");
+    fpeg_sweep_destroy(w);
+
+    /* A per-rank journal of another sweep is refused on resume. */
+    remove(out);
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(fpeg_sweep_begin(w, NULL, err, sizeof err) == 0, "%s", err);
+    fpeg_sweep_destroy(w);
+    {
+        char changed[sizeof grid_text + 32];
+        snprintf(changed, sizeof changed, "%s# edited\n", grid_text);
+        fpeg_spec *s2 = grid_spec(changed);
+        if (s2) {
+            rank_append(s2, out, 4, ref, 0, 1);
+            fpeg_spec_destroy(s2);
+        }
+    }
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(fpeg_sweep_resume(w, err, sizeof err) == FPEG_EBADFILE &&
+              strstr(err, "spec changed"),
+          "another sweep's per-rank journal: '%s'", err);
+    CHECK(fpeg_sweep_begin(w, NULL, err, sizeof err) == 0, "%s", err);
+    snprintf(r9, sizeof r9, "%s.partial.r4", out);
+    CHECK(!exists(r9), "begin after a refused resume keeps '%s'", r9);
+    fpeg_sweep_destroy(w);
+done:
+    {
+        char jp[1200];
+        snprintf(jp, sizeof jp, "%s.partial", out);
+        remove(jp);
+    }
+    remove(out);
+    fpeg_spec_destroy(s);
+}
+
 static void test_planning(void)
 {
     fpeg_spec *s = grid_spec(grid_text);
@@ -575,6 +761,7 @@ int main(void)
     test_journal();
     test_sweep_runs();
     test_sweep_out_of_order();
+    test_sweep_rank_journals();
     test_planning();
     return fpeg_test_finish("test_sweep");
 }
