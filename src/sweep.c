@@ -12,6 +12,13 @@
  * at a time in case order, to "<OUT>.tmp" and renamed over OUT; then the
  * journal is removed.  No run leaves a half-written OUT.
  *
+ * Under MPI (src/mpi/) the worker ranks journal their slabs to journals of
+ * their own, "<OUT>.partial.r<K>" (sweep_rank.h), and rank 0's handle only
+ * hears where (fpeg_sweep_record_rank): a run of records then names its
+ * journal.  Resume reads the main journal and then every per-rank one
+ * there is; the final write reads from all of them; begin and finish
+ * remove them.
+ *
  * Memory is O(slab) plus one bit per case (which cases are done) and one
  * small entry per run of journal records that are consecutive both in case
  * order and on disk (one run for a serial sweep; one per slab at most when

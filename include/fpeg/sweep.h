@@ -72,14 +72,18 @@ size_t fpeg_sweep_status_count(const fpeg_sweep *w, fpeg_status status);
 int fpeg_sweep_read(fpeg_sweep *w, size_t first, size_t count, fpeg_result *out,
                     char *err, size_t errlen);
 
-/* Starts a fresh journal at fpeg_sweep_journal_path, replacing any there.
- * note (may be NULL; at most 4095 bytes are kept) is stored in the journal,
- * e.g. the history line of the command. */
+/* Starts a fresh journal at fpeg_sweep_journal_path, replacing any there,
+ * and removes the per-rank journals "<out_path>.partial.r<K>" an earlier
+ * MPI run left.  note (may be NULL; at most 4095 bytes are kept) is stored
+ * in the journal, e.g. the history line of the command. */
 int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen);
 /* Opens the journal of an interrupted run, checks it belongs to this sweep
  * (same spec sha256, CSV sha256, case count, model and integrator: otherwise
  * FPEG_EBADFILE, e.g. "spec changed since the interrupted run (sha256 A
- * vs B)"), takes over its results and drops a torn last record. */
+ * vs B)"), takes over its results and drops a torn last record; then the
+ * same for every per-rank journal "<out_path>.partial.r<K>" of an MPI run
+ * there is, whatever the rank count (a case in two journals: the first
+ * read stands, the results are the same). */
 int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen);
 
 /* Runs up to max_cases of the cases not yet done, in case order, through
@@ -102,8 +106,8 @@ int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
                       const fpeg_result *results, char *err, size_t errlen);
 
 /* When all cases are done: writes the HDF5 file (fpeg_h5_write_sweep_from,
- * atomically, reading the results back from the journal in slabs) and
- * removes the journal.  Fields of meta left NULL (or meta
+ * atomically, reading the results back from the journals in slabs) and
+ * removes the journal and every per-rank journal.  Fields of meta left NULL (or meta
  * NULL) are filled from the spec: title ("fpeg sweep of <spec>"), spec
  * text, sha256 and path, the integrator, the start time (from the journal)
  * and the end time (now). */

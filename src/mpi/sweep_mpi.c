@@ -6,7 +6,8 @@
  *           optimizer run, which never receive it); when go, the output
  *           path's bytes follow in a second HELLO.
  *   0 -> k  WORK {first, count}: a slab of consecutive cases; count 0: stop.
- *   k -> 0  DONE {first, count, seconds, offset, status counts, stop}: the
+ *   k -> 0  DONE {first, count, seconds (run, journal), offset, status
+ *           counts, stop}: the
  *           slab is journaled (and fsynced) in rank k's journal
  *           "<OUT>.partial.r<k>", its records from byte offset on; stop != 0:
  *           the worker stopped on that signal and sends nothing more.
@@ -64,7 +65,7 @@ typedef struct {
 
 typedef struct {
     uint64_t first, count;
-    double seconds;
+    double seconds, journal_seconds; /* running the slab; journaling it */
     uint64_t off; /* byte offset of case first's record in k's journal */
     uint64_t status[FPEG_STATUS_COUNT]; /* cases of each status */
     int32_t stop, pad;
@@ -229,7 +230,7 @@ typedef struct {
     void *user;
     /* what the lead spent on workers' slabs (FPEG_MPI_STATS=1 prints it) */
     size_t slabs;
-    double bytes, t_recv, t_record;
+    double bytes, t_recv, t_record, t_wjournal;
 } fpeg_mpi_lead;
 
 static size_t fpeg_mpi_lo(int threads)
@@ -341,6 +342,7 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
         L->inflight -= (size_t)h.count;
         if (h.seconds > 0)
             wk->rate = (double)h.count / h.seconds;
+        L->t_wjournal += h.journal_seconds;
         if (!L->failed) {
             t0 = fpeg_mpi_clock();
             int rc = fpeg_sweep_record_rank(L->w, src, (size_t)h.first,
@@ -478,11 +480,13 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
         fprintf(stderr,
                 "fpeg: sweep: lead: %zu worker slabs, %.1f kB received; "
                 "per slab %.0f cases, %.0f bytes, receive %.3f ms, record "
-                "%.3f ms\n",
+                "%.3f ms; the worker's journal (encode, write, fsync) %.3f "
+                "ms\n",
                 L.slabs, L.bytes / 1e3,
                 (double)(fpeg_sweep_done(w) - L.wk[0].cases) / (double)L.slabs,
                 L.bytes / (double)L.slabs, 1e3 * L.t_recv / (double)L.slabs,
-                1e3 * L.t_record / (double)L.slabs);
+                1e3 * L.t_record / (double)L.slabs,
+                1e3 * L.t_wjournal / (double)L.slabs);
     free(params);
     free(res);
     free(L.wk);
@@ -533,7 +537,10 @@ static int fpeg_mpi_run_slab(const fpeg_spec *s, const char *out, int threads,
     for (size_t i = 0; i < m; i++)
         if ((int)res[i].status >= 0 && res[i].status < FPEG_STATUS_COUNT)
             d->status[res[i].status]++;
-    return fpeg_journal_append(*j, idx, res, m, err, errlen);
+    t0 = fpeg_mpi_clock();
+    rc = fpeg_journal_append(*j, idx, res, m, err, errlen);
+    d->journal_seconds = fpeg_mpi_clock() - t0;
+    return rc;
 }
 
 int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
