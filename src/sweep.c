@@ -346,8 +346,7 @@ static int fpeg_sweep_list_ranks(const char *out, int **ranks, size_t *n,
         if (*n == cap) {
             int *r = realloc(*ranks, (cap ? 2 * cap : 8) * sizeof *r);
             if (!r) {
-                rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM,
-                                     "out of memory");
+                rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
                 goto done;
             }
             *ranks = r;
@@ -459,8 +458,7 @@ static int fpeg_sweep_match(const fpeg_spec *s, const fpeg_journal_info *want,
                                (unsigned long long)want->ncases,
                                fpeg_model_str(s->model));
     char what[1024];
-    if (fpeg_journal_build_differs(&j->build, &want->build, what,
-                                   sizeof what))
+    if (fpeg_journal_build_differs(&j->build, &want->build, what, sizeof what))
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "journal '%s' was written by another build of "
                                "fpeg (%s), whose results cannot be mixed with "
@@ -549,8 +547,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
     memcpy(w->info.note, ji->note, sizeof w->info.note);
     /* Then every per-rank journal there is, of any rank count: read, then
      * closed again, so that the ranks of this run can append to theirs. */
-    if ((rc = fpeg_sweep_list_ranks(w->out, &ranks, &nranks, err, errlen)) !=
-        0)
+    if ((rc = fpeg_sweep_list_ranks(w->out, &ranks, &nranks, err, errlen)) != 0)
         goto fail;
     for (size_t k = 0; k < nranks; k++) {
         uint64_t src = fpeg_sweep_side_of(w, ranks[k]);
@@ -634,8 +631,7 @@ static int fpeg_sweep_commit(fpeg_sweep *w, const size_t *idx,
     if (rc != 0)
         return rc;
     for (size_t k = 0; k < m; k++)
-        if (fpeg_sweep_mark(w, idx[k], 0, off + k * rs, results[k].status) !=
-            0)
+        if (fpeg_sweep_mark(w, idx[k], 0, off + k * rs, results[k].status) != 0)
             return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
     return 0;
 }
@@ -672,10 +668,9 @@ int fpeg_sweep_record(fpeg_sweep *w, size_t first, size_t count,
     return fpeg_sweep_commit(w, w->idx, results, count, err, errlen);
 }
 
-int fpeg_sweep_record_rank(fpeg_sweep *w, int rank, size_t first,
-                           size_t count, uint64_t off,
-                           const uint64_t *status_count, char *err,
-                           size_t errlen)
+int fpeg_sweep_record_rank(fpeg_sweep *w, int rank, size_t first, size_t count,
+                           uint64_t off, const uint64_t *status_count,
+                           char *err, size_t errlen)
 {
     size_t rs = fpeg_journal_record_size(), sum = 0;
     int rc = fpeg_sweep_check_range(w, first, count, err, errlen);
@@ -685,8 +680,8 @@ int fpeg_sweep_record_rank(fpeg_sweep *w, int rank, size_t first,
         sum += (size_t)status_count[k];
     if (sum != count)
         return fpeg_sweep_fail(err, errlen, FPEG_EINVAL,
-                               "rank %d: %zu statuses for %zu cases", rank,
-                               sum, count);
+                               "rank %d: %zu statuses for %zu cases", rank, sum,
+                               count);
     for (size_t k = 0; k < count; k++)
         if (fpeg_sweep_is_done(w, first + k))
             return fpeg_sweep_fail(err, errlen, FPEG_ESTATE,
@@ -796,8 +791,8 @@ static int fpeg_sweep_run_cmp(const void *a, const void *b)
 }
 
 /* Journal src, a per-rank one opened (and checked) on first use. */
-static fpeg_journal *fpeg_sweep_journal_of(fpeg_sweep *w, uint64_t src,
-                                           int *rc, char *err, size_t errlen)
+static fpeg_journal *fpeg_sweep_journal_of(fpeg_sweep *w, uint64_t src, int *rc,
+                                           char *err, size_t errlen)
 {
     if (src == 0)
         return w->journal;

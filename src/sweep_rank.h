@@ -32,9 +32,8 @@ fpeg_journal *fpeg_sweep_rank_journal(const fpeg_spec *s, const char *out,
  * its journal from byte off on (consecutive records), status_count[k] of
  * them (FPEG_STATUS_COUNT entries) with status k.  FPEG_ESTATE for a case
  * already done, FPEG_EINVAL when the counts do not add up. */
-int fpeg_sweep_record_rank(fpeg_sweep *w, int rank, size_t first,
-                           size_t count, uint64_t off,
-                           const uint64_t *status_count, char *err,
-                           size_t errlen);
+int fpeg_sweep_record_rank(fpeg_sweep *w, int rank, size_t first, size_t count,
+                           uint64_t off, const uint64_t *status_count,
+                           char *err, size_t errlen);
 
 #endif
