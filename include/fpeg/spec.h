@@ -39,9 +39,9 @@ enum { FPEG_SPEC_EXPECT_SWEEP = 1, FPEG_SPEC_EXPECT_OPTIMIZE = 2 };
 
 /* Upper bounds, checked at load time. */
 /* Grid cases.  A sweep holds no results in memory (1 bit a case, plus its
- * slabs); its journal needs 224 bytes a case on disk and the output up to
+ * slabs); its journal needs 296 bytes a case on disk and the output up to
  * 8 bytes an output variable and 1 for status a case (less, compressed), so
- * the practical limit is the disk's: 10^9 cases need about 224 GB of
+ * the practical limit is the disk's: 10^9 cases need about 296 GB of
  * journal. */
 #define FPEG_SPEC_MAX_CASES     1000000000u
 #define FPEG_SPEC_MAX_ROWS      10000000u /* design samples, CSV rows */
