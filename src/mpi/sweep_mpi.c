@@ -155,7 +155,23 @@ int fpeg_mpi_size(void)
     return n;
 }
 
-static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go)
+/* The output path the workers get: rank 0's, made absolute, so a rank
+ * started in another directory (srun --chdir) finds the same journals.
+ * 0, or -1 when it does not fit in len bytes. */
+static int fpeg_mpi_out_path(const fpeg_sweep *w, char *buf, size_t len)
+{
+    const char *out = fpeg_sweep_output(w);
+    char cwd[FPEG_MPI_PATH_MAX];
+    int n;
+    if (out[0] == '/' || !getcwd(cwd, sizeof cwd))
+        n = snprintf(buf, len, "%s", out);
+    else
+        n = snprintf(buf, len, "%s/%s", cwd, out);
+    return n < 0 || (size_t)n >= len ? -1 : 0;
+}
+
+/* go: out is the output path (fpeg_mpi_out_path) sent after HELLO. */
+static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go, const char *out)
 {
     fpeg_mpi_hello h;
     memset(&h, 0, sizeof h);
@@ -165,14 +181,15 @@ static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go)
         h.ncases = (uint64_t)fpeg_sweep_total(w);
         snprintf(h.spec_sha256, sizeof h.spec_sha256, "%s", s->sha256);
         snprintf(h.cases_sha256, sizeof h.cases_sha256, "%s", s->cases_sha256);
-        h.outlen = (uint32_t)strlen(fpeg_sweep_output(w));
     }
+    if (go)
+        h.outlen = (uint32_t)strlen(out);
     for (int k = 1; k < fpeg_mpi_size(); k++) {
         MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_HELLO,
                  MPI_COMM_WORLD);
         if (go)
-            MPI_Send(fpeg_sweep_output(w), (int)h.outlen, MPI_BYTE, k,
-                     FPEG_TAG_HELLO, MPI_COMM_WORLD);
+            MPI_Send(out, (int)h.outlen, MPI_BYTE, k, FPEG_TAG_HELLO,
+                     MPI_COMM_WORLD);
     }
     fpeg_mpi_hello_sent = 1;
 }
@@ -184,7 +201,7 @@ void fpeg_mpi_end(void)
     /* Whichever a worker waits for, a sweep's first word or an optimizer's
      * next batch, it hears there is none. */
     if (fpeg_mpi_rank() == 0 && !fpeg_mpi_hello_sent)
-        fpeg_mpi_send_hello(NULL, 0);
+        fpeg_mpi_send_hello(NULL, 0, NULL);
     if (fpeg_mpi_rank() == 0)
         fpeg_mpi_opt_release();
     if (fpeg_mpi_started) {
@@ -366,6 +383,7 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     fpeg_params *params = NULL;
     fpeg_result *res = NULL;
     int own_left = 1;
+    char out[FPEG_MPI_PATH_MAX];
 
     memset(&L, 0, sizeof L);
     L.w = w;
@@ -378,21 +396,23 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     *stopped = 0;
     L.wk = calloc((size_t)L.size, sizeof *L.wk);
     L.bufcap = FPEG_MPI_MAX_MSG + 1;
-    if (strlen(fpeg_sweep_output(w)) >= FPEG_MPI_PATH_MAX) {
-        free(L.wk);
-        fpeg_mpi_send_hello(NULL, 0);
-        return fpeg_failf(err, errlen, FPEG_EINVAL,
-                          "output path longer than %d bytes",
-                          FPEG_MPI_PATH_MAX - 1);
-    }
     L.buf = malloc(L.bufcap);
     if (!L.wk || !L.buf) {
         free(L.wk);
         free(L.buf);
-        fpeg_mpi_send_hello(NULL, 0);
+        fpeg_mpi_send_hello(NULL, 0, NULL);
         return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
     }
-    fpeg_mpi_send_hello(w, 1);
+    if (fpeg_mpi_out_path(w, out, sizeof out) != 0) {
+        free(L.wk);
+        free(L.buf);
+        fpeg_mpi_send_hello(NULL, 0, NULL);
+        return fpeg_failf(err, errlen, FPEG_EINVAL,
+                          "'%s': the output's absolute path is longer than %d "
+                          "bytes",
+                          fpeg_sweep_output(w), FPEG_MPI_PATH_MAX - 1);
+    }
+    fpeg_mpi_send_hello(w, 1, out);
     for (int k = 1; k < L.size; k++) {
         L.wk[k].chunk = fpeg_mpi_lo(threads);
         fpeg_mpi_give(&L, k);
