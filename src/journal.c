@@ -333,6 +333,16 @@ static int fpeg_journal_lock(fpeg_journal *j, char *err, size_t errlen)
     return 0;
 }
 
+/* A journal just created, its header n bytes: appends go after it. */
+static fpeg_journal *fpeg_journal_created(fpeg_journal *j, size_t n, int *rc)
+{
+    j->end = j->read_pos = n;
+    j->reading = 0;
+    if (rc)
+        *rc = 0;
+    return j;
+}
+
 fpeg_journal *fpeg_journal_create(const char *path,
                                   const fpeg_journal_info *info, int *rc,
                                   char *err, size_t errlen)
@@ -367,11 +377,7 @@ fpeg_journal *fpeg_journal_create(const char *path,
     if ((r = fpeg_fileio_sync(j->fd, path, err, errlen)) != FPEG_OK ||
         (r = fpeg_fileio_sync_dir(path, err, errlen)) != FPEG_OK)
         goto fail;
-    j->end = j->read_pos = n;
-    j->reading = 0;
-    if (rc)
-        *rc = 0;
-    return j;
+    return fpeg_journal_created(j, n, rc);
 fail:
     fpeg_journal_close(j);
     if (rc)
@@ -418,11 +424,7 @@ fpeg_journal *fpeg_journal_create_new(const char *path,
     free(t.path);
     if ((r = fpeg_fileio_sync_dir(path, err, errlen)) != FPEG_OK)
         goto fail;
-    j->end = j->read_pos = n;
-    j->reading = 0;
-    if (rc)
-        *rc = 0;
-    return j;
+    return fpeg_journal_created(j, n, rc);
 discard:
     j->fd = -1; /* t's to close, and its name to remove */
     fpeg_fileio_tmp_discard(&t);

@@ -437,6 +437,35 @@ done:
 
 /* Cases run elsewhere (as MPI ranks do): claimed in runs, recorded out of
  * order, read back from the journal, resumed with a hole, finished. */
+/* Every case of s run alone (ref) and the cases of each status (want). */
+static void reference(const fpeg_spec *s, fpeg_result *ref, size_t *want)
+{
+    memset(want, 0, FPEG_STATUS_COUNT * sizeof *want);
+    for (size_t i = 0; i < fpeg_spec_case_count(s); i++) {
+        fpeg_params p;
+        fpeg_spec_case_params(s, i, &p);
+        fpeg_run_case(s->model, &s->integ, &p, &ref[i]);
+        want[ref[i].status]++;
+    }
+}
+
+/* A resumed sweep w of n cases holds ref (read back bit for bit), want[k]
+ * of them with status k. */
+static void check_resumed(fpeg_sweep *w, const fpeg_result *ref, size_t n,
+                          const size_t *want)
+{
+    fpeg_result got[16];
+    char err[512];
+    CHECK(n <= 16 && fpeg_sweep_read(w, 0, n, got, err, sizeof err) == 0,
+          "%s", err);
+    for (size_t i = 0; i < n && i < 16; i++)
+        CHECK(same_result(&got[i], &ref[i]), "resumed: case %zu", i);
+    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
+        CHECK(fpeg_sweep_status_count(w, (fpeg_status)k) == want[k],
+              "status %d: %zu, want %zu", k,
+              fpeg_sweep_status_count(w, (fpeg_status)k), want[k]);
+}
+
 static void test_sweep_out_of_order(void)
 {
     char out[1100], err[512];
@@ -445,13 +474,8 @@ static void test_sweep_out_of_order(void)
         return;
     size_t n = fpeg_spec_case_count(s), first[4], count[4];
     fpeg_result ref[12], got[12];
-    size_t want[FPEG_STATUS_COUNT] = {0};
-    for (size_t i = 0; i < n; i++) {
-        fpeg_params p;
-        fpeg_spec_case_params(s, i, &p);
-        fpeg_run_case(s->model, &s->integ, &p, &ref[i]);
-        want[ref[i].status]++;
-    }
+    size_t want[FPEG_STATUS_COUNT];
+    reference(s, ref, want);
     path_in(out, sizeof out, "ooo.h5");
     remove(out);
     fpeg_sweep *w = fpeg_sweep_create(s, out, err, sizeof err);
@@ -502,13 +526,7 @@ static void test_sweep_out_of_order(void)
           first[0], count[0]);
     CHECK(fpeg_sweep_record(w, 5, 4, ref + 5, err, sizeof err) == 0, "%s",
           err);
-    CHECK(fpeg_sweep_read(w, 0, n, got, err, sizeof err) == 0, "%s", err);
-    for (size_t i = 0; i < n; i++)
-        CHECK(same_result(&got[i], &ref[i]), "resumed: case %zu", i);
-    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
-        CHECK(fpeg_sweep_status_count(w, (fpeg_status)k) == want[k],
-              "status %d: %zu, want %zu", k,
-              fpeg_sweep_status_count(w, (fpeg_status)k), want[k]);
+    check_resumed(w, ref, n, want);
     CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == 0, "finish: %s",
           err);
     CHECK(exists(out) && !exists(fpeg_sweep_journal_path(w)),
@@ -564,13 +582,8 @@ static void test_sweep_rank_journals(void)
     size_t n = fpeg_spec_case_count(s), first, got_n;
     fpeg_result ref[12], got[12];
     uint64_t st[FPEG_STATUS_COUNT];
-    size_t want[FPEG_STATUS_COUNT] = {0};
-    for (size_t i = 0; i < n; i++) {
-        fpeg_params p;
-        fpeg_spec_case_params(s, i, &p);
-        fpeg_run_case(s->model, &s->integ, &p, &ref[i]);
-        want[ref[i].status]++;
-    }
+    size_t want[FPEG_STATUS_COUNT];
+    reference(s, ref, want);
     path_in(out, sizeof out, "ranks.h5");
     snprintf(r1, sizeof r1, "%s.partial.r1", out);
     snprintf(r2, sizeof r2, "%s.partial.r2", out);
@@ -653,13 +666,7 @@ static void test_sweep_rank_journals(void)
     count_status(ref + 7, 2, st);
     CHECK(fpeg_sweep_record_rank(w, 2, 7, 2, off, st, err, sizeof err) == 0,
           "%s", err);
-    CHECK(fpeg_sweep_read(w, 0, n, got, err, sizeof err) == 0, "%s", err);
-    for (size_t i = 0; i < n; i++)
-        CHECK(same_result(&got[i], &ref[i]), "resumed: case %zu", i);
-    for (int k = 0; k < FPEG_STATUS_COUNT; k++)
-        CHECK(fpeg_sweep_status_count(w, (fpeg_status)k) == want[k],
-              "status %d: %zu, want %zu", k,
-              fpeg_sweep_status_count(w, (fpeg_status)k), want[k]);
+    check_resumed(w, ref, n, want);
     CHECK(fpeg_sweep_finish(w, NULL, err, sizeof err) == 0, "finish: %s",
           err);
     CHECK(exists(out) && !exists(fpeg_sweep_journal_path(w)) && !exists(r1) &&

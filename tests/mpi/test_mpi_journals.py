@@ -26,8 +26,9 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import h5same  # noqa: E402
-from mpiutil import BIN, ENV, SRC, check, finish, mpirun, scratch  # noqa: E402
+import mpiutil  # noqa: E402
+from mpiutil import (BIN, ENV, SRC, check, finish, mpirun,  # noqa: E402
+                     rank_pid, same, scratch, serial)
 
 TMP = scratch("/tmp/fpeg_test_mpi_journals")
 
@@ -43,8 +44,7 @@ NCASES = 42 * 42 * 7 * 7
 
 
 def run(cmd):
-    return subprocess.run(cmd, capture_output=True, text=True, env=ENV,
-                          cwd=TMP, timeout=300)
+    return mpiutil.run(cmd, TMP)
 
 
 def journals(out):
@@ -65,32 +65,6 @@ def clear(out):
     for p in [out] + journals(out):
         if os.path.exists(p):
             os.remove(p)
-
-
-def serial(spec, out):
-    p = run([BIN, "sweep", spec, "-o", out, "--force", "-q"])
-    check(p.returncode == 0, f"serial {spec}: {p.stderr}")
-    return out
-
-
-def same(what, a, b):
-    diff = h5same.differences(a, b)
-    check(not diff, f"{what}: {diff}")
-
-
-def rank_pid(mpirun_pid, rank):
-    for _ in range(500):
-        for c in subprocess.run(["pgrep", "-P", str(mpirun_pid)],
-                                capture_output=True, text=True).stdout.split():
-            try:
-                with open(f"/proc/{c}/environ", "rb") as f:
-                    env = f.read().split(b"\0")
-            except OSError:
-                continue
-            if f"OMPI_COMM_WORLD_RANK={rank}".encode() in env:
-                return int(c)
-        time.sleep(0.01)
-    return None
 
 
 def killed(out, spec=SPEC, n=3, victim=1):

@@ -26,26 +26,15 @@ import time
 import h5py
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import h5same  # noqa: E402
-from mpiutil import BIN, ENV, SRC, check, finish, mpirun, scratch  # noqa: E402
+import mpiutil  # noqa: E402
+from mpiutil import (BIN, ENV, SRC, check, finish, mpirun,  # noqa: E402
+                     rank_pid, same, scratch, serial)
 
 TMP = scratch("/tmp/fpeg_test_mpi_sweep")
 
 
 def run(cmd):
-    return subprocess.run(cmd, capture_output=True, text=True, env=ENV,
-                          cwd=TMP, timeout=300)
-
-
-def serial(spec, out):
-    p = run([BIN, "sweep", spec, "-o", out, "--force", "-q"])
-    check(p.returncode == 0, f"serial {spec}: {p.stderr}")
-    return out
-
-
-def same(what, a, b):
-    diff = h5same.differences(a, b)
-    check(not diff, f"{what}: {diff}")
+    return mpiutil.run(cmd, TMP)
 
 
 def attrs(path):
@@ -108,23 +97,6 @@ def start(out):
         time.sleep(0.01)
     check(proc.poll() is None, "the sweep ended before it could be hit")
     return proc
-
-
-def rank_pid(mpirun_pid, rank):
-    """The pid of one rank: a child of mpirun with that rank in its
-    environment."""
-    for _ in range(200):
-        for c in subprocess.run(["pgrep", "-P", str(mpirun_pid)],
-                                capture_output=True, text=True).stdout.split():
-            try:
-                with open(f"/proc/{c}/environ", "rb") as f:
-                    env = f.read().split(b"\0")
-            except OSError:
-                continue
-            if f"OMPI_COMM_WORLD_RANK={rank}".encode() in env:
-                return int(c)
-        time.sleep(0.01)
-    return None
 
 
 # kill -9 of rank 1
