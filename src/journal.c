@@ -53,6 +53,11 @@ struct fpeg_journal {
     uint64_t dropped;   /* bytes after `end` found bad */
     int reading;        /* 1 until fpeg_journal_next reaches the end */
     unsigned char *buf; /* FPEG_JOURNAL_CHUNK records */
+    /* fpeg_journal_next reads ahead: ra_len bytes of the file from ra_off
+     * (FPEG_JOURNAL_CHUNK records at most; allocated on first use) */
+    unsigned char *ra;
+    uint64_t ra_off;
+    size_t ra_len;
 };
 
 static uint64_t fpeg_fnv1a(const unsigned char *p, size_t n)
@@ -313,6 +318,7 @@ void fpeg_journal_close(fpeg_journal *j)
         close(j->fd); /* releases the flock */
     free(j->path);
     free(j->buf);
+    free(j->ra);
     free(j);
 }
 
@@ -581,16 +587,28 @@ static int fpeg_journal_decode(unsigned char *rec, uint64_t *index,
 int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
                       char *err, size_t errlen)
 {
-    unsigned char rec[FPEG_JOURNAL_REC];
     if (!j->reading)
         return 0;
-    ssize_t got = fpeg_fileio_pread_all(j->fd, rec, sizeof rec, j->read_pos);
-    if (got < 0)
-        return fpeg_journal_fail(err, errlen, FPEG_EIO,
-                                 "cannot read journal '%s': %s", j->path,
-                                 strerror(errno));
-    if (got == (ssize_t)sizeof rec && fpeg_journal_decode(rec, index, r)) {
-        j->read_pos += sizeof rec;
+    /* One read a chunk of records, not one a record (a resume reads every
+     * journal of a sweep through here). */
+    if (j->read_pos < j->ra_off ||
+        j->read_pos + FPEG_JOURNAL_REC > j->ra_off + j->ra_len) {
+        size_t cap = (size_t)FPEG_JOURNAL_CHUNK * FPEG_JOURNAL_REC;
+        if (!j->ra && !(j->ra = malloc(cap)))
+            return fpeg_journal_fail(err, errlen, FPEG_ENOMEM,
+                                     "out of memory");
+        ssize_t got = fpeg_fileio_pread_all(j->fd, j->ra, cap, j->read_pos);
+        if (got < 0)
+            return fpeg_journal_fail(err, errlen, FPEG_EIO,
+                                     "cannot read journal '%s': %s", j->path,
+                                     strerror(errno));
+        j->ra_off = j->read_pos;
+        j->ra_len = (size_t)got;
+    }
+    size_t at = (size_t)(j->read_pos - j->ra_off);
+    if (j->ra_len - at >= FPEG_JOURNAL_REC &&
+        fpeg_journal_decode(j->ra + at, index, r)) {
+        j->read_pos += FPEG_JOURNAL_REC;
         j->end = j->read_pos;
         return 1;
     }
