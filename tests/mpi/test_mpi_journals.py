@@ -7,7 +7,9 @@ OUT.h5.partial; a resume reads them all.
   killed, 2 resume: rank 2's journal has no writer then): every case of
   every journal is taken over (the resume note's count is the sum of their
   records), the file is identical to the serial run's, no journal is left;
-- a serial `fpeg sweep --resume` of an MPI journal set: the same;
+- a serial `fpeg sweep --resume` of an MPI journal set: the same; also
+  after a run killed on 2 ranks was resumed on 3 (rank 1 appending to its
+  journal, rank 2 starting one) and killed again;
 - a torn tail in one per-rank journal (its last record cut short): that
   record is dropped and recomputed, the note names the torn bytes, the file
   is identical;
@@ -67,21 +69,29 @@ def clear(out):
             os.remove(p)
 
 
-def killed(out, spec=SPEC, n=3, victim=1):
-    """Starts spec on n ranks, waits until every rank's journal holds
-    records, kill -9s rank victim; returns {journal: records}."""
-    clear(out)
-    proc = subprocess.Popen(mpirun(n, ["sweep", spec, "-o", out, "-T", "1"]),
+def count(p):
+    try:
+        return records(p)
+    except (OSError, struct.error):
+        return 0
+
+
+def killed(out, spec=SPEC, n=3, victim=1, resume=False):
+    """Starts spec on n ranks (with --resume: continuing the journals
+    there), waits until every rank's journal holds records it wrote, kill
+    -9s rank victim; returns {journal: records}."""
+    if not resume:
+        clear(out)
+    want = [out + ".partial"] + [f"{out}.partial.r{k}" for k in range(1, n)]
+    before = {p: count(p) for p in want}
+    proc = subprocess.Popen(mpirun(n, ["sweep", spec, "-o", out, "-T", "1"] +
+                                   (["--resume"] if resume else [])),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=ENV, cwd=TMP)
-    want = [out + ".partial"] + [f"{out}.partial.r{k}" for k in range(1, n)]
     t = time.time()
     while proc.poll() is None and time.time() - t < 120:
-        try:
-            if all(records(p) > 0 for p in want):
-                break
-        except (OSError, struct.error):
-            pass
+        if all(count(p) > before[p] for p in want):
+            break
         time.sleep(0.005)
     pid = rank_pid(proc.pid, victim)
     alive = proc.poll() is None
@@ -127,6 +137,14 @@ have = killed(out, victim=1)
 resumed("3 ranks, kill -9 of rank 1, serial --resume", out,
         [BIN, "sweep", SPEC, "-o", out, "--resume", "-T", "1"], have)
 print("-- serial resume of an MPI journal set", flush=True)
+
+# killed on 2 ranks, resumed on 3 and killed again (rank 1 appends to the
+# journal it left, rank 2 starts one), then resumed serially
+have = killed(out, n=2, victim=1)
+have = killed(out, n=3, victim=2, resume=True)
+resumed("2 ranks killed, 3 ranks resumed and killed, serial --resume", out,
+        [BIN, "sweep", SPEC, "-o", out, "--resume", "-T", "1"], have)
+print("-- killed twice, resumed on more ranks, then serially", flush=True)
 
 # a torn tail in one per-rank journal: its last record cut short
 have = killed(out, victim=1)
