@@ -968,8 +968,9 @@ int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
     if (rc != 0)
         return rc;
     /* The file is in place: the journals have served.  The per-rank ones
-     * first (a kill between leaves the main one, and --resume writes the
-     * file again), then the main one, unlinked while holding its lock. */
+     * first (after a kill between, --resume runs their cases again and
+     * writes the same file), then the main one, unlinked while holding its
+     * lock. */
     rc = fpeg_sweep_remove_ranks(w->out, err, errlen);
     fpeg_sweep_drop_sides(w);
     if (rc == 0)
