@@ -432,12 +432,23 @@ int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen)
     return rc;
 }
 
+/* The separator of the engine variant in fpeg_journal_build.flags. */
+#define FPEG_SWEEP_ENGINE "; engine "
+
 /* Why journal jp (header j) does not belong to the sweep of s whose journals
- * say want, or 0. */
+ * say want, or 0.  any_engine: a per-rank journal, whose rank may have run
+ * another CPU variant of this build than this process (a job's ranks may:
+ * sweep_mpi.c warns); everything else about the build must match. */
 static int fpeg_sweep_match(const fpeg_spec *s, const fpeg_journal_info *want,
                             const fpeg_journal_info *j, const char *jp,
-                            char *err, size_t errlen)
+                            int any_engine, char *err, size_t errlen)
 {
+    fpeg_journal_build mine = want->build;
+    const char *theirs = strstr(j->build.flags, FPEG_SWEEP_ENGINE);
+    char *at = strstr(mine.flags, FPEG_SWEEP_ENGINE);
+    if (any_engine && theirs && at)
+        snprintf(at, sizeof mine.flags - (size_t)(at - mine.flags), "%s",
+                 theirs);
     if (strcmp(j->spec_sha256, want->spec_sha256) != 0)
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "spec changed since the interrupted run "
@@ -458,7 +469,7 @@ static int fpeg_sweep_match(const fpeg_spec *s, const fpeg_journal_info *want,
                                (unsigned long long)want->ncases,
                                fpeg_model_str(s->model));
     char what[1024];
-    if (fpeg_journal_build_differs(&j->build, &want->build, what, sizeof what))
+    if (fpeg_journal_build_differs(&j->build, &mine, what, sizeof what))
         return fpeg_sweep_fail(err, errlen, FPEG_EBADFILE,
                                "journal '%s' was written by another build of "
                                "fpeg (%s), whose results cannot be mixed with "
@@ -479,14 +490,17 @@ static int fpeg_sweep_match(const fpeg_spec *s, const fpeg_journal_info *want,
     return 0;
 }
 
-/* Opens journal path and checks it is one of s's (info: its header). */
+/* Opens journal path and checks it is one of s's (info: its header;
+ * any_engine: fpeg_sweep_match's). */
 static fpeg_journal *fpeg_sweep_open(const fpeg_spec *s,
                                      const fpeg_journal_info *want,
-                                     const char *path, fpeg_journal_info *info,
-                                     int *rc, char *err, size_t errlen)
+                                     const char *path, int any_engine,
+                                     fpeg_journal_info *info, int *rc,
+                                     char *err, size_t errlen)
 {
     fpeg_journal *j = fpeg_journal_open(path, info, rc, err, errlen);
-    if (j && (*rc = fpeg_sweep_match(s, want, info, path, err, errlen)) != 0) {
+    if (j && (*rc = fpeg_sweep_match(s, want, info, path, any_engine, err,
+                                     errlen)) != 0) {
         fpeg_journal_close(j);
         j = NULL;
     }
@@ -534,7 +548,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
     ji = malloc(sizeof *ji);
     if (!ji)
         return fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
-    fpeg_journal *j = fpeg_sweep_open(w->spec, &w->info, w->journal_path, ji,
+    fpeg_journal *j = fpeg_sweep_open(w->spec, &w->info, w->journal_path, 0, ji,
                                       &rc, err, errlen);
     if (!j) {
         free(ji);
@@ -558,7 +572,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
         fpeg_journal_info *si = malloc(sizeof *si);
         const char *sp = w->side[src - 1].path;
         fpeg_journal *sj =
-            si ? fpeg_sweep_open(w->spec, &w->info, sp, si, &rc, err, errlen)
+            si ? fpeg_sweep_open(w->spec, &w->info, sp, 1, si, &rc, err, errlen)
                : NULL;
         if (!si)
             rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
@@ -720,7 +734,7 @@ fpeg_journal *fpeg_sweep_rank_journal(const fpeg_spec *s, const char *out,
     }
     /* A resumed run's: rank 0 has read it; its records are read again to
      * find where the next one goes (a torn tail is cut off there). */
-    if (!(j = fpeg_sweep_open(s, want, path, got, rc, err, errlen)))
+    if (!(j = fpeg_sweep_open(s, want, path, 1, got, rc, err, errlen)))
         goto done;
     for (;;) {
         uint64_t i;
@@ -803,8 +817,8 @@ static fpeg_journal *fpeg_sweep_journal_of(fpeg_sweep *w, uint64_t src, int *rc,
             *rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
             return NULL;
         }
-        sd->j =
-            fpeg_sweep_open(w->spec, &w->info, sd->path, info, rc, err, errlen);
+        sd->j = fpeg_sweep_open(w->spec, &w->info, sd->path, 1, info, rc, err,
+                                errlen);
         free(info);
     }
     return sd->j;

@@ -7,7 +7,10 @@
  * set and its own slabs in "<OUT>.partial".  fpeg_sweep_resume reads the
  * main journal and then every per-rank journal of OUT there is (of any rank
  * count, serial or MPI); fpeg_sweep_finish reads the results from all of
- * them and removes them all; fpeg_sweep_begin removes stale ones. */
+ * them and removes them all; fpeg_sweep_begin removes stale ones.  A
+ * per-rank journal must be of this build, as the main one, but may name
+ * another engine variant (fpeg_cpu_isa) than this process's: the ranks of
+ * one job may run on different CPUs. */
 #ifndef FPEG_SWEEP_RANK_H
 #define FPEG_SWEEP_RANK_H
 

@@ -12,7 +12,8 @@
  *    records cases other ranks journaled; a serial resume takes over every
  *    one there is (a case rank 0 never heard of, one in two journals, a torn
  *    tail), finish reads from all and removes them, begin removes stale
- *    ones, another sweep's is refused;
+ *    ones, another sweep's is refused, one of a rank on another CPU
+ *    variant of this build is taken, one of other build flags is not;
  *  - count_invalid / any_valid / estimate on a grid with invalid cases.
  * Scratch files go to $FPEG_TEST_TMP (default /tmp/fpeg_test_sweep). */
 #define _POSIX_C_SOURCE 200809L
@@ -560,6 +561,42 @@ static uint64_t rank_append(const fpeg_spec *s, const char *out, int rank,
     return off;
 }
 
+/* Rank's journal of s into out, created afresh with this build's identity
+ * but the engine part of its flags replaced by tail (NULL: as it is),
+ * holding ref[first .. first + n - 1].  1 when written. */
+static int build_journal(const fpeg_spec *s, const char *out, int rank,
+                         const char *tail, const fpeg_result *ref,
+                         size_t first, size_t n)
+{
+    fpeg_journal_info in;
+    char err[512], *path = fpeg_sweep_rank_journal_path(out, rank);
+    size_t idx[12];
+    int rc, ok = 0;
+    if (!path)
+        return 0;
+    memset(&in, 0, sizeof in);
+    snprintf(in.spec_sha256, sizeof in.spec_sha256, "%s", s->sha256);
+    snprintf(in.cases_sha256, sizeof in.cases_sha256, "%s", s->cases_sha256);
+    in.ncases = fpeg_spec_case_count(s);
+    in.model = (int)s->model;
+    in.integ = s->integ;
+    fpeg_journal_build_this(&in.build);
+    char *at = strstr(in.build.flags, "; engine ");
+    if (tail && at)
+        snprintf(at, sizeof in.build.flags - (size_t)(at - in.build.flags),
+                 "%s", tail);
+    remove(path);
+    fpeg_journal *j = fpeg_journal_create_new(path, &in, &rc, err, sizeof err);
+    CHECK(j != NULL, "%s", err);
+    for (size_t k = 0; k < n; k++)
+        idx[k] = first + k;
+    if (j)
+        ok = fpeg_journal_append(j, idx, ref + first, n, err, sizeof err) == 0;
+    fpeg_journal_close(j);
+    free(path);
+    return ok;
+}
+
 static void count_status(const fpeg_result *r, size_t n, uint64_t *count)
 {
     memset(count, 0, FPEG_STATUS_COUNT * sizeof *count);
@@ -695,6 +732,28 @@ static void test_sweep_rank_journals(void)
     CHECK(fpeg_sweep_begin(w, NULL, err, sizeof err) == 0, "%s", err);
     snprintf(r9, sizeof r9, "%s.partial.r4", out);
     CHECK(!exists(r9), "begin after a refused resume keeps '%s'", r9);
+    fpeg_sweep_destroy(w);
+
+    /* A rank on another CPU variant of this build (a mixed cluster): its
+     * journal is taken; one of other build flags is refused. */
+    CHECK(build_journal(s, out, 5, "; engine other-isa", ref, 0, 3) &&
+              build_journal(s, out, 6, NULL, ref, 3, 9),
+          "journals of another engine");
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(fpeg_sweep_resume(w, err, sizeof err) == 0 &&
+              fpeg_sweep_resumed(w) == n,
+          "a rank of another CPU variant: resumed %zu: %s",
+          fpeg_sweep_resumed(w), err);
+    check_resumed(w, ref, n, want);
+    fpeg_sweep_destroy(w);
+    CHECK(build_journal(s, out, 5, " -ffast-math; engine other-isa", ref, 0,
+                        3),
+          "journal of other flags");
+    w = fpeg_sweep_create(s, out, err, sizeof err);
+    CHECK(fpeg_sweep_resume(w, err, sizeof err) == FPEG_EBADFILE &&
+              strstr(err, "build flags"),
+          "a rank of other build flags: '%s'", err);
+    CHECK(fpeg_sweep_begin(w, NULL, err, sizeof err) == 0, "%s", err);
     fpeg_sweep_destroy(w);
 done:
     {
