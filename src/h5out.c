@@ -11,6 +11,8 @@
 
 #include <hdf5.h>
 
+#include "fault.h"
+#include "h5chunk.h"
 #include "h5util.h"
 
 /* How many cases go through one slab of the writer: the results of a slab
@@ -129,6 +131,229 @@ static int fpeg_h5_coord_name_taken(const fpeg_h5_coord *c, int nc,
     return 0;
 }
 
+static fpeg_h5_chunker *fpeg_h5_chunker_now = NULL;
+
+void fpeg_h5_set_chunker(fpeg_h5_chunker *c)
+{
+    fpeg_h5_chunker_now = c;
+}
+
+/* Chunk geometry of a dataset: the last axis sc whose chunks do not span
+ * it, the elements after it (whole axes), and chunk extent 1 before it. */
+typedef struct {
+    int rank, sc;
+    hsize_t dims[H5S_MAX_RANK], cd[H5S_MAX_RANK], inner;
+} fpeg_h5_geom;
+
+/* 0 when ds is chunked as fpeg_h5u_dataset makes it (then g is filled). */
+static int fpeg_h5_geom_of(hid_t ds, fpeg_h5_geom *g)
+{
+    hid_t space = H5Dget_space(ds), dcpl = H5Dget_create_plist(ds);
+    int rc = -1;
+    if (space < 0 || dcpl < 0)
+        goto done;
+    g->rank = H5Sget_simple_extent_dims(space, g->dims, NULL);
+    if (g->rank < 1 || H5Pget_layout(dcpl) != H5D_CHUNKED ||
+        H5Pget_chunk(dcpl, g->rank, g->cd) != g->rank)
+        goto done;
+    g->sc = 0;
+    for (int k = 0; k < g->rank; k++)
+        if (g->cd[k] < g->dims[k])
+            g->sc = k;
+    g->inner = 1;
+    for (int k = 0; k < g->rank; k++) {
+        if (k < g->sc && g->cd[k] != 1)
+            goto done;
+        if (k > g->sc)
+            g->inner *= g->dims[k];
+    }
+    rc = 0;
+done:
+    if (dcpl >= 0)
+        H5Pclose(dcpl);
+    if (space >= 0)
+        H5Sclose(space);
+    return rc;
+}
+
+/* The chunks of the slab of flat cases first .. first + count - 1 into ch
+ * and their offsets into off (rank values each); their number, or 0 when
+ * the slab does not hold whole chunks. */
+static size_t fpeg_h5_slab_chunks(const fpeg_h5_geom *g, size_t first,
+                                  size_t count, fpeg_h5_chunk *ch, hsize_t *off)
+{
+    size_t n = 0, pos = first, end = first + count;
+    while (pos < end) {
+        hsize_t rest = pos, *co = off + n * (size_t)g->rank, rows;
+        for (int k = g->rank - 1; k >= 0; k--) {
+            co[k] = rest % g->dims[k];
+            rest /= g->dims[k];
+        }
+        for (int k = g->sc + 1; k < g->rank; k++)
+            if (co[k] != 0)
+                return 0;
+        if (co[g->sc] % g->cd[g->sc] != 0)
+            return 0;
+        rows = g->dims[g->sc] - co[g->sc];
+        if (rows > g->cd[g->sc])
+            rows = g->cd[g->sc];
+        size_t len = (size_t)(rows * g->inner);
+        if (len == 0 || pos + len > end)
+            return 0;
+        ch[n].at = pos - first;
+        ch[n].len = len;
+        ch[n].pad = (size_t)(g->cd[g->sc] * g->inner);
+        n++;
+        pos += len;
+    }
+    return n;
+}
+
+/* A slab in flight: its results and chunks. */
+typedef struct {
+    fpeg_result *res;
+    fpeg_h5_chunk *ch;
+    hsize_t *off;
+    size_t nch;
+} fpeg_h5_slot;
+
+/* Writes slot's chunks, built by c, into the double outputs dvars. */
+static int fpeg_h5_put_chunks(fpeg_h5u *u, fpeg_h5_chunker *c, int slot,
+                              const fpeg_h5_slot *sl, int rank,
+                              const hid_t *dvars, const char *const *dnames,
+                              int nd)
+{
+    const unsigned char *data;
+    const uint64_t *off, *size;
+    char msg[512] = "";
+    int rc = c->wait(c, slot, &data, &off, &size, msg, sizeof msg);
+    if (rc != 0)
+        return fpeg_h5u_failf(u, rc < 0 ? FPEG_EIO : rc,
+                              "building compressed chunks: %s",
+                              msg[0] ? msg : "failed");
+    for (int v = 0; v < nd; v++)
+        for (size_t k = 0; k < sl->nch; k++) {
+            size_t i = (size_t)v * sl->nch + k;
+            if (fpeg_fault_hdf5() ||
+                H5Dwrite_chunk(dvars[v], H5P_DEFAULT, 0,
+                               sl->off + k * (size_t)rank, (size_t)size[i],
+                               data + off[i]) < 0)
+                return fpeg_h5u_fail(u, "H5Dwrite_chunk", dnames[v]);
+        }
+    return 0;
+}
+
+/* fpeg_h5_fill_vars with chunker c: the doubles' chunks built by c, while
+ * the next slabs are read; `status` written here.  1 when c cannot serve
+ * these datasets (nothing is written then), else 0 or an error. */
+static int fpeg_h5_fill_chunked(fpeg_h5u *u, fpeg_h5_chunker *c,
+                                const hid_t *vars, const int *outs,
+                                const char *const *names, int nvars,
+                                fpeg_h5_read_fn read, void *user, void *buf)
+{
+    hid_t dvars[FPEG_OUT_COUNT], st = -1;
+    const char *dnames[FPEG_OUT_COUNT], *stname = NULL;
+    int douts[FPEG_OUT_COUNT], nd = 0, rc = 0, depth;
+    fpeg_h5_geom g;
+    fpeg_h5u_slabs it;
+    fpeg_h5_slot *slots;
+    size_t first, count, issued = 0, done = 0;
+    char msg[512];
+    for (int v = 0; v < nvars; v++) {
+        if (outs[v] < 0) {
+            st = vars[v];
+            stname = names[v];
+        } else if (nd < FPEG_OUT_COUNT) {
+            dvars[nd] = vars[v];
+            dnames[nd] = names[v];
+            douts[nd++] = outs[v];
+        }
+    }
+    /* The doubles' bytes go as they are: the file's little-endian IEEE. */
+    if (!c || c->depth < 1 || nd == 0 || st < 0 ||
+        H5Tequal(H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE) <= 0 ||
+        fpeg_h5_geom_of(dvars[0], &g) != 0)
+        return 1;
+    if (fpeg_h5u_slabs_init(u, &it, dvars[0], FPEG_H5_SLAB_CASES, dnames[0]) <
+        0)
+        return -1;
+    /* Whole chunks in every slab (fpeg_h5u_slabs_init rounds its run of
+     * axis s to the chunk's, and chunks span the axes after it). */
+    if (it.s > g.sc || (it.s == g.sc && it.per % g.cd[g.sc] != 0))
+        return 1;
+    depth = c->depth;
+    slots = calloc((size_t)depth, sizeof *slots);
+    for (int k = 0; slots && k < depth; k++) {
+        slots[k].res = malloc(FPEG_H5_SLAB_CASES * sizeof *slots[k].res);
+        slots[k].ch = malloc(FPEG_H5_SLAB_CASES * sizeof *slots[k].ch);
+        slots[k].off =
+            malloc(FPEG_H5_SLAB_CASES * (size_t)g.rank * sizeof *slots[k].off);
+        if (!slots[k].res || !slots[k].ch || !slots[k].off)
+            rc = fpeg_h5u_failf(u, FPEG_ENOMEM, "out of memory");
+    }
+    if (!slots)
+        return fpeg_h5u_failf(u, FPEG_ENOMEM, "out of memory");
+    while (rc == 0 && fpeg_h5u_slabs_next(&it, &first, &count)) {
+        int k = (int)(issued % (size_t)depth);
+        fpeg_h5_slot *sl = &slots[k];
+        if (issued - done == (size_t)depth) {
+            rc = fpeg_h5_put_chunks(u, c, k, sl, g.rank, dvars, dnames, nd);
+            done++;
+            if (rc != 0)
+                break;
+        }
+        msg[0] = '\0';
+        if ((rc = read(user, first, count, sl->res, msg, sizeof msg)) != 0) {
+            rc = fpeg_h5u_failf(u, rc < 0 ? rc : FPEG_EIO,
+                                "reading results %zu..%zu: %s", first,
+                                first + count - 1, msg[0] ? msg : "failed");
+            break;
+        }
+        signed char *sb = buf;
+        for (size_t i = 0; i < count; i++)
+            sb[i] = (signed char)sl->res[i].status;
+        if ((rc = fpeg_h5u_write_slab(u, st, H5T_NATIVE_SCHAR, &it, buf,
+                                      stname)) < 0)
+            break;
+        sl->nch = fpeg_h5_slab_chunks(&g, first, count, sl->ch, sl->off);
+        if (sl->nch == 0) {
+            rc = fpeg_h5u_failf(u, FPEG_EIO,
+                                "cases %zu..%zu are not whole chunks", first,
+                                first + count - 1);
+            break;
+        }
+        msg[0] = '\0';
+        if ((rc = c->submit(c, k, sl->res, count, douts, nd, sl->ch, sl->nch,
+                            msg, sizeof msg)) != 0) {
+            rc = fpeg_h5u_failf(u, rc < 0 ? FPEG_EIO : rc,
+                                "building compressed chunks: %s",
+                                msg[0] ? msg : "failed");
+            break;
+        }
+        issued++;
+    }
+    /* The slabs still in flight: written, or after a failure collected
+     * (the chunker's ranks must not be left with an answer no one takes). */
+    for (; done < issued; done++) {
+        int k = (int)(done % (size_t)depth);
+        if (rc == 0)
+            rc = fpeg_h5_put_chunks(u, c, k, &slots[k], g.rank, dvars, dnames,
+                                    nd);
+        else {
+            const unsigned char *d;
+            const uint64_t *o, *z;
+            c->wait(c, k, &d, &o, &z, msg, sizeof msg);
+        }
+    }
+    for (int k = 0; k < depth; k++) {
+        free(slots[k].res);
+        free(slots[k].ch);
+        free(slots[k].off);
+    }
+    free(slots);
+    return rc;
+}
+
 /* The results, slab by slab, into every output variable and `status`
  * (open in vars, nvars of them, status last): each case is read once. */
 static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars, const int *outs,
@@ -139,7 +364,11 @@ static int fpeg_h5_fill_vars(fpeg_h5u *u, const hid_t *vars, const int *outs,
     fpeg_h5u_slabs it;
     size_t first, count;
     char msg[512];
-    int rc = fpeg_h5u_slabs_init(u, &it, vars[0], FPEG_H5_SLAB_CASES, names[0]);
+    int rc = fpeg_h5_fill_chunked(u, fpeg_h5_chunker_now, vars, outs, names,
+                                  nvars, read, user, buf);
+    if (rc != 1)
+        return rc;
+    rc = fpeg_h5u_slabs_init(u, &it, vars[0], FPEG_H5_SLAB_CASES, names[0]);
     if (rc < 0)
         return rc;
     while (fpeg_h5u_slabs_next(&it, &first, &count)) {

@@ -454,7 +454,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         meta.history = history;
         meta.threads = threads;
         meta.ranks = ranks;
-        if (fpeg_sweep_finish(w, &meta, err, sizeof err) != 0) {
+#ifdef FPEG_HAVE_MPI
+        fpeg_mpi_chunks_begin(); /* the workers deflate the chunks */
+#endif
+        rc = fpeg_sweep_finish(w, &meta, err, sizeof err);
+#ifdef FPEG_HAVE_MPI
+        fpeg_mpi_chunks_end();
+#endif
+        if (rc != 0) {
             fprintf(stderr, "fpeg: sweep: %s\n", err);
             status = FPEG_EXIT_FAIL;
         } else {

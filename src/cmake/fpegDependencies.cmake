@@ -60,8 +60,9 @@ unset(_fpeg_module)
 
 # The MPI build (issue 12; FPEG_DEPS_MPI set, never required here): MPI::MPI_C
 # and HDF5's MPI flavour, PkgConfig::HDF5P (hdf5-openmpi.pc) with its
-# high-level library fpeg::hdf5p_hl.  fpeg_deps_MPI_MISSING lists what was
-# not found.
+# high-level library fpeg::hdf5p_hl, and zlib, PkgConfig::ZLIB (the ranks
+# deflate the output's chunks as HDF5's filter does; HDF5 needs it anyway).
+# fpeg_deps_MPI_MISSING lists what was not found.
 if(FPEG_DEPS_MPI)
   set(fpeg_deps_MPI_MISSING "")
   find_package(MPI QUIET COMPONENTS C)
@@ -78,5 +79,9 @@ if(FPEG_DEPS_MPI)
   else()
     list(APPEND fpeg_deps_MPI_MISSING
          "HDF5 MPI flavour (libhdf5-openmpi-dev: hdf5-openmpi.pc, libhdf5_hl)")
+  endif()
+  pkg_check_modules(ZLIB QUIET IMPORTED_TARGET zlib)
+  if(NOT ZLIB_FOUND)
+    list(APPEND fpeg_deps_MPI_MISSING "zlib (zlib1g-dev: zlib.pc)")
   endif()
 endif()

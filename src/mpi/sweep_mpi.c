@@ -30,7 +30,11 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <zlib.h>
+
 #include "fail.h"
+#include "h5chunk.h"
+#include "h5util.h"
 #include "fpeg/buildinfo.h"
 #include "opt_mpi.h"
 #include "sweep_rank.h"
@@ -39,7 +43,8 @@ enum {
     FPEG_TAG_HELLO = 1,
     FPEG_TAG_WORK,
     FPEG_TAG_DONE,
-    FPEG_TAG_FAIL
+    FPEG_TAG_FAIL,
+    FPEG_TAG_CHUNKS /* the final write's chunks, both ways */
 };
 
 /* The longest output path a sweep over ranks takes. */
@@ -71,6 +76,7 @@ typedef struct {
 _Static_assert(sizeof(fpeg_mpi_done) <= FPEG_MPI_MAX_MSG, "DONE fits");
 
 static int fpeg_mpi_hello_sent = 0;
+static int fpeg_mpi_chunks_serving = 0; /* workers wait for chunk work */
 static int fpeg_mpi_started = 0;
 
 double fpeg_mpi_clock(void)
@@ -237,6 +243,8 @@ void fpeg_mpi_end(void)
      * next batch, it hears there is none. */
     if (fpeg_mpi_rank() == 0 && !fpeg_mpi_hello_sent)
         fpeg_mpi_send_hello(NULL, 0, NULL);
+    if (fpeg_mpi_rank() == 0)
+        fpeg_mpi_chunks_end(); /* workers waiting for chunks hear none */
     if (fpeg_mpi_rank() == 0)
         fpeg_mpi_opt_release();
     if (fpeg_mpi_started) {
@@ -514,8 +522,10 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
         fpeg_mpi_handle(&L, &st);
     }
     /* Every worker is told to stop or has stopped: once they have closed
-     * their journals, rank 0 may read them. */
+     * their journals, rank 0 may read them.  Then they build the final
+     * write's chunks until fpeg_mpi_chunks_end. */
     MPI_Barrier(MPI_COMM_WORLD);
+    fpeg_mpi_chunks_serving = 1;
     if (per_rank)
         for (int k = 0; k < L.size; k++)
             per_rank[k] = L.wk[k].cases;
@@ -539,6 +549,282 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     if (L.stopping)
         *stopped = L.signal ? L.signal : SIGTERM;
     return 0;
+}
+
+/* ------------------------------------------- the final write's chunks */
+
+/* Slabs of the final write in flight at most (each holds ~10 MB of results
+ * on rank 0): rank 0's own share of the write (reading the journals, status,
+ * H5Dwrite_chunk) is ~1/3 of a slab's cost, so a few workers keep it busy. */
+#define FPEG_MPI_CHUNK_DEPTH 8
+
+/* 0 -> k: a slab to build, then its chunks and its results; stop: none
+ * (the workers leave their serve loop). */
+typedef struct {
+    uint64_t count, nch;
+    int32_t nvars, stop;
+    int32_t outs[FPEG_OUT_COUNT];
+} fpeg_mpi_chunk_hdr;
+
+/* k -> 0: rc, then n = nvars * nch sizes and the bytes. */
+typedef struct {
+    int32_t rc, pad;
+    uint64_t n;
+} fpeg_mpi_chunk_ans;
+
+typedef struct {
+    fpeg_mpi_chunk_hdr h;
+    MPI_Request req[3];
+    int worker, busy;
+    unsigned char *ans; /* the answer as received */
+    size_t anscap;
+    uint64_t *off; /* offset of each chunk's bytes in ans */
+    size_t offcap;
+} fpeg_mpi_chunk_slot;
+
+typedef struct {
+    fpeg_h5_chunker base;
+    fpeg_mpi_chunk_slot slot[FPEG_MPI_CHUNK_DEPTH];
+    /* FPEG_MPI_STATS: slabs, chunks and their bytes, seconds from begin */
+    size_t slabs, chunks;
+    double bytes, t0;
+} fpeg_mpi_chunker;
+
+static fpeg_mpi_chunker fpeg_mpi_chunks;
+
+static int fpeg_mpi_chunk_submit(fpeg_h5_chunker *base, int k,
+                                 const fpeg_result *res, size_t count,
+                                 const int *outs, int nvars,
+                                 const fpeg_h5_chunk *ch, size_t nch,
+                                 char *err, size_t errlen)
+{
+    fpeg_mpi_chunk_slot *s = &((fpeg_mpi_chunker *)(void *)base)->slot[k];
+    memset(&s->h, 0, sizeof s->h);
+    s->h.count = count;
+    s->h.nch = nch;
+    s->h.nvars = nvars;
+    for (int v = 0; v < nvars && v < FPEG_OUT_COUNT; v++)
+        s->h.outs[v] = outs[v];
+    if (count > (size_t)INT32_MAX / sizeof *res ||
+        nch > (size_t)INT32_MAX / sizeof *ch)
+        return fpeg_failf(err, errlen, FPEG_EINVAL, "slab too large");
+    /* slot k goes to worker 1 + k mod (N - 1): each has its slabs' answers
+     * in order */
+    s->worker = 1 + k % (fpeg_mpi_size() - 1);
+    MPI_Isend(&s->h, (int)sizeof s->h, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+              MPI_COMM_WORLD, &s->req[0]);
+    MPI_Isend(ch, (int)(nch * sizeof *ch), MPI_BYTE, s->worker,
+              FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &s->req[1]);
+    MPI_Isend(res, (int)(count * sizeof *res), MPI_BYTE, s->worker,
+              FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &s->req[2]);
+    s->busy = 1;
+    return 0;
+}
+
+static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
+                               const unsigned char **data,
+                               const uint64_t **off, const uint64_t **size,
+                               char *err, size_t errlen)
+{
+    fpeg_mpi_chunk_slot *s = &((fpeg_mpi_chunker *)(void *)base)->slot[k];
+    MPI_Status st;
+    int bytes = 0;
+    fpeg_mpi_chunk_ans a;
+    if (!s->busy)
+        return fpeg_failf(err, errlen, FPEG_ESTATE, "no slab in slot %d", k);
+    s->busy = 0;
+    MPI_Waitall(3, s->req, MPI_STATUSES_IGNORE);
+    MPI_Probe(s->worker, FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &st);
+    MPI_Get_count(&st, MPI_BYTE, &bytes);
+    if ((size_t)bytes > s->anscap) {
+        unsigned char *b = realloc(s->ans, (size_t)bytes);
+        if (!b) {
+            /* (an MPI error, ending the job: the answer cannot wait) */
+            MPI_Recv(NULL, 0, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+                     MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
+        }
+        s->ans = b;
+        s->anscap = (size_t)bytes;
+    }
+    MPI_Recv(s->ans, bytes, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+             MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    memcpy(&a, s->ans, sizeof a);
+    if (a.rc != FPEG_OK)
+        return fpeg_failf(err, errlen, a.rc, "rank %d: %s", s->worker,
+                          fpeg_strerror(a.rc));
+    size_t n = (size_t)a.n, head = sizeof a + n * sizeof(uint64_t);
+    if ((size_t)bytes < head ||
+        n != (size_t)s->h.nvars * (size_t)s->h.nch)
+        return fpeg_failf(err, errlen, FPEG_EIO,
+                          "rank %d sent a damaged answer (%d bytes)",
+                          s->worker, bytes);
+    if (n > s->offcap) {
+        uint64_t *o = realloc(s->off, n * sizeof *o);
+        if (!o)
+            return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
+        s->off = o;
+        s->offcap = n;
+    }
+    const uint64_t *sz = (const uint64_t *)(void *)(s->ans + sizeof a);
+    uint64_t at = 0;
+    for (size_t i = 0; i < n; i++) {
+        s->off[i] = head + at;
+        at += sz[i];
+    }
+    if (head + at != (size_t)bytes)
+        return fpeg_failf(err, errlen, FPEG_EIO,
+                          "rank %d sent a damaged answer (%d bytes)",
+                          s->worker, bytes);
+    *data = s->ans;
+    *off = s->off;
+    *size = sz;
+    fpeg_mpi_chunks.slabs++;
+    fpeg_mpi_chunks.chunks += n;
+    fpeg_mpi_chunks.bytes += (double)at;
+    return 0;
+}
+
+void fpeg_mpi_chunks_begin(void)
+{
+    int workers = fpeg_mpi_size() - 1;
+    if (!fpeg_mpi_chunks_serving || workers < 1)
+        return;
+    fpeg_mpi_chunks.base.depth = 2 * workers < FPEG_MPI_CHUNK_DEPTH
+                                     ? 2 * workers
+                                     : FPEG_MPI_CHUNK_DEPTH;
+    fpeg_mpi_chunks.t0 = fpeg_mpi_clock();
+    fpeg_mpi_chunks.base.submit = fpeg_mpi_chunk_submit;
+    fpeg_mpi_chunks.base.wait = fpeg_mpi_chunk_wait;
+    fpeg_h5_set_chunker(&fpeg_mpi_chunks.base);
+}
+
+void fpeg_mpi_chunks_end(void)
+{
+    fpeg_mpi_chunk_hdr h;
+    fpeg_h5_set_chunker(NULL);
+    if (getenv("FPEG_MPI_STATS") && fpeg_mpi_chunks.slabs)
+        fprintf(stderr,
+                "fpeg: sweep: final write: %zu slabs, %zu chunks (%.1f MB) "
+                "deflated by the workers, %.3f s\n",
+                fpeg_mpi_chunks.slabs, fpeg_mpi_chunks.chunks,
+                fpeg_mpi_chunks.bytes / 1e6,
+                fpeg_mpi_clock() - fpeg_mpi_chunks.t0);
+    for (int k = 0; k < FPEG_MPI_CHUNK_DEPTH; k++) {
+        free(fpeg_mpi_chunks.slot[k].ans);
+        free(fpeg_mpi_chunks.slot[k].off);
+    }
+    memset(&fpeg_mpi_chunks, 0, sizeof fpeg_mpi_chunks);
+    if (!fpeg_mpi_chunks_serving)
+        return;
+    memset(&h, 0, sizeof h);
+    h.stop = 1;
+    for (int k = 1; k < fpeg_mpi_size(); k++)
+        MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_CHUNKS,
+                 MPI_COMM_WORLD);
+    fpeg_mpi_chunks_serving = 0;
+}
+
+/* Grows *p to n bytes; 0, or -1. */
+static int fpeg_mpi_grow(unsigned char **p, size_t *cap, size_t n)
+{
+    if (n <= *cap)
+        return 0;
+    unsigned char *b = realloc(*p, n);
+    if (!b)
+        return -1;
+    *p = b;
+    *cap = n;
+    return 0;
+}
+
+/* Ranks > 0, after the sweep: builds the final write's chunks rank 0 sends
+ * until it says stop.  Each chunk: the output's doubles of its cases, zeros
+ * to its full size, then HDF5's shuffle filter (byte k of element i to
+ * k * n + i) and its deflate filter (compress2 at FPEG_H5U_DEFLATE), so
+ * rank 0 writes the bytes HDF5 would have stored. */
+static int fpeg_mpi_chunks_serve(void)
+{
+    unsigned char *res = NULL, *chs = NULL, *plain = NULL, *shuf = NULL,
+                  *ans = NULL;
+    size_t rescap = 0, chscap = 0, plaincap = 0, shufcap = 0, anscap = 0;
+    int rc = FPEG_OK;
+    for (;;) {
+        fpeg_mpi_chunk_hdr h;
+        fpeg_mpi_chunk_ans a = {FPEG_OK, 0, 0};
+        MPI_Recv(&h, (int)sizeof h, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        if (h.stop)
+            break;
+        size_t count = (size_t)h.count, nch = (size_t)h.nch;
+        size_t nv = h.nvars > 0 && h.nvars <= FPEG_OUT_COUNT ? (size_t)h.nvars
+                                                             : 0;
+        size_t n = nv * nch, need = sizeof a + n * sizeof(uint64_t);
+        int ok = fpeg_mpi_grow(&chs, &chscap, nch * sizeof(fpeg_h5_chunk)) ==
+                     0 &&
+                 fpeg_mpi_grow(&res, &rescap, count * sizeof(fpeg_result)) ==
+                     0;
+        /* (a message larger than the buffer, after a failed growth, is an
+         * MPI error: the job ends) */
+        MPI_Recv(ok ? chs : NULL, ok ? (int)(nch * sizeof(fpeg_h5_chunk)) : 0,
+                 MPI_BYTE, 0, FPEG_TAG_CHUNKS, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE);
+        MPI_Recv(ok ? res : NULL, ok ? (int)(count * sizeof(fpeg_result)) : 0,
+                 MPI_BYTE, 0, FPEG_TAG_CHUNKS, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE);
+        const fpeg_h5_chunk *ch = (const fpeg_h5_chunk *)(void *)chs;
+        const fpeg_result *r = (const fpeg_result *)(void *)res;
+        a.rc = ok && nv == (size_t)h.nvars ? FPEG_OK : FPEG_ENOMEM;
+        size_t at = need;
+        for (size_t v = 0; a.rc == FPEG_OK && v < nv; v++)
+            for (size_t k = 0; a.rc == FPEG_OK && k < nch; k++) {
+                size_t pad = (size_t)ch[k].pad, len = (size_t)ch[k].len;
+                size_t bytes = pad * sizeof(double);
+                uLongf out;
+                if (ch[k].at + len > count || len > pad ||
+                    fpeg_mpi_grow(&plain, &plaincap, bytes) != 0 ||
+                    fpeg_mpi_grow(&shuf, &shufcap, bytes) != 0 ||
+                    fpeg_mpi_grow(&ans, &anscap,
+                                  at + compressBound((uLong)bytes)) != 0) {
+                    a.rc = FPEG_ENOMEM;
+                    break;
+                }
+                double *d = (double *)(void *)plain;
+                for (size_t i = 0; i < len; i++)
+                    d[i] = r[ch[k].at + i].v[h.outs[v]];
+                memset(d + len, 0, (pad - len) * sizeof *d);
+                for (size_t i = 0; i < pad; i++)
+                    for (size_t b = 0; b < sizeof(double); b++)
+                        shuf[b * pad + i] = plain[i * sizeof(double) + b];
+                out = compressBound((uLong)bytes);
+                if (compress2(ans + at, &out, shuf, (uLong)bytes,
+                              FPEG_H5U_DEFLATE) != Z_OK) {
+                    a.rc = FPEG_EIO;
+                    break;
+                }
+                uint64_t sz = (uint64_t)out;
+                memcpy(ans + sizeof a + (v * nch + k) * sizeof sz, &sz,
+                       sizeof sz);
+                at += out;
+            }
+        if (a.rc != FPEG_OK || fpeg_mpi_grow(&ans, &anscap, need) != 0) {
+            fpeg_mpi_chunk_ans e = {a.rc != FPEG_OK ? a.rc : FPEG_ENOMEM, 0,
+                                    0};
+            MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                     MPI_COMM_WORLD);
+            rc = e.rc;
+            continue;
+        }
+        a.n = n;
+        memcpy(ans, &a, sizeof a);
+        MPI_Send(ans, (int)at, MPI_BYTE, 0, FPEG_TAG_CHUNKS, MPI_COMM_WORLD);
+    }
+    free(res);
+    free(chs);
+    free(plain);
+    free(shuf);
+    free(ans);
+    return rc;
 }
 
 /* ---------------------------------------------------------------- worker */
@@ -675,5 +961,6 @@ done:
     free(res);
     free(idx);
     MPI_Barrier(MPI_COMM_WORLD);
-    return rc;
+    int crc = fpeg_mpi_chunks_serve();
+    return rc != 0 ? rc : crc;
 }

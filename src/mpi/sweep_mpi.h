@@ -92,4 +92,13 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
 double fpeg_mpi_clock(void);
 int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap, size_t m);
 
+/* The final write over the ranks: after fpeg_mpi_sweep_lead, rank 0 calls
+ * fpeg_mpi_chunks_begin before fpeg_sweep_finish, so that the workers
+ * (still in fpeg_mpi_sweep_work) build and deflate the output's chunks
+ * (h5chunk.h), and fpeg_mpi_chunks_end after it (fpeg_mpi_end does, if it
+ * has not), which lets the workers return.  Without a lead run, or on one
+ * rank, both do nothing but the latter's uninstalling. */
+void fpeg_mpi_chunks_begin(void);
+void fpeg_mpi_chunks_end(void);
+
 #endif
