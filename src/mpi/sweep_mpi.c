@@ -107,8 +107,7 @@ static int fpeg_mpi_up(void)
     return up && !down;
 }
 
-int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap,
-                            size_t m)
+int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap, size_t m)
 {
     if (m <= *cap)
         return 0;
@@ -595,8 +594,8 @@ static fpeg_mpi_chunker fpeg_mpi_chunks;
 static int fpeg_mpi_chunk_submit(fpeg_h5_chunker *base, int k,
                                  const fpeg_result *res, size_t count,
                                  const int *outs, int nvars,
-                                 const fpeg_h5_chunk *ch, size_t nch,
-                                 char *err, size_t errlen)
+                                 const fpeg_h5_chunk *ch, size_t nch, char *err,
+                                 size_t errlen)
 {
     fpeg_mpi_chunk_slot *s = &((fpeg_mpi_chunker *)(void *)base)->slot[k];
     memset(&s->h, 0, sizeof s->h);
@@ -613,8 +612,8 @@ static int fpeg_mpi_chunk_submit(fpeg_h5_chunker *base, int k,
     s->worker = 1 + k % (fpeg_mpi_size() - 1);
     MPI_Isend(&s->h, (int)sizeof s->h, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
               MPI_COMM_WORLD, &s->req[0]);
-    MPI_Isend(ch, (int)(nch * sizeof *ch), MPI_BYTE, s->worker,
-              FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &s->req[1]);
+    MPI_Isend(ch, (int)(nch * sizeof *ch), MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+              MPI_COMM_WORLD, &s->req[1]);
     MPI_Isend(res, (int)(count * sizeof *res), MPI_BYTE, s->worker,
               FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &s->req[2]);
     s->busy = 1;
@@ -622,9 +621,8 @@ static int fpeg_mpi_chunk_submit(fpeg_h5_chunker *base, int k,
 }
 
 static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
-                               const unsigned char **data,
-                               const uint64_t **off, const uint64_t **size,
-                               char *err, size_t errlen)
+                               const unsigned char **data, const uint64_t **off,
+                               const uint64_t **size, char *err, size_t errlen)
 {
     fpeg_mpi_chunk_slot *s = &((fpeg_mpi_chunker *)(void *)base)->slot[k];
     MPI_Status st;
@@ -654,11 +652,10 @@ static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
         return fpeg_failf(err, errlen, a.rc, "rank %d: %s", s->worker,
                           fpeg_strerror(a.rc));
     size_t n = (size_t)a.n, head = sizeof a + n * sizeof(uint64_t);
-    if ((size_t)bytes < head ||
-        n != (size_t)s->h.nvars * (size_t)s->h.nch)
+    if ((size_t)bytes < head || n != (size_t)s->h.nvars * (size_t)s->h.nch)
         return fpeg_failf(err, errlen, FPEG_EIO,
-                          "rank %d sent a damaged answer (%d bytes)",
-                          s->worker, bytes);
+                          "rank %d sent a damaged answer (%d bytes)", s->worker,
+                          bytes);
     if (n > s->offcap) {
         uint64_t *o = realloc(s->off, n * sizeof *o);
         if (!o)
@@ -674,8 +671,8 @@ static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
     }
     if (head + at != (size_t)bytes)
         return fpeg_failf(err, errlen, FPEG_EIO,
-                          "rank %d sent a damaged answer (%d bytes)",
-                          s->worker, bytes);
+                          "rank %d sent a damaged answer (%d bytes)", s->worker,
+                          bytes);
     *data = s->ans;
     *off = s->off;
     *size = sz;
@@ -690,9 +687,8 @@ void fpeg_mpi_chunks_begin(void)
     int workers = fpeg_mpi_size() - 1;
     if (!fpeg_mpi_chunks_serving || workers < 1)
         return;
-    fpeg_mpi_chunks.base.depth = 2 * workers < FPEG_MPI_CHUNK_DEPTH
-                                     ? 2 * workers
-                                     : FPEG_MPI_CHUNK_DEPTH;
+    fpeg_mpi_chunks.base.depth =
+        2 * workers < FPEG_MPI_CHUNK_DEPTH ? 2 * workers : FPEG_MPI_CHUNK_DEPTH;
     fpeg_mpi_chunks.t0 = fpeg_mpi_clock();
     fpeg_mpi_chunks.base.submit = fpeg_mpi_chunk_submit;
     fpeg_mpi_chunks.base.wait = fpeg_mpi_chunk_wait;
@@ -757,13 +753,12 @@ static int fpeg_mpi_chunks_serve(void)
         if (h.stop)
             break;
         size_t count = (size_t)h.count, nch = (size_t)h.nch;
-        size_t nv = h.nvars > 0 && h.nvars <= FPEG_OUT_COUNT ? (size_t)h.nvars
-                                                             : 0;
+        size_t nv =
+            h.nvars > 0 && h.nvars <= FPEG_OUT_COUNT ? (size_t)h.nvars : 0;
         size_t n = nv * nch, need = sizeof a + n * sizeof(uint64_t);
-        int ok = fpeg_mpi_grow(&chs, &chscap, nch * sizeof(fpeg_h5_chunk)) ==
-                     0 &&
-                 fpeg_mpi_grow(&res, &rescap, count * sizeof(fpeg_result)) ==
-                     0;
+        int ok =
+            fpeg_mpi_grow(&chs, &chscap, nch * sizeof(fpeg_h5_chunk)) == 0 &&
+            fpeg_mpi_grow(&res, &rescap, count * sizeof(fpeg_result)) == 0;
         /* (a message larger than the buffer, after a failed growth, is an
          * MPI error: the job ends) */
         MPI_Recv(ok ? chs : NULL, ok ? (int)(nch * sizeof(fpeg_h5_chunk)) : 0,
@@ -808,8 +803,7 @@ static int fpeg_mpi_chunks_serve(void)
                 at += out;
             }
         if (a.rc != FPEG_OK || fpeg_mpi_grow(&ans, &anscap, need) != 0) {
-            fpeg_mpi_chunk_ans e = {a.rc != FPEG_OK ? a.rc : FPEG_ENOMEM, 0,
-                                    0};
+            fpeg_mpi_chunk_ans e = {a.rc != FPEG_OK ? a.rc : FPEG_ENOMEM, 0, 0};
             MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
                      MPI_COMM_WORLD);
             rc = e.rc;
