@@ -107,7 +107,8 @@ static int fpeg_mpi_up(void)
     return up && !down;
 }
 
-int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap, size_t m)
+int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap,
+                            size_t m)
 {
     if (m <= *cap)
         return 0;
