@@ -4,6 +4,8 @@
   on 3 (--oversubscribe) are identical to the serial run: every dataset bit
   for bit, every attribute but the run's own (times, history, threads,
   mpi_ranks); mpi_ranks and threads are recorded; every rank ran cases;
+  the outputs' chunks were deflated by the workers (FPEG_MPI_STATS=1) and
+  are stored byte for byte as the serial run's;
 - 2 ranks x 2 threads: identical too;
 - kill -9 of rank 1 mid-run: mpirun ends the job, no output, the journal
   stays; the same command with --resume writes the same file as the
@@ -42,6 +44,20 @@ def attrs(path):
         return {k: f.attrs[k] for k in f.attrs}
 
 
+def stored_chunks(path):
+    """Every chunk of every chunked dataset as stored: (filter mask,
+    bytes) by (name, offset)."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        for name, d in f.items():
+            if isinstance(d, h5py.Dataset) and d.chunks is not None:
+                for i in range(d.id.get_num_chunks()):
+                    at = d.id.get_chunk_info(i).chunk_offset
+                    mask, data = d.id.read_direct_chunk(at)
+                    out[(name, at)] = (mask, bytes(data))
+    return out
+
+
 def journal_records(path):
     try:
         return os.path.getsize(path) > 5000
@@ -51,16 +67,34 @@ def journal_records(path):
 
 grid = os.path.join(SRC, "sweeps", "fig3.yaml")
 design = os.path.join(SRC, "sweeps", "lhs.yaml")
-for spec, name in ((grid, "grid"), (design, "design")):
+# 37 x 900 linear cases: chunks of 8 x 900 (5 of them: the last has 5 rows,
+# the other 3 padding), in two slabs of 32 and 5 rows
+edge = os.path.join(TMP, "edge.yaml")
+with open(edge, "w") as f:
+    f.write("model: linear\naxes:\n"
+            "  p_intake: {from: 1.2 bar, to: 2.0 bar, num: 37}\n"
+            "  load: {from: 200, to: 600, num: 900}\n")
+for spec, name in ((grid, "grid"), (design, "design"), (edge, "edge")):
     ref = serial(spec, os.path.join(TMP, f"{name}_serial.h5"))
     runs = [(2, 1), (3, 1)] + ([(2, 2)] if name == "grid" else [])
     for n, t in runs:
         out = os.path.join(TMP, f"{name}_np{n}_t{t}.h5")
-        p = run(mpirun(n, ["sweep", spec, "-o", out, "--force", "-j", str(t)]))
+        p = subprocess.run(
+            mpirun(n, ["sweep", spec, "-o", out, "--force", "-j", str(t)]),
+            capture_output=True, text=True, env=dict(ENV, FPEG_MPI_STATS="1"),
+            cwd=TMP, timeout=300)
         if not check(p.returncode == 0,
                      f"{name} -np {n}: rc {p.returncode}: {p.stderr}"):
             continue
         same(f"{name}: {n} ranks x {t} threads vs serial", ref, out)
+        # the outputs' chunks were built by the workers, and are stored as
+        # HDF5 would have stored them
+        check(re.search(r"final write: \d+ slabs, [1-9]\d* chunks .* deflated "
+                        r"by the workers", p.stderr),
+              f"{name} -np {n}: no chunks deflated by the workers: "
+              f"{p.stderr}")
+        check(stored_chunks(ref) == stored_chunks(out),
+              f"{name} -np {n}: stored chunks differ from serial")
         a = attrs(out)
         check(int(a.get("mpi_ranks", -1)) == n and int(a["threads"]) == t,
               f"{name} -np {n}: mpi_ranks {a.get('mpi_ranks')} threads "
