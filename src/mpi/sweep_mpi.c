@@ -587,7 +587,7 @@ typedef struct {
     fpeg_mpi_chunk_slot slot[FPEG_MPI_CHUNK_DEPTH];
     /* FPEG_MPI_STATS: slabs, chunks and their bytes, seconds from begin */
     size_t slabs, chunks;
-    double bytes, t0;
+    double bytes, t0, t_wait;
 } fpeg_mpi_chunker;
 
 static fpeg_mpi_chunker fpeg_mpi_chunks;
@@ -632,8 +632,10 @@ static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
     if (!s->busy)
         return fpeg_failf(err, errlen, FPEG_ESTATE, "no slab in slot %d", k);
     s->busy = 0;
+    double t0 = fpeg_mpi_clock();
     MPI_Waitall(3, s->req, MPI_STATUSES_IGNORE);
     MPI_Probe(s->worker, FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &st);
+    fpeg_mpi_chunks.t_wait += fpeg_mpi_clock() - t0;
     MPI_Get_count(&st, MPI_BYTE, &bytes);
     if ((size_t)bytes > s->anscap) {
         unsigned char *b = realloc(s->ans, (size_t)bytes);
@@ -703,10 +705,12 @@ void fpeg_mpi_chunks_end(void)
     if (getenv("FPEG_MPI_STATS") && fpeg_mpi_chunks.slabs)
         fprintf(stderr,
                 "fpeg: sweep: final write: %zu slabs, %zu chunks (%.1f MB) "
-                "deflated by the workers, %.3f s\n",
+                "deflated by the workers, %.3f s, of which rank 0 waited "
+                "%.3f s for them\n",
                 fpeg_mpi_chunks.slabs, fpeg_mpi_chunks.chunks,
                 fpeg_mpi_chunks.bytes / 1e6,
-                fpeg_mpi_clock() - fpeg_mpi_chunks.t0);
+                fpeg_mpi_clock() - fpeg_mpi_chunks.t0,
+                fpeg_mpi_chunks.t_wait);
     for (int k = 0; k < FPEG_MPI_CHUNK_DEPTH; k++) {
         free(fpeg_mpi_chunks.slot[k].ans);
         free(fpeg_mpi_chunks.slot[k].off);
