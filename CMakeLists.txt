@@ -18,9 +18,10 @@ include(GNUInstallDirs)
 # --- MPI build (issue 12) -------------------------------------------------
 # FPEG_MPI: AUTO (the default) builds the MPI sweep driver (src/mpi/) when MPI
 # and the MPI flavour of HDF5 (Debian: libopenmpi-dev libhdf5-openmpi-dev,
-# hdf5-openmpi.pc) are both there; ON requires them; OFF never looks.  The
-# MPI build links that flavour instead of the serial one (its hdf5.h
-# includes mpi.h); rank 0 alone makes HDF5 calls.
+# hdf5-openmpi.pc) and zlib (zlib1g-dev: the ranks deflate the output's
+# chunks) are there; ON requires them; OFF never looks.  The MPI build
+# links that flavour instead of the serial one (its hdf5.h includes mpi.h);
+# rank 0 alone makes HDF5 calls.
 set(FPEG_MPI AUTO CACHE STRING "MPI sweep driver: AUTO, ON or OFF")
 set_property(CACHE FPEG_MPI PROPERTY STRINGS AUTO ON OFF)
 if(NOT FPEG_MPI STREQUAL "OFF")

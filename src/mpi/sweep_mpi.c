@@ -592,6 +592,31 @@ typedef struct {
 
 static fpeg_mpi_chunker fpeg_mpi_chunks;
 
+/* Waits, sleeping between looks (at most 1 ms late) instead of spinning in
+ * MPI as a blocking call does, until n requests are complete and a message
+ * from src with tag is there (*st); on a machine whose cores the ranks share
+ * with each other or other jobs, the waiting rank then leaves the CPU to
+ * the working one. */
+static void fpeg_mpi_poll(MPI_Request *req, int n, int src, int tag,
+                          MPI_Status *st)
+{
+    long ns = 1000;
+    int sent = n == 0, flag = 0;
+    for (;;) {
+        if (!sent)
+            MPI_Testall(n, req, &sent, MPI_STATUSES_IGNORE);
+        if (sent) {
+            MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, st);
+            if (flag)
+                return;
+        }
+        struct timespec ts = {0, ns};
+        nanosleep(&ts, NULL);
+        if (ns < 1000000)
+            ns *= 2;
+    }
+}
+
 static int fpeg_mpi_chunk_submit(fpeg_h5_chunker *base, int k,
                                  const fpeg_result *res, size_t count,
                                  const int *outs, int nvars,
@@ -633,8 +658,7 @@ static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
         return fpeg_failf(err, errlen, FPEG_ESTATE, "no slab in slot %d", k);
     s->busy = 0;
     double t0 = fpeg_mpi_clock();
-    MPI_Waitall(3, s->req, MPI_STATUSES_IGNORE);
-    MPI_Probe(s->worker, FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &st);
+    fpeg_mpi_poll(s->req, 3, s->worker, FPEG_TAG_CHUNKS, &st);
     fpeg_mpi_chunks.t_wait += fpeg_mpi_clock() - t0;
     MPI_Get_count(&st, MPI_BYTE, &bytes);
     if ((size_t)bytes > s->anscap) {
@@ -753,6 +777,8 @@ static int fpeg_mpi_chunks_serve(void)
     for (;;) {
         fpeg_mpi_chunk_hdr h;
         fpeg_mpi_chunk_ans a = {FPEG_OK, 0, 0};
+        MPI_Status st;
+        fpeg_mpi_poll(NULL, 0, 0, FPEG_TAG_CHUNKS, &st);
         MPI_Recv(&h, (int)sizeof h, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
                  MPI_COMM_WORLD, MPI_STATUS_IGNORE);
         if (h.stop)

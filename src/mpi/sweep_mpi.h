@@ -19,12 +19,15 @@
  * slab: ~1 us a case) over the ranks and the shared file system, where one
  * lead receiving and journaling every result bounded the job at about
  * 30 ranks of otto cases (bench/RESULTS.md).  Rank 0 now spends a few
- * microseconds a slab.  The file is still written once at the end, by rank
- * 0 alone, reading the results back from every journal (the dimension
- * scales of the H5DS library are not parallel-safe), so the output is the
- * serial writer's, bit for bit; that write (~4 us a case, mostly deflate)
- * is what now bounds very large jobs.  Every MPI and HDF5 call is made
- * from the main thread of its rank, outside OpenMP regions
+ * microseconds a slab.  The file is still written once at the end by rank
+ * 0, the only rank that makes HDF5 calls (the dimension scales of the H5DS
+ * library are not parallel-safe), reading the results back from every
+ * journal a slab at a time; but the workers build and deflate the output
+ * variables' chunks (fpeg_mpi_chunks_begin, h5chunk.h: HDF5's shuffle and
+ * deflate, byte for byte), which rank 0 writes with H5Dwrite_chunk, so its
+ * share is ~0.8 us a case instead of ~4 (mostly deflate).  The output is
+ * the serial writer's, bit for bit.  Every MPI and HDF5 call is made from
+ * the main thread of its rank, outside OpenMP regions
  * (MPI_THREAD_FUNNELED).
  *
  * Faults: a rank that dies takes the job with it (mpirun, srun); the
