@@ -278,8 +278,10 @@ static int fpeg_h5_fill_chunked(fpeg_h5u *u, fpeg_h5_chunker *c,
         0)
         return -1;
     /* Whole chunks in every slab (fpeg_h5u_slabs_init rounds its run of
-     * axis s to the chunk's, and chunks span the axes after it). */
-    if (it.s > g.sc || (it.s == g.sc && it.per % g.cd[g.sc] != 0))
+     * axis s to the chunk's, or takes all of it, and chunks span the axes
+     * after it). */
+    if (it.s > g.sc ||
+        (it.s == g.sc && it.per % g.cd[g.sc] != 0 && it.per != it.dims[it.s]))
         return 1;
     depth = c->depth;
     slots = calloc((size_t)depth, sizeof *slots);

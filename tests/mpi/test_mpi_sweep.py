@@ -74,7 +74,14 @@ with open(edge, "w") as f:
     f.write("model: linear\naxes:\n"
             "  p_intake: {from: 1.2 bar, to: 2.0 bar, num: 37}\n"
             "  load: {from: 200, to: 600, num: 900}\n")
-for spec, name in ((grid, "grid"), (design, "design"), (edge, "edge")):
+# 37 x 800: chunks of 10 x 800, one slab of all 37 rows (not a multiple of 10)
+edge1 = os.path.join(TMP, "edge1.yaml")
+with open(edge1, "w") as f:
+    f.write("model: linear\naxes:\n"
+            "  p_intake: {from: 1.2 bar, to: 2.0 bar, num: 37}\n"
+            "  load: {from: 200, to: 600, num: 800}\n")
+for spec, name in ((grid, "grid"), (design, "design"), (edge, "edge"),
+                   (edge1, "edge1")):
     ref = serial(spec, os.path.join(TMP, f"{name}_serial.h5"))
     runs = [(2, 1), (3, 1)] + ([(2, 2)] if name == "grid" else [])
     for n, t in runs:
