@@ -23,6 +23,7 @@
 
 #include <fcntl.h>
 #include <mpi.h>
+#include <omp.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -733,8 +734,7 @@ void fpeg_mpi_chunks_end(void)
                 "%.3f s for them\n",
                 fpeg_mpi_chunks.slabs, fpeg_mpi_chunks.chunks,
                 fpeg_mpi_chunks.bytes / 1e6,
-                fpeg_mpi_clock() - fpeg_mpi_chunks.t0,
-                fpeg_mpi_chunks.t_wait);
+                fpeg_mpi_clock() - fpeg_mpi_chunks.t0, fpeg_mpi_chunks.t_wait);
     for (int k = 0; k < FPEG_MPI_CHUNK_DEPTH; k++) {
         free(fpeg_mpi_chunks.slot[k].ans);
         free(fpeg_mpi_chunks.slot[k].off);
@@ -763,17 +763,43 @@ static int fpeg_mpi_grow(unsigned char **p, size_t *cap, size_t n)
     return 0;
 }
 
-/* Ranks > 0, after the sweep: builds the final write's chunks rank 0 sends
- * until it says stop.  Each chunk: the output's doubles of its cases, zeros
- * to its full size, then HDF5's shuffle filter (byte k of element i to
- * k * n + i) and its deflate filter (compress2 at FPEG_H5U_DEFLATE), so
- * rank 0 writes the bytes HDF5 would have stored. */
-static int fpeg_mpi_chunks_serve(void)
+/* Chunk c of output `out` of results r: the doubles, zeros to its full
+ * size, HDF5's shuffle, deflate into dst (room for cap bytes: *size gets
+ * the bytes).  plain and shuf: room for the chunk each.  0, or FPEG_EIO. */
+static int fpeg_mpi_pack_chunk(const fpeg_result *r, int out,
+                               const fpeg_h5_chunk *c, unsigned char *plain,
+                               unsigned char *shuf, unsigned char *dst,
+                               size_t cap, uint64_t *size)
 {
-    unsigned char *res = NULL, *chs = NULL, *plain = NULL, *shuf = NULL,
-                  *ans = NULL;
-    size_t rescap = 0, chscap = 0, plaincap = 0, shufcap = 0, anscap = 0;
+    size_t pad = (size_t)c->pad, len = (size_t)c->len;
+    size_t bytes = pad * sizeof(double);
+    uLongf n = (uLongf)cap;
+    double *d = (double *)(void *)plain;
+    for (size_t i = 0; i < len; i++)
+        d[i] = r[c->at + i].v[out];
+    memset(d + len, 0, (pad - len) * sizeof *d);
+    for (size_t i = 0; i < pad; i++)
+        for (size_t b = 0; b < sizeof(double); b++)
+            shuf[b * pad + i] = plain[i * sizeof(double) + b];
+    if (compress2(dst, &n, shuf, (uLong)bytes, FPEG_H5U_DEFLATE) != Z_OK)
+        return FPEG_EIO;
+    *size = (uint64_t)n;
+    return 0;
+}
+
+/* Ranks > 0, after the sweep: builds the final write's chunks rank 0 sends
+ * until it says stop, on `threads` OpenMP threads (a chunk each at a time).
+ * Each chunk: the output's doubles of its cases, zeros to its full size,
+ * then HDF5's shuffle filter (byte k of element i to k * n + i) and its
+ * deflate filter (compress2 at FPEG_H5U_DEFLATE), so rank 0 writes the
+ * bytes HDF5 would have stored. */
+static int fpeg_mpi_chunks_serve(int threads)
+{
+    unsigned char *res = NULL, *chs = NULL, *work = NULL, *ans = NULL;
+    size_t rescap = 0, chscap = 0, workcap = 0, anscap = 0;
     int rc = FPEG_OK;
+    if (threads < 1)
+        threads = 1;
     for (;;) {
         fpeg_mpi_chunk_hdr h;
         fpeg_mpi_chunk_ans a = {FPEG_OK, 0, 0};
@@ -800,54 +826,54 @@ static int fpeg_mpi_chunks_serve(void)
                  MPI_STATUS_IGNORE);
         const fpeg_h5_chunk *ch = (const fpeg_h5_chunk *)(void *)chs;
         const fpeg_result *r = (const fpeg_result *)(void *)res;
+        /* Every chunk gets room for its worst case (compressBound) in ans;
+         * the answers are moved together after. */
+        size_t big = 0, room = 0;
         a.rc = ok && nv == (size_t)h.nvars ? FPEG_OK : FPEG_ENOMEM;
-        size_t at = need;
-        for (size_t v = 0; a.rc == FPEG_OK && v < nv; v++)
-            for (size_t k = 0; a.rc == FPEG_OK && k < nch; k++) {
-                size_t pad = (size_t)ch[k].pad, len = (size_t)ch[k].len;
-                size_t bytes = pad * sizeof(double);
-                uLongf out;
-                if (ch[k].at + len > count || len > pad ||
-                    fpeg_mpi_grow(&plain, &plaincap, bytes) != 0 ||
-                    fpeg_mpi_grow(&shuf, &shufcap, bytes) != 0 ||
-                    fpeg_mpi_grow(&ans, &anscap,
-                                  at + compressBound((uLong)bytes)) != 0) {
-                    a.rc = FPEG_ENOMEM;
-                    break;
-                }
-                double *d = (double *)(void *)plain;
-                for (size_t i = 0; i < len; i++)
-                    d[i] = r[ch[k].at + i].v[h.outs[v]];
-                memset(d + len, 0, (pad - len) * sizeof *d);
-                for (size_t i = 0; i < pad; i++)
-                    for (size_t b = 0; b < sizeof(double); b++)
-                        shuf[b * pad + i] = plain[i * sizeof(double) + b];
-                out = compressBound((uLong)bytes);
-                if (compress2(ans + at, &out, shuf, (uLong)bytes,
-                              FPEG_H5U_DEFLATE) != Z_OK) {
-                    a.rc = FPEG_EIO;
-                    break;
-                }
-                uint64_t sz = (uint64_t)out;
-                memcpy(ans + sizeof a + (v * nch + k) * sizeof sz, &sz,
-                       sizeof sz);
-                at += out;
-            }
-        if (a.rc != FPEG_OK || fpeg_mpi_grow(&ans, &anscap, need) != 0) {
-            fpeg_mpi_chunk_ans e = {a.rc != FPEG_OK ? a.rc : FPEG_ENOMEM, 0, 0};
-            MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
-                     MPI_COMM_WORLD);
-            rc = e.rc;
-            continue;
+        for (size_t k = 0; a.rc == FPEG_OK && k < nch; k++) {
+            if (ch[k].len > ch[k].pad || ch[k].at + ch[k].len > count)
+                a.rc = FPEG_EINVAL;
+            else if ((size_t)ch[k].pad * sizeof(double) > big)
+                big = (size_t)ch[k].pad * sizeof(double);
         }
-        a.n = n;
-        memcpy(ans, &a, sizeof a);
-        MPI_Send(ans, (int)at, MPI_BYTE, 0, FPEG_TAG_CHUNKS, MPI_COMM_WORLD);
+        room = compressBound((uLong)big);
+        if (a.rc == FPEG_OK &&
+            (fpeg_mpi_grow(&work, &workcap, 2 * big * (size_t)threads) != 0 ||
+             fpeg_mpi_grow(&ans, &anscap, need + n * room) != 0))
+            a.rc = FPEG_ENOMEM;
+        if (a.rc == FPEG_OK) {
+            uint64_t *size = (uint64_t *)(void *)(ans + sizeof a);
+            int bad = 0;
+#pragma omp parallel for schedule(dynamic) num_threads(threads)               \
+    reduction(| : bad)
+            for (size_t i = 0; i < n; i++) {
+                unsigned char *w = work + 2 * big * (size_t)omp_get_thread_num();
+                bad |= fpeg_mpi_pack_chunk(r, h.outs[i / nch], &ch[i % nch], w,
+                                           w + big, ans + need + i * room,
+                                           room, &size[i]) != 0;
+            }
+            if (bad)
+                a.rc = FPEG_EIO;
+            size_t at = need;
+            for (size_t i = 0; a.rc == FPEG_OK && i < n; i++) {
+                memmove(ans + at, ans + need + i * room, (size_t)size[i]);
+                at += (size_t)size[i];
+            }
+            if (a.rc == FPEG_OK) {
+                a.n = n;
+                memcpy(ans, &a, sizeof a);
+                MPI_Send(ans, (int)at, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                         MPI_COMM_WORLD);
+                continue;
+            }
+        }
+        MPI_Send(&a, (int)sizeof a, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                 MPI_COMM_WORLD);
+        rc = a.rc;
     }
     free(res);
     free(chs);
-    free(plain);
-    free(shuf);
+    free(work);
     free(ans);
     return rc;
 }
@@ -986,6 +1012,6 @@ done:
     free(res);
     free(idx);
     MPI_Barrier(MPI_COMM_WORLD);
-    int crc = fpeg_mpi_chunks_serve();
+    int crc = fpeg_mpi_chunks_serve(threads);
     return rc != 0 ? rc : crc;
 }
