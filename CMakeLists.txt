@@ -18,9 +18,10 @@ include(GNUInstallDirs)
 # --- MPI build (issue 12) -------------------------------------------------
 # FPEG_MPI: AUTO (the default) builds the MPI sweep driver (src/mpi/) when MPI
 # and the MPI flavour of HDF5 (Debian: libopenmpi-dev libhdf5-openmpi-dev,
-# hdf5-openmpi.pc) are both there; ON requires them; OFF never looks.  The
-# MPI build links that flavour instead of the serial one (its hdf5.h
-# includes mpi.h); rank 0 alone makes HDF5 calls.
+# hdf5-openmpi.pc) and zlib (zlib1g-dev: the ranks deflate the output's
+# chunks) are there; ON requires them; OFF never looks.  The MPI build
+# links that flavour instead of the serial one (its hdf5.h includes mpi.h);
+# rank 0 alone makes HDF5 calls.
 set(FPEG_MPI AUTO CACHE STRING "MPI sweep driver: AUTO, ON or OFF")
 set_property(CACHE FPEG_MPI PROPERTY STRINGS AUTO ON OFF)
 if(NOT FPEG_MPI STREQUAL "OFF")
@@ -40,9 +41,9 @@ set(FPEG_PC_HDF5 hdf5-serial)
 if(FPEG_DEPS_MPI AND NOT fpeg_deps_MPI_MISSING)
   set(FPEG_MPI_ENABLED ON)
   set(HDF5_INCLUDE_DIRS ${HDF5P_INCLUDE_DIRS})
-  set(HDF5_C_LIBRARIES PkgConfig::HDF5P MPI::MPI_C)
+  set(HDF5_C_LIBRARIES PkgConfig::HDF5P MPI::MPI_C PkgConfig::ZLIB)
   set(HDF5_HL_LIBRARIES fpeg::hdf5p_hl)
-  set(FPEG_PC_HDF5 "hdf5-openmpi ompi-c")
+  set(FPEG_PC_HDF5 "hdf5-openmpi ompi-c zlib")
 elseif(FPEG_MPI STREQUAL "ON")
   message(FATAL_ERROR "FPEG_MPI=ON needs ${fpeg_deps_MPI_MISSING}")
 endif()

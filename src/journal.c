@@ -53,6 +53,11 @@ struct fpeg_journal {
     uint64_t dropped;   /* bytes after `end` found bad */
     int reading;        /* 1 until fpeg_journal_next reaches the end */
     unsigned char *buf; /* FPEG_JOURNAL_CHUNK records */
+    /* fpeg_journal_next reads ahead: ra_len bytes of the file from ra_off
+     * (FPEG_JOURNAL_CHUNK records at most; allocated on first use) */
+    unsigned char *ra;
+    uint64_t ra_off;
+    size_t ra_len;
 };
 
 static uint64_t fpeg_fnv1a(const unsigned char *p, size_t n)
@@ -313,6 +318,7 @@ void fpeg_journal_close(fpeg_journal *j)
         close(j->fd); /* releases the flock */
     free(j->path);
     free(j->buf);
+    free(j->ra);
     free(j);
 }
 
@@ -331,6 +337,16 @@ static int fpeg_journal_lock(fpeg_journal *j, char *err, size_t errlen)
                                  strerror(errno));
     }
     return 0;
+}
+
+/* A journal just created, its header n bytes: appends go after it. */
+static fpeg_journal *fpeg_journal_created(fpeg_journal *j, size_t n, int *rc)
+{
+    j->end = j->read_pos = n;
+    j->reading = 0;
+    if (rc)
+        *rc = 0;
+    return j;
 }
 
 fpeg_journal *fpeg_journal_create(const char *path,
@@ -367,11 +383,57 @@ fpeg_journal *fpeg_journal_create(const char *path,
     if ((r = fpeg_fileio_sync(j->fd, path, err, errlen)) != FPEG_OK ||
         (r = fpeg_fileio_sync_dir(path, err, errlen)) != FPEG_OK)
         goto fail;
-    j->end = j->read_pos = n;
-    j->reading = 0;
+    return fpeg_journal_created(j, n, rc);
+fail:
+    fpeg_journal_close(j);
     if (rc)
-        *rc = 0;
-    return j;
+        *rc = r;
+    return NULL;
+}
+
+fpeg_journal *fpeg_journal_create_new(const char *path,
+                                      const fpeg_journal_info *info, int *rc,
+                                      char *err, size_t errlen)
+{
+    unsigned char hdr[FPEG_JOURNAL_FIXED + FPEG_JOURNAL_NOTE_MAX + 8];
+    fpeg_journal *j = fpeg_journal_alloc(path);
+    fpeg_fileio_tmp t;
+    int r;
+    if (!j) {
+        r = fpeg_journal_fail(err, errlen, FPEG_ENOMEM, "out of memory");
+        goto fail;
+    }
+    /* A fresh name (O_EXCL | O_NOFOLLOW), locked, its header written and
+     * synced before rename(2) gives it the journal's name: a kill at any
+     * point leaves either no journal or a whole header. */
+    if ((r = fpeg_fileio_tmp_open(&t, path, err, errlen)) != FPEG_OK)
+        goto fail;
+    j->fd = t.fd;
+    if ((r = fpeg_journal_lock(j, err, errlen)) != 0)
+        goto discard;
+    size_t n = fpeg_journal_header(info, hdr);
+    if (fpeg_fileio_pwrite_all(j->fd, hdr, n, 0) != 0) {
+        r = fpeg_journal_fail(err, errlen, FPEG_EIO,
+                              "cannot write journal '%s': %s", t.tmp,
+                              strerror(errno));
+        goto discard;
+    }
+    if ((r = fpeg_fileio_sync(j->fd, t.tmp, err, errlen)) != FPEG_OK)
+        goto discard;
+    if (rename(t.tmp, path) != 0) {
+        r = fpeg_journal_fail(err, errlen, FPEG_EIO,
+                              "cannot rename '%s' to '%s': %s", t.tmp, path,
+                              strerror(errno));
+        goto discard;
+    }
+    free(t.tmp);
+    free(t.path);
+    if ((r = fpeg_fileio_sync_dir(path, err, errlen)) != FPEG_OK)
+        goto fail;
+    return fpeg_journal_created(j, n, rc);
+discard:
+    j->fd = -1; /* t's to close, and its name to remove */
+    fpeg_fileio_tmp_discard(&t);
 fail:
     fpeg_journal_close(j);
     if (rc)
@@ -525,16 +587,28 @@ static int fpeg_journal_decode(unsigned char *rec, uint64_t *index,
 int fpeg_journal_next(fpeg_journal *j, uint64_t *index, fpeg_result *r,
                       char *err, size_t errlen)
 {
-    unsigned char rec[FPEG_JOURNAL_REC];
     if (!j->reading)
         return 0;
-    ssize_t got = fpeg_fileio_pread_all(j->fd, rec, sizeof rec, j->read_pos);
-    if (got < 0)
-        return fpeg_journal_fail(err, errlen, FPEG_EIO,
-                                 "cannot read journal '%s': %s", j->path,
-                                 strerror(errno));
-    if (got == (ssize_t)sizeof rec && fpeg_journal_decode(rec, index, r)) {
-        j->read_pos += sizeof rec;
+    /* One read a chunk of records, not one a record (a resume reads every
+     * journal of a sweep through here). */
+    if (j->read_pos < j->ra_off ||
+        j->read_pos + FPEG_JOURNAL_REC > j->ra_off + j->ra_len) {
+        size_t cap = (size_t)FPEG_JOURNAL_CHUNK * FPEG_JOURNAL_REC;
+        if (!j->ra && !(j->ra = malloc(cap)))
+            return fpeg_journal_fail(err, errlen, FPEG_ENOMEM,
+                                     "out of memory");
+        ssize_t got = fpeg_fileio_pread_all(j->fd, j->ra, cap, j->read_pos);
+        if (got < 0)
+            return fpeg_journal_fail(err, errlen, FPEG_EIO,
+                                     "cannot read journal '%s': %s", j->path,
+                                     strerror(errno));
+        j->ra_off = j->read_pos;
+        j->ra_len = (size_t)got;
+    }
+    size_t at = (size_t)(j->read_pos - j->ra_off);
+    if (j->ra_len - at >= FPEG_JOURNAL_REC &&
+        fpeg_journal_decode(j->ra + at, index, r)) {
+        j->read_pos += FPEG_JOURNAL_REC;
         j->end = j->read_pos;
         return 1;
     }

@@ -64,9 +64,11 @@ static void sweep_usage(FILE *f)
         "writes\n"
         "nothing.\n"
         "\n"
-        "Results are journaled to OUT.h5.partial after every slab of cases; "
-        "the\n"
-        "HDF5 file is written only when all cases are done.  SIGINT or "
+        "Results are journaled to OUT.h5.partial after every slab of cases "
+        "(under\n"
+        "mpirun or srun each rank K > 0 journals to OUT.h5.partial.rK); the "
+        "HDF5\n"
+        "file is written only when all cases are done.  SIGINT or "
         "SIGTERM\n"
         "stops after the slab in flight; --resume then runs the rest.  A "
         "signal\n"
@@ -452,7 +454,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         meta.history = history;
         meta.threads = threads;
         meta.ranks = ranks;
-        if (fpeg_sweep_finish(w, &meta, err, sizeof err) != 0) {
+#ifdef FPEG_HAVE_MPI
+        fpeg_mpi_chunks_begin(); /* the workers deflate the chunks */
+#endif
+        rc = fpeg_sweep_finish(w, &meta, err, sizeof err);
+#ifdef FPEG_HAVE_MPI
+        fpeg_mpi_chunks_end();
+#endif
+        if (rc != 0) {
             fprintf(stderr, "fpeg: sweep: %s\n", err);
             status = FPEG_EXIT_FAIL;
         } else {

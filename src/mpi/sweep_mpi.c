@@ -1,22 +1,29 @@
 /* fpeg: sweeps over MPI ranks (see sweep_mpi.h).
  *
  * The protocol, all point to point on MPI_COMM_WORLD, all bytes:
- *   0 -> k  HELLO {go, spec and cases sha256, case count}: once, first.
+ *   0 -> k  HELLO {go, spec and cases sha256, case count, path length}:
+ *           once, first (small: it is sent eagerly, also to the ranks of an
+ *           optimizer run, which never receive it); when go, the output
+ *           path's bytes follow in a second HELLO.
  *   0 -> k  WORK {first, count}: a slab of consecutive cases; count 0: stop.
- *   k -> 0  DONE {first, count, seconds, checksum, stop} + count
- *           fpeg_result: the slab's results (raw structs: the ranks of one
- *           job run one build on one architecture), refused unless the
- *           checksum matches; stop != 0: the worker stopped on that signal
- *           and sends nothing more.
+ *   k -> 0  DONE {first, count, seconds (run, journal), offset, status
+ *           counts, stop}: the
+ *           slab is journaled (and fsynced) in rank k's journal
+ *           "<OUT>.partial.r<k>", its records from byte offset on; stop != 0:
+ *           the worker stopped on that signal and sends nothing more.
  *   k -> 0  FAIL "text": the worker could not go on.
  * Rank 0 sends each worker two slabs up front and one more for each DONE,
- * so a worker always holds the next slab while its last result travels. */
+ * so a worker always holds the next slab while it tells of the last.  Once
+ * every worker is told to stop (or has stopped), all ranks meet in a
+ * barrier after the workers have closed their journals: then rank 0 may
+ * read them. */
 #define _POSIX_C_SOURCE 200809L
 
 #include "sweep_mpi.h"
 
 #include <fcntl.h>
 #include <mpi.h>
+#include <omp.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,19 +31,29 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <zlib.h>
+
 #include "fail.h"
+#include "h5chunk.h"
+#include "h5util.h"
 #include "fpeg/buildinfo.h"
 #include "opt_mpi.h"
+#include "sweep_rank.h"
 
 enum {
     FPEG_TAG_HELLO = 1,
     FPEG_TAG_WORK,
     FPEG_TAG_DONE,
-    FPEG_TAG_FAIL
+    FPEG_TAG_FAIL,
+    FPEG_TAG_CHUNKS /* the final write's chunks, both ways */
 };
 
+/* The longest output path a sweep over ranks takes. */
+#define FPEG_MPI_PATH_MAX 4096
+
 typedef struct {
-    int32_t go, pad;
+    int32_t go;
+    uint32_t outlen; /* bytes of the output path, sent next */
     uint64_t ncases;
     char spec_sha256[72], cases_sha256[72];
 } fpeg_mpi_hello;
@@ -47,38 +64,21 @@ typedef struct {
 
 typedef struct {
     uint64_t first, count;
-    double seconds;
-    uint64_t sum; /* fpeg_mpi_hash of the results */
+    double seconds, journal_seconds; /* running the slab; journaling it */
+    uint64_t off; /* byte offset of case first's record in k's journal */
+    uint64_t status[FPEG_STATUS_COUNT]; /* cases of each status */
     int32_t stop, pad;
 } fpeg_mpi_done;
 
-/* The header of a DONE message; the results follow it, aligned. */
-#define FPEG_MPI_HDR sizeof(fpeg_mpi_done)
-_Static_assert(sizeof(fpeg_mpi_done) % sizeof(double) == 0,
-               "results after the header stay aligned");
-/* The largest slab handed out (the CLI's serial cap too), so the largest
- * message. */
+/* The largest slab handed out (the CLI's serial cap too). */
 #define FPEG_MPI_MAX_SLAB ((size_t)1 << 16)
-#define FPEG_MPI_MAX_MSG                                                       \
-    (FPEG_MPI_HDR + FPEG_MPI_MAX_SLAB * sizeof(fpeg_result))
+/* The longest FAIL text, so (with a DONE) the largest message to rank 0. */
+#define FPEG_MPI_MAX_MSG 4096
+_Static_assert(sizeof(fpeg_mpi_done) <= FPEG_MPI_MAX_MSG, "DONE fits");
 
 static int fpeg_mpi_hello_sent = 0;
+static int fpeg_mpi_chunks_serving = 0; /* workers wait for chunk work */
 static int fpeg_mpi_started = 0;
-
-/* FNV-1a over 64-bit words (then bytes): tells a slab damaged on its way
- * from one it was sent as, at a few GB/s. */
-static uint64_t fpeg_mpi_hash(const unsigned char *p, size_t n)
-{
-    uint64_t h = 14695981039346656037u, x;
-    size_t i = 0;
-    for (; i + 8 <= n; i += 8) {
-        memcpy(&x, p + i, 8);
-        h = (h ^ x) * 1099511628211u;
-    }
-    for (; i < n; i++)
-        h = (h ^ p[i]) * 1099511628211u;
-    return h;
-}
 
 double fpeg_mpi_clock(void)
 {
@@ -197,7 +197,23 @@ int fpeg_mpi_size(void)
     return n;
 }
 
-static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go)
+/* The output path the workers get: rank 0's, made absolute, so a rank
+ * started in another directory (srun --chdir) finds the same journals.
+ * 0, or -1 when it does not fit in len bytes. */
+static int fpeg_mpi_out_path(const fpeg_sweep *w, char *buf, size_t len)
+{
+    const char *out = fpeg_sweep_output(w);
+    char cwd[FPEG_MPI_PATH_MAX];
+    int n;
+    if (out[0] == '/' || !getcwd(cwd, sizeof cwd))
+        n = snprintf(buf, len, "%s", out);
+    else
+        n = snprintf(buf, len, "%s/%s", cwd, out);
+    return n < 0 || (size_t)n >= len ? -1 : 0;
+}
+
+/* go: out is the output path (fpeg_mpi_out_path) sent after HELLO. */
+static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go, const char *out)
 {
     fpeg_mpi_hello h;
     memset(&h, 0, sizeof h);
@@ -208,9 +224,15 @@ static void fpeg_mpi_send_hello(const fpeg_sweep *w, int go)
         snprintf(h.spec_sha256, sizeof h.spec_sha256, "%s", s->sha256);
         snprintf(h.cases_sha256, sizeof h.cases_sha256, "%s", s->cases_sha256);
     }
-    for (int k = 1; k < fpeg_mpi_size(); k++)
+    if (go)
+        h.outlen = (uint32_t)strlen(out);
+    for (int k = 1; k < fpeg_mpi_size(); k++) {
         MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_HELLO,
                  MPI_COMM_WORLD);
+        if (go)
+            MPI_Send(out, (int)h.outlen, MPI_BYTE, k, FPEG_TAG_HELLO,
+                     MPI_COMM_WORLD);
+    }
     fpeg_mpi_hello_sent = 1;
 }
 
@@ -221,7 +243,9 @@ void fpeg_mpi_end(void)
     /* Whichever a worker waits for, a sweep's first word or an optimizer's
      * next batch, it hears there is none. */
     if (fpeg_mpi_rank() == 0 && !fpeg_mpi_hello_sent)
-        fpeg_mpi_send_hello(NULL, 0);
+        fpeg_mpi_send_hello(NULL, 0, NULL);
+    if (fpeg_mpi_rank() == 0)
+        fpeg_mpi_chunks_end(); /* workers waiting for chunks hear none */
     if (fpeg_mpi_rank() == 0)
         fpeg_mpi_opt_release();
     if (fpeg_mpi_started) {
@@ -255,7 +279,7 @@ typedef struct {
     void *user;
     /* what the lead spent on workers' slabs (FPEG_MPI_STATS=1 prints it) */
     size_t slabs;
-    double bytes, t_recv, t_journal;
+    double bytes, t_recv, t_record, t_wjournal;
 } fpeg_mpi_lead;
 
 static size_t fpeg_mpi_lo(int threads)
@@ -333,8 +357,8 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
     int src = st->MPI_SOURCE, bytes = 0;
     fpeg_mpi_worker *wk = &L->wk[src];
     MPI_Get_count(st, MPI_BYTE, &bytes);
-    /* No message is longer than the buffer (slabs are at most
-     * FPEG_MPI_MAX_SLAB cases); one that were would be an MPI error. */
+    /* No message is longer than the buffer (a DONE, or a FAIL text of at
+     * most FPEG_MPI_MAX_MSG bytes); one that were would be an MPI error. */
     if ((size_t)bytes >= L->bufcap)
         bytes = (int)L->bufcap - 1;
     double t0 = fpeg_mpi_clock();
@@ -353,14 +377,10 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
     }
     fpeg_mpi_done h;
     memcpy(&h, L->buf, sizeof h);
-    if ((size_t)bytes != FPEG_MPI_HDR + h.count * sizeof(fpeg_result) ||
-        h.sum != fpeg_mpi_hash(L->buf + FPEG_MPI_HDR,
-                               (size_t)bytes - FPEG_MPI_HDR)) {
+    if ((size_t)bytes != sizeof h) {
         if (!L->failed)
             fpeg_failf(L->err, L->errlen, FPEG_EIO,
-                       "rank %d sent a damaged slab (%d bytes for %llu "
-                       "results)",
-                       src, bytes, (unsigned long long)h.count);
+                       "rank %d sent a damaged notice (%d bytes)", src, bytes);
         fpeg_mpi_fail(L, FPEG_EIO);
         wk->gone = wk->stopped = 1;
         return;
@@ -371,13 +391,13 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
         L->inflight -= (size_t)h.count;
         if (h.seconds > 0)
             wk->rate = (double)h.count / h.seconds;
+        L->t_wjournal += h.journal_seconds;
         if (!L->failed) {
             t0 = fpeg_mpi_clock();
-            int rc = fpeg_sweep_record(
-                L->w, (size_t)h.first, (size_t)h.count,
-                (const fpeg_result *)(const void *)(L->buf + FPEG_MPI_HDR),
-                L->err, L->errlen);
-            L->t_journal += fpeg_mpi_clock() - t0;
+            int rc = fpeg_sweep_record_rank(L->w, src, (size_t)h.first,
+                                            (size_t)h.count, h.off, h.status,
+                                            L->err, L->errlen);
+            L->t_record += fpeg_mpi_clock() - t0;
             L->slabs++;
             if (rc != 0)
                 fpeg_mpi_fail(L, rc);
@@ -407,6 +427,7 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     fpeg_params *params = NULL;
     fpeg_result *res = NULL;
     int own_left = 1;
+    char out[FPEG_MPI_PATH_MAX];
 
     memset(&L, 0, sizeof L);
     L.w = w;
@@ -423,10 +444,19 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     if (!L.wk || !L.buf) {
         free(L.wk);
         free(L.buf);
-        fpeg_mpi_send_hello(NULL, 0);
+        fpeg_mpi_send_hello(NULL, 0, NULL);
         return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
     }
-    fpeg_mpi_send_hello(w, 1);
+    if (fpeg_mpi_out_path(w, out, sizeof out) != 0) {
+        free(L.wk);
+        free(L.buf);
+        fpeg_mpi_send_hello(NULL, 0, NULL);
+        return fpeg_failf(err, errlen, FPEG_EINVAL,
+                          "'%s': the output's absolute path is longer than %d "
+                          "bytes",
+                          fpeg_sweep_output(w), FPEG_MPI_PATH_MAX - 1);
+    }
+    fpeg_mpi_send_hello(w, 1, out);
     for (int k = 1; k < L.size; k++) {
         L.wk[k].chunk = fpeg_mpi_lo(threads);
         fpeg_mpi_give(&L, k);
@@ -492,19 +522,25 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
         MPI_Probe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &st);
         fpeg_mpi_handle(&L, &st);
     }
+    /* Every worker is told to stop or has stopped: once they have closed
+     * their journals, rank 0 may read them.  Then they build the final
+     * write's chunks until fpeg_mpi_chunks_end. */
+    MPI_Barrier(MPI_COMM_WORLD);
+    fpeg_mpi_chunks_serving = 1;
     if (per_rank)
         for (int k = 0; k < L.size; k++)
             per_rank[k] = L.wk[k].cases;
     if (getenv("FPEG_MPI_STATS") && L.slabs)
         fprintf(stderr,
-                "fpeg: sweep: lead: %zu worker slabs, %.1f MB received; "
-                "per slab %.0f cases, %.0f kB, receive %.3f ms, journal "
-                "%.3f ms\n",
-                L.slabs, L.bytes / 1e6,
+                "fpeg: sweep: lead: %zu worker slabs, %.1f kB received; "
+                "per slab %.0f cases, %.0f bytes, receive %.3f ms, record "
+                "%.3f ms; the worker's journal (encode, write, fsync) %.3f "
+                "ms\n",
+                L.slabs, L.bytes / 1e3,
                 (double)(fpeg_sweep_done(w) - L.wk[0].cases) / (double)L.slabs,
-                L.bytes / (double)L.slabs / 1e3,
-                1e3 * L.t_recv / (double)L.slabs,
-                1e3 * L.t_journal / (double)L.slabs);
+                L.bytes / (double)L.slabs, 1e3 * L.t_recv / (double)L.slabs,
+                1e3 * L.t_record / (double)L.slabs,
+                1e3 * L.t_wjournal / (double)L.slabs);
     free(params);
     free(res);
     free(L.wk);
@@ -516,11 +552,374 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
     return 0;
 }
 
+/* ------------------------------------------- the final write's chunks */
+
+/* Slabs of the final write in flight at most (each holds ~10 MB of results
+ * on rank 0): rank 0's own share of the write (reading the journals, status,
+ * H5Dwrite_chunk) is ~1/3 of a slab's cost, so a few workers keep it busy. */
+#define FPEG_MPI_CHUNK_DEPTH 8
+
+/* 0 -> k: a slab to build, then its chunks and its results; stop: none
+ * (the workers leave their serve loop). */
+typedef struct {
+    uint64_t count, nch;
+    int32_t nvars, stop;
+    int32_t outs[FPEG_OUT_COUNT];
+} fpeg_mpi_chunk_hdr;
+
+/* k -> 0: rc, then n = nvars * nch sizes and the bytes. */
+typedef struct {
+    int32_t rc, pad;
+    uint64_t n;
+} fpeg_mpi_chunk_ans;
+
+typedef struct {
+    fpeg_mpi_chunk_hdr h;
+    MPI_Request req[3];
+    int worker, busy;
+    unsigned char *ans; /* the answer as received */
+    size_t anscap;
+    uint64_t *off; /* offset of each chunk's bytes in ans */
+    size_t offcap;
+} fpeg_mpi_chunk_slot;
+
+typedef struct {
+    fpeg_h5_chunker base;
+    fpeg_mpi_chunk_slot slot[FPEG_MPI_CHUNK_DEPTH];
+    /* FPEG_MPI_STATS: slabs, chunks and their bytes, seconds from begin */
+    size_t slabs, chunks;
+    double bytes, t0, t_wait;
+} fpeg_mpi_chunker;
+
+static fpeg_mpi_chunker fpeg_mpi_chunks;
+
+/* Waits, sleeping between looks (at most 1 ms late) instead of spinning in
+ * MPI as a blocking call does, until n requests are complete and a message
+ * from src with tag is there (*st); on a machine whose cores the ranks share
+ * with each other or other jobs, the waiting rank then leaves the CPU to
+ * the working one. */
+static void fpeg_mpi_poll(MPI_Request *req, int n, int src, int tag,
+                          MPI_Status *st)
+{
+    long ns = 1000;
+    int sent = n == 0, flag = 0;
+    for (;;) {
+        if (!sent)
+            MPI_Testall(n, req, &sent, MPI_STATUSES_IGNORE);
+        if (sent) {
+            MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, st);
+            if (flag)
+                return;
+        }
+        struct timespec ts = {0, ns};
+        nanosleep(&ts, NULL);
+        if (ns < 1000000)
+            ns *= 2;
+    }
+}
+
+static int fpeg_mpi_chunk_submit(fpeg_h5_chunker *base, int k,
+                                 const fpeg_result *res, size_t count,
+                                 const int *outs, int nvars,
+                                 const fpeg_h5_chunk *ch, size_t nch, char *err,
+                                 size_t errlen)
+{
+    fpeg_mpi_chunk_slot *s = &((fpeg_mpi_chunker *)(void *)base)->slot[k];
+    memset(&s->h, 0, sizeof s->h);
+    s->h.count = count;
+    s->h.nch = nch;
+    s->h.nvars = nvars;
+    for (int v = 0; v < nvars && v < FPEG_OUT_COUNT; v++)
+        s->h.outs[v] = outs[v];
+    if (count > (size_t)INT32_MAX / sizeof *res ||
+        nch > (size_t)INT32_MAX / sizeof *ch)
+        return fpeg_failf(err, errlen, FPEG_EINVAL, "slab too large");
+    /* slot k goes to worker 1 + k mod (N - 1): each has its slabs' answers
+     * in order */
+    s->worker = 1 + k % (fpeg_mpi_size() - 1);
+    MPI_Isend(&s->h, (int)sizeof s->h, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+              MPI_COMM_WORLD, &s->req[0]);
+    MPI_Isend(ch, (int)(nch * sizeof *ch), MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+              MPI_COMM_WORLD, &s->req[1]);
+    MPI_Isend(res, (int)(count * sizeof *res), MPI_BYTE, s->worker,
+              FPEG_TAG_CHUNKS, MPI_COMM_WORLD, &s->req[2]);
+    s->busy = 1;
+    return 0;
+}
+
+static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
+                               const unsigned char **data, const uint64_t **off,
+                               const uint64_t **size, char *err, size_t errlen)
+{
+    fpeg_mpi_chunk_slot *s = &((fpeg_mpi_chunker *)(void *)base)->slot[k];
+    MPI_Status st;
+    int bytes = 0;
+    fpeg_mpi_chunk_ans a;
+    if (!s->busy)
+        return fpeg_failf(err, errlen, FPEG_ESTATE, "no slab in slot %d", k);
+    s->busy = 0;
+    double t0 = fpeg_mpi_clock();
+    fpeg_mpi_poll(s->req, 3, s->worker, FPEG_TAG_CHUNKS, &st);
+    fpeg_mpi_chunks.t_wait += fpeg_mpi_clock() - t0;
+    MPI_Get_count(&st, MPI_BYTE, &bytes);
+    if ((size_t)bytes > s->anscap) {
+        unsigned char *b = realloc(s->ans, (size_t)bytes);
+        if (!b) {
+            /* (an MPI error, ending the job: the answer cannot wait) */
+            MPI_Recv(NULL, 0, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+                     MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+            return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
+        }
+        s->ans = b;
+        s->anscap = (size_t)bytes;
+    }
+    MPI_Recv(s->ans, bytes, MPI_BYTE, s->worker, FPEG_TAG_CHUNKS,
+             MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    memcpy(&a, s->ans, sizeof a);
+    if (a.rc != FPEG_OK)
+        return fpeg_failf(err, errlen, a.rc, "rank %d: %s", s->worker,
+                          fpeg_strerror(a.rc));
+    size_t n = (size_t)a.n, head = sizeof a + n * sizeof(uint64_t);
+    if ((size_t)bytes < head || n != (size_t)s->h.nvars * (size_t)s->h.nch)
+        return fpeg_failf(err, errlen, FPEG_EIO,
+                          "rank %d sent a damaged answer (%d bytes)", s->worker,
+                          bytes);
+    if (n > s->offcap) {
+        uint64_t *o = realloc(s->off, n * sizeof *o);
+        if (!o)
+            return fpeg_failf(err, errlen, FPEG_ENOMEM, "out of memory");
+        s->off = o;
+        s->offcap = n;
+    }
+    const uint64_t *sz = (const uint64_t *)(void *)(s->ans + sizeof a);
+    uint64_t at = 0;
+    for (size_t i = 0; i < n; i++) {
+        s->off[i] = head + at;
+        at += sz[i];
+    }
+    if (head + at != (size_t)bytes)
+        return fpeg_failf(err, errlen, FPEG_EIO,
+                          "rank %d sent a damaged answer (%d bytes)", s->worker,
+                          bytes);
+    *data = s->ans;
+    *off = s->off;
+    *size = sz;
+    fpeg_mpi_chunks.slabs++;
+    fpeg_mpi_chunks.chunks += n;
+    fpeg_mpi_chunks.bytes += (double)at;
+    return 0;
+}
+
+void fpeg_mpi_chunks_begin(void)
+{
+    int workers = fpeg_mpi_size() - 1;
+    if (!fpeg_mpi_chunks_serving || workers < 1)
+        return;
+    fpeg_mpi_chunks.base.depth =
+        2 * workers < FPEG_MPI_CHUNK_DEPTH ? 2 * workers : FPEG_MPI_CHUNK_DEPTH;
+    fpeg_mpi_chunks.t0 = fpeg_mpi_clock();
+    fpeg_mpi_chunks.base.submit = fpeg_mpi_chunk_submit;
+    fpeg_mpi_chunks.base.wait = fpeg_mpi_chunk_wait;
+    fpeg_h5_set_chunker(&fpeg_mpi_chunks.base);
+}
+
+void fpeg_mpi_chunks_end(void)
+{
+    fpeg_mpi_chunk_hdr h;
+    fpeg_h5_set_chunker(NULL);
+    if (getenv("FPEG_MPI_STATS") && fpeg_mpi_chunks.slabs)
+        fprintf(stderr,
+                "fpeg: sweep: final write: %zu slabs, %zu chunks (%.1f MB) "
+                "deflated by the workers, %.3f s, of which rank 0 waited "
+                "%.3f s for them\n",
+                fpeg_mpi_chunks.slabs, fpeg_mpi_chunks.chunks,
+                fpeg_mpi_chunks.bytes / 1e6,
+                fpeg_mpi_clock() - fpeg_mpi_chunks.t0, fpeg_mpi_chunks.t_wait);
+    for (int k = 0; k < FPEG_MPI_CHUNK_DEPTH; k++) {
+        free(fpeg_mpi_chunks.slot[k].ans);
+        free(fpeg_mpi_chunks.slot[k].off);
+    }
+    memset(&fpeg_mpi_chunks, 0, sizeof fpeg_mpi_chunks);
+    if (!fpeg_mpi_chunks_serving)
+        return;
+    memset(&h, 0, sizeof h);
+    h.stop = 1;
+    for (int k = 1; k < fpeg_mpi_size(); k++)
+        MPI_Send(&h, (int)sizeof h, MPI_BYTE, k, FPEG_TAG_CHUNKS,
+                 MPI_COMM_WORLD);
+    fpeg_mpi_chunks_serving = 0;
+}
+
+/* Grows *p to n bytes; 0, or -1. */
+static int fpeg_mpi_grow(unsigned char **p, size_t *cap, size_t n)
+{
+    if (n <= *cap)
+        return 0;
+    unsigned char *b = realloc(*p, n);
+    if (!b)
+        return -1;
+    *p = b;
+    *cap = n;
+    return 0;
+}
+
+/* Chunk c of output `out` of results r: the doubles, zeros to its full
+ * size, HDF5's shuffle, deflate into dst (room for cap bytes: *size gets
+ * the bytes).  plain and shuf: room for the chunk each.  0, or FPEG_EIO. */
+static int fpeg_mpi_pack_chunk(const fpeg_result *r, int out,
+                               const fpeg_h5_chunk *c, unsigned char *plain,
+                               unsigned char *shuf, unsigned char *dst,
+                               size_t cap, uint64_t *size)
+{
+    size_t pad = (size_t)c->pad, len = (size_t)c->len;
+    size_t bytes = pad * sizeof(double);
+    uLongf n = (uLongf)cap;
+    double *d = (double *)(void *)plain;
+    for (size_t i = 0; i < len; i++)
+        d[i] = r[c->at + i].v[out];
+    memset(d + len, 0, (pad - len) * sizeof *d);
+    for (size_t i = 0; i < pad; i++)
+        for (size_t b = 0; b < sizeof(double); b++)
+            shuf[b * pad + i] = plain[i * sizeof(double) + b];
+    if (compress2(dst, &n, shuf, (uLong)bytes, FPEG_H5U_DEFLATE) != Z_OK)
+        return FPEG_EIO;
+    *size = (uint64_t)n;
+    return 0;
+}
+
+/* Ranks > 0, after the sweep: builds the final write's chunks rank 0 sends
+ * until it says stop, on `threads` OpenMP threads (a chunk each at a time).
+ * Each chunk: the output's doubles of its cases, zeros to its full size,
+ * then HDF5's shuffle filter (byte k of element i to k * n + i) and its
+ * deflate filter (compress2 at FPEG_H5U_DEFLATE), so rank 0 writes the
+ * bytes HDF5 would have stored. */
+static int fpeg_mpi_chunks_serve(int threads)
+{
+    unsigned char *res = NULL, *chs = NULL, *work = NULL, *ans = NULL;
+    size_t rescap = 0, chscap = 0, workcap = 0, anscap = 0;
+    int rc = FPEG_OK;
+    if (threads < 1)
+        threads = 1;
+    for (;;) {
+        fpeg_mpi_chunk_hdr h;
+        fpeg_mpi_chunk_ans a = {FPEG_OK, 0, 0};
+        MPI_Status st;
+        fpeg_mpi_poll(NULL, 0, 0, FPEG_TAG_CHUNKS, &st);
+        MPI_Recv(&h, (int)sizeof h, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                 MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        if (h.stop)
+            break;
+        size_t count = (size_t)h.count, nch = (size_t)h.nch;
+        size_t nv =
+            h.nvars > 0 && h.nvars <= FPEG_OUT_COUNT ? (size_t)h.nvars : 0;
+        size_t n = nv * nch, need = sizeof a + n * sizeof(uint64_t);
+        int ok =
+            fpeg_mpi_grow(&chs, &chscap, nch * sizeof(fpeg_h5_chunk)) == 0 &&
+            fpeg_mpi_grow(&res, &rescap, count * sizeof(fpeg_result)) == 0;
+        /* (a message larger than the buffer, after a failed growth, is an
+         * MPI error: the job ends) */
+        MPI_Recv(ok ? chs : NULL, ok ? (int)(nch * sizeof(fpeg_h5_chunk)) : 0,
+                 MPI_BYTE, 0, FPEG_TAG_CHUNKS, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE);
+        MPI_Recv(ok ? res : NULL, ok ? (int)(count * sizeof(fpeg_result)) : 0,
+                 MPI_BYTE, 0, FPEG_TAG_CHUNKS, MPI_COMM_WORLD,
+                 MPI_STATUS_IGNORE);
+        const fpeg_h5_chunk *ch = (const fpeg_h5_chunk *)(void *)chs;
+        const fpeg_result *r = (const fpeg_result *)(void *)res;
+        /* Every chunk gets room for its worst case (compressBound) in ans;
+         * the answers are moved together after. */
+        size_t big = 0, room = 0;
+        a.rc = ok && nv == (size_t)h.nvars ? FPEG_OK : FPEG_ENOMEM;
+        for (size_t k = 0; a.rc == FPEG_OK && k < nch; k++) {
+            if (ch[k].len > ch[k].pad || ch[k].at + ch[k].len > count)
+                a.rc = FPEG_EINVAL;
+            else if ((size_t)ch[k].pad * sizeof(double) > big)
+                big = (size_t)ch[k].pad * sizeof(double);
+        }
+        room = compressBound((uLong)big);
+        if (a.rc == FPEG_OK &&
+            (fpeg_mpi_grow(&work, &workcap, 2 * big * (size_t)threads) != 0 ||
+             fpeg_mpi_grow(&ans, &anscap, need + n * room) != 0))
+            a.rc = FPEG_ENOMEM;
+        if (a.rc == FPEG_OK) {
+            uint64_t *size = (uint64_t *)(void *)(ans + sizeof a);
+            int bad = 0;
+#pragma omp parallel for schedule(dynamic) num_threads(threads)               \
+    reduction(| : bad)
+            for (size_t i = 0; i < n; i++) {
+                unsigned char *w = work + 2 * big * (size_t)omp_get_thread_num();
+                bad |= fpeg_mpi_pack_chunk(r, h.outs[i / nch], &ch[i % nch], w,
+                                           w + big, ans + need + i * room,
+                                           room, &size[i]) != 0;
+            }
+            if (bad)
+                a.rc = FPEG_EIO;
+            size_t at = need;
+            for (size_t i = 0; a.rc == FPEG_OK && i < n; i++) {
+                memmove(ans + at, ans + need + i * room, (size_t)size[i]);
+                at += (size_t)size[i];
+            }
+            if (a.rc == FPEG_OK) {
+                a.n = n;
+                memcpy(ans, &a, sizeof a);
+                MPI_Send(ans, (int)at, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                         MPI_COMM_WORLD);
+                continue;
+            }
+        }
+        MPI_Send(&a, (int)sizeof a, MPI_BYTE, 0, FPEG_TAG_CHUNKS,
+                 MPI_COMM_WORLD);
+        rc = a.rc;
+    }
+    free(res);
+    free(chs);
+    free(work);
+    free(ans);
+    return rc;
+}
+
 /* ---------------------------------------------------------------- worker */
 
 static int fpeg_mpi_tell_fail(int rc, const char *msg)
 {
-    MPI_Send(msg, (int)strlen(msg), MPI_BYTE, 0, FPEG_TAG_FAIL, MPI_COMM_WORLD);
+    size_t n = strnlen(msg, FPEG_MPI_MAX_MSG);
+    MPI_Send(msg, (int)n, MPI_BYTE, 0, FPEG_TAG_FAIL, MPI_COMM_WORLD);
+    return rc;
+}
+
+/* Runs slab cur (cases, results: room for it) and journals it to *j, opened
+ * on the first slab; fills d for rank 0.  0, or an fpeg_err with the
+ * message in err. */
+static int fpeg_mpi_run_slab(const fpeg_spec *s, const char *out, int threads,
+                             const fpeg_mpi_work *cur, fpeg_params *params,
+                             fpeg_result *res, size_t *idx, fpeg_journal **j,
+                             fpeg_mpi_done *d, char *err, size_t errlen)
+{
+    size_t m = (size_t)cur->count;
+    int rc;
+    for (size_t i = 0; i < m; i++) {
+        idx[i] = (size_t)cur->first + i;
+        fpeg_spec_case_params(s, idx[i], &params[i]);
+    }
+    double t0 = fpeg_mpi_clock();
+    rc = fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
+    if (rc != FPEG_OK)
+        return fpeg_failf(err, errlen, rc, "cannot run a slab of %zu cases: %s",
+                          m, fpeg_strerror(rc));
+    d->seconds = fpeg_mpi_clock() - t0;
+    if (!*j && !(*j = fpeg_sweep_rank_journal(s, out, fpeg_mpi_rank(), &rc, err,
+                                              errlen)))
+        return rc;
+    d->first = cur->first;
+    d->count = cur->count;
+    d->off = fpeg_journal_tell(*j);
+    memset(d->status, 0, sizeof d->status);
+    for (size_t i = 0; i < m; i++)
+        if ((int)res[i].status >= 0 && res[i].status < FPEG_STATUS_COUNT)
+            d->status[res[i].status]++;
+    t0 = fpeg_mpi_clock();
+    rc = fpeg_journal_append(*j, idx, res, m, err, errlen);
+    d->journal_seconds = fpeg_mpi_clock() - t0;
     return rc;
 }
 
@@ -529,82 +928,66 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
 {
     fpeg_mpi_hello h;
     fpeg_mpi_work cur, next;
+    char out[FPEG_MPI_PATH_MAX];
     MPI_Request rreq = MPI_REQUEST_NULL;
-    MPI_Request sreq[2] = {MPI_REQUEST_NULL, MPI_REQUEST_NULL};
-    unsigned char *buf[2] = {NULL, NULL};
-    size_t bufcap[2] = {0, 0}, pcap = 0;
     fpeg_params *params = NULL;
-    int k = 0, rc = 0;
+    fpeg_result *res = NULL;
+    size_t *idx = NULL, cap = 0, icap = 0;
+    fpeg_journal *j = NULL;
+    char err[2048];
+    int rc = 0;
 
     MPI_Recv(&h, (int)sizeof h, MPI_BYTE, 0, FPEG_TAG_HELLO, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
     if (!h.go)
         return 0; /* rank 0 failed before the run and says why */
+    /* rank 0 sends no path of FPEG_MPI_PATH_MAX bytes or more */
+    MPI_Recv(out, (int)sizeof out - 1, MPI_BYTE, 0, FPEG_TAG_HELLO,
+             MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    out[h.outlen < sizeof out ? h.outlen : sizeof out - 1] = '\0';
     h.spec_sha256[sizeof h.spec_sha256 - 1] = '\0';
     h.cases_sha256[sizeof h.cases_sha256 - 1] = '\0';
     if (strcmp(h.spec_sha256, s->sha256) != 0 ||
         strcmp(h.cases_sha256, s->cases_sha256) != 0 ||
         h.ncases != (uint64_t)fpeg_spec_case_count(s)) {
-        char msg[512];
-        snprintf(msg, sizeof msg,
+        snprintf(err, sizeof err,
                  "reads another spec (sha256 %s vs %s): every rank must see "
                  "the same files",
                  s->sha256, h.spec_sha256);
-        return fpeg_mpi_tell_fail(FPEG_EINVAL, msg);
+        rc = fpeg_mpi_tell_fail(FPEG_EINVAL, err);
+        goto done;
     }
     MPI_Recv(&cur, (int)sizeof cur, MPI_BYTE, 0, FPEG_TAG_WORK, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
     while (cur.count > 0) {
         size_t m = (size_t)cur.count;
-        size_t bytes = FPEG_MPI_HDR + m * sizeof(fpeg_result);
+        fpeg_mpi_done d;
+        memset(&d, 0, sizeof d);
         MPI_Irecv(&next, (int)sizeof next, MPI_BYTE, 0, FPEG_TAG_WORK,
                   MPI_COMM_WORLD, &rreq);
-        MPI_Wait(&sreq[k], MPI_STATUS_IGNORE); /* buffer k is free again */
-        if (bytes > bufcap[k]) {
-            unsigned char *b = realloc(buf[k], bytes);
-            if (b) {
-                buf[k] = b;
-                bufcap[k] = bytes;
+        if (m > icap) {
+            size_t *ni = realloc(idx, m * sizeof *ni);
+            if (ni) {
+                idx = ni;
+                icap = m;
             }
         }
-        if (m > pcap) {
-            fpeg_params *p = realloc(params, m * sizeof *p);
-            if (p) {
-                params = p;
-                pcap = m;
-            }
+        if (fpeg_mpi_reserve(&params, &res, &cap, m) != 0 || m > icap) {
+            rc = FPEG_ENOMEM;
+            snprintf(err, sizeof err, "out of memory for a slab of %zu cases",
+                     m);
+        } else {
+            rc = fpeg_mpi_run_slab(s, out, threads, &cur, params, res, idx, &j,
+                                   &d, err, sizeof err);
         }
-        if (bytes > bufcap[k] || m > pcap) {
+        if (rc != 0) {
             MPI_Cancel(&rreq);
             MPI_Wait(&rreq, MPI_STATUS_IGNORE);
-            rc = fpeg_mpi_tell_fail(FPEG_ENOMEM, "out of memory for a slab");
+            fpeg_mpi_tell_fail(rc, err);
             break;
         }
-        for (size_t i = 0; i < m; i++)
-            fpeg_spec_case_params(s, (size_t)cur.first + i, &params[i]);
-        fpeg_result *res = (fpeg_result *)(void *)(buf[k] + FPEG_MPI_HDR);
-        double t0 = fpeg_mpi_clock();
-        int brc = fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
-        if (brc != FPEG_OK) {
-            char msg[256];
-            snprintf(msg, sizeof msg, "cannot run a slab of %zu cases: %s", m,
-                     fpeg_strerror(brc));
-            MPI_Cancel(&rreq);
-            MPI_Wait(&rreq, MPI_STATUS_IGNORE);
-            rc = fpeg_mpi_tell_fail(brc, msg);
-            break;
-        }
-        fpeg_mpi_done d = {
-            cur.first,
-            cur.count,
-            fpeg_mpi_clock() - t0,
-            fpeg_mpi_hash((const unsigned char *)res, m * sizeof *res),
-            (int32_t)*stop,
-            0};
-        memcpy(buf[k], &d, sizeof d);
-        MPI_Isend(buf[k], (int)bytes, MPI_BYTE, 0, FPEG_TAG_DONE,
-                  MPI_COMM_WORLD, &sreq[k]);
-        k ^= 1;
+        d.stop = (int32_t)*stop;
+        MPI_Send(&d, (int)sizeof d, MPI_BYTE, 0, FPEG_TAG_DONE, MPI_COMM_WORLD);
         if (d.stop) {
             MPI_Cancel(&rreq);
             MPI_Wait(&rreq, MPI_STATUS_IGNORE);
@@ -614,17 +997,21 @@ int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
         cur = next;
         if (cur.count > 0 && *stop) {
             /* Stopped between slabs: this one is not started; say so. */
-            fpeg_mpi_done e = {cur.first,      0, 0.0, fpeg_mpi_hash(NULL, 0),
-                               (int32_t)*stop, 0};
-            MPI_Wait(&sreq[k], MPI_STATUS_IGNORE);
-            MPI_Send(&e, (int)sizeof e, MPI_BYTE, 0, FPEG_TAG_DONE,
+            memset(&d, 0, sizeof d);
+            d.first = cur.first;
+            d.stop = (int32_t)*stop;
+            MPI_Send(&d, (int)sizeof d, MPI_BYTE, 0, FPEG_TAG_DONE,
                      MPI_COMM_WORLD);
             break;
         }
     }
-    MPI_Waitall(2, sreq, MPI_STATUSES_IGNORE);
-    free(buf[0]);
-    free(buf[1]);
+done:
+    /* Closed before the barrier: rank 0 reads it after. */
+    fpeg_journal_close(j);
     free(params);
-    return rc;
+    free(res);
+    free(idx);
+    MPI_Barrier(MPI_COMM_WORLD);
+    int crc = fpeg_mpi_chunks_serve(threads);
+    return rc != 0 ? rc : crc;
 }
