@@ -26,6 +26,7 @@
 #include <omp.h>
 #include <pthread.h>
 
+#include "mpi_wait.h"
 #include "opt_impl.h"
 #include "sweep_mpi.h"
 
@@ -65,22 +66,10 @@ static void fpeg_mpi_opt_recv(void *buf, size_t bytes, int from, int tag)
              MPI_STATUS_IGNORE);
 }
 
-/* Receives what src sends with tag, polling: the waiting thread sleeps
- * instead of spinning in MPI (a rank's other threads, or the ranks that
- * share its cores, keep the CPU). */
+/* Receives what src sends with tag, sleeping while it waits (mpi_wait.h). */
 static void fpeg_mpi_poll_recv(void *buf, size_t bytes, int src, int tag)
 {
-    long ns = 1000;
-    for (;;) {
-        int flag = 0;
-        MPI_Iprobe(src, tag, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
-        if (flag)
-            break;
-        struct timespec ts = {0, ns};
-        nanosleep(&ts, NULL);
-        if (ns < 1000000)
-            ns *= 2; /* at most 1 ms late */
-    }
+    fpeg_mpi_poll(NULL, 0, src, tag, MPI_STATUS_IGNORE);
     fpeg_mpi_opt_recv(buf, bytes, src, tag);
 }
 

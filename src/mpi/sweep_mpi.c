@@ -34,6 +34,7 @@
 #include <zlib.h>
 
 #include "fail.h"
+#include "mpi_wait.h"
 #include "h5chunk.h"
 #include "h5util.h"
 #include "fpeg/buildinfo.h"
@@ -593,13 +594,7 @@ typedef struct {
 
 static fpeg_mpi_chunker fpeg_mpi_chunks;
 
-/* Waits, sleeping between looks (at most 1 ms late) instead of spinning in
- * MPI as a blocking call does, until n requests are complete and a message
- * from src with tag is there (*st); on a machine whose cores the ranks share
- * with each other or other jobs, the waiting rank then leaves the CPU to
- * the working one. */
-static void fpeg_mpi_poll(MPI_Request *req, int n, int src, int tag,
-                          MPI_Status *st)
+void fpeg_mpi_poll(MPI_Request *req, int n, int src, int tag, MPI_Status *st)
 {
     long ns = 1000;
     int sent = n == 0, flag = 0;
