@@ -273,7 +273,10 @@ def test_xarray(path):
 
 # ---------------------------------------------------------------------------
 def kill_spec(name, extra=""):
-    """A grid sized from a calibration run to take about 4-6 s on 2 threads."""
+    """A grid sized from a calibration run to take about 9 s on 2 threads:
+    slabs grow to about a second of work, so a signal at an eighth of the
+    cases lands with several slabs still to run even when the machine turns
+    out 2-3x faster than the (short, loaded) calibration said."""
     cal = write("cal.yaml",
                 "model: otto\n"
                 "parameters: {eta_comb: 0.5}\n"
@@ -290,7 +293,7 @@ def kill_spec(name, extra=""):
     rate = float(m.group(1)) if m else 400 / dt
     # at least 100 rows (several slabs), so a signal at a quarter of the
     # cases lands mid-run however much faster the machine gets
-    rows = int(min(max(4.5 * rate / 40, 100), 2000))
+    rows = int(min(max(9.0 * rate / 40, 100), 4000))
     print("calibration: %.0f cases/s -> %d x 40 cases" % (rate, rows), flush=True)
     return write(name,
                  "model: otto\n"
@@ -316,7 +319,7 @@ def journal_records(path):
 
 def start_and_kill(spec, out, ncases, sig, after, during=None):
     """Starts a sweep; once journaled records exist and `after` s have passed
-    or a quarter of the cases is done (the machine may be faster than the
+    or an eighth of the cases is done (the machine may be faster than the
     calibration said), calls during() and signals."""
     proc = subprocess.Popen([BIN, "sweep", spec, "-o", out, "-T", "2"],
                             cwd=TMP, stdout=subprocess.PIPE,
@@ -326,7 +329,7 @@ def start_and_kill(spec, out, ncases, sig, after, during=None):
         if proc.poll() is not None:
             break
         n = journal_records(out + ".partial")
-        if n > 0 and (time.time() - t >= after or n >= ncases // 4):
+        if n > 0 and (time.time() - t >= after or n >= ncases // 8):
             break
         time.sleep(0.01)
     if during and proc.poll() is None:
