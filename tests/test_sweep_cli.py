@@ -431,7 +431,11 @@ def test_interrupt_and_resume():
         f.write(b"\x07" * 100)  # a torn record: part of one
     p = fpeg(["sweep", spec, "-o", out, "--resume", "-T", "2"])
     check(p.returncode == 0, "resume after kill -9: rc %d %s" % (p.returncode, p.stderr))
-    check("ignored 100 bytes of a torn or damaged journal tail" in p.stderr,
+    # The kill itself may have torn the record it interrupted: then the tail
+    # dropped is that part (less than one record) and our 100 bytes.
+    m = re.search(r"ignored (\d+) bytes of a torn or damaged journal tail",
+                  p.stderr)
+    check(m is not None and 100 <= int(m.group(1)) < 100 + JOURNAL_RECORD,
           "torn record noted: %r" % p.stderr)
     check(not os.path.exists(out + ".partial"), "journal gone")
     if os.path.exists(out):
