@@ -74,17 +74,10 @@ typedef struct {
     double g_bound[FPEG_OPT_MAXG];
     double g_scale[FPEG_OPT_MAXG];
     uint64_t seed;
-    const volatile sig_atomic_t *interrupt;
     double deadline; /* monotonic seconds; INFINITY: none */
-    /* fpeg_opt_options' batch runner of the global sample (NULL: none) */
-    int (*batch)(void *user, fpeg_model model, const fpeg_integrator *in,
-                 const fpeg_params *cases, fpeg_result *results, size_t n,
-                 int threads);
-    void *batch_user;
-    /* fpeg_opt_options' runner of the local searches (NULL: none) */
-    int (*searches)(void *user, fpeg_opt_search *const *runs, int k,
-                    int threads);
-    void *searches_user;
+    /* the caller's options: the interrupt flag, the runners of the global
+     * sample (batch) and of the local searches (searches), NULL: none */
+    fpeg_opt_options op;
 } fpeg_opt_problem;
 
 typedef struct fpeg_opt_pool fpeg_opt_pool;

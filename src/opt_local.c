@@ -14,7 +14,6 @@
 #include <nlopt.h>
 
 #include "opt_impl.h"
-#include <omp.h>
 
 #include "design.h"
 
@@ -130,7 +129,7 @@ static int fpeg_opt_should_stop(fpeg_opt_run *R)
     const fpeg_opt_problem *P = R->P;
     if (R->oom)
         return 1;
-    if (P->interrupt && *P->interrupt) {
+    if (P->op.interrupt && *P->op.interrupt) {
         R->stop_interrupt = 1;
         return 1;
     }
@@ -407,8 +406,8 @@ void fpeg_opt_exec(const fpeg_opt_problem *P, fpeg_opt_run *const *sel, int k,
                    int threads)
 {
     fpeg_opt_counter c = {0, k};
-    if (k > 1 && P->searches &&
-        P->searches(P->searches_user, sel, k, threads) == FPEG_OK)
+    if (k > 1 && P->op.searches &&
+        P->op.searches(P->op.searches_user, sel, k, threads) == FPEG_OK)
         return;
     /* One search alone gains nothing from a pool; several share lane sets
      * (opt_pool.c).  Without a pool they run one after the other. */
@@ -443,8 +442,7 @@ void fpeg_opt_runs_exec(const fpeg_opt_problem *P, fpeg_opt_run *runs, int k,
  * doubles first: x, objective, cons, then start, index, feasible, status. */
 static size_t fpeg_opt_log_bytes(size_t n, size_t nv, size_t nc)
 {
-    return n * (nv + 1 + nc) * sizeof(double) + 2 * n * sizeof(int32_t) +
-           2 * n;
+    return n * (nv + 1 + nc) * sizeof(double) + 2 * n * sizeof(int32_t) + 2 * n;
 }
 
 size_t fpeg_opt_run_packed_size(const fpeg_opt_run *R)
@@ -466,8 +464,8 @@ size_t fpeg_opt_run_packed_bound(const fpeg_opt_run *R)
     size_t rows = R->log.n, b = R->budget > 0 ? (size_t)R->budget + 2 : 2;
     if (b > rows)
         rows = b;
-    return sizeof *R + fpeg_opt_log_bytes(rows, (size_t)R->log.nvars,
-                                          (size_t)R->log.ncons);
+    return sizeof *R +
+           fpeg_opt_log_bytes(rows, (size_t)R->log.nvars, (size_t)R->log.ncons);
 }
 
 void fpeg_opt_run_pack(const fpeg_opt_run *R, unsigned char *buf)

@@ -113,8 +113,8 @@ static void fpeg_opt_pool_drive(fpeg_opt_pool *pool, int threads)
                 cases[m] = pool->cases[s];
                 slot[m++] = s;
             }
-        if (batch && fpeg_run_batch(pool->P->model, &pool->P->integ, cases,
-                                    res, (size_t)m, threads) == FPEG_OK) {
+        if (batch && fpeg_run_batch(pool->P->model, &pool->P->integ, cases, res,
+                                    (size_t)m, threads) == FPEG_OK) {
             for (int j = 0; j < m; j++)
                 pool->results[slot[j]] = res[j];
         } else {

@@ -36,11 +36,7 @@ void fpeg_opt_problem_init(fpeg_opt_problem *P, const fpeg_spec *s,
     P->o = o;
     P->n = o->nvars;
     P->seed = o->seed;
-    P->interrupt = op->interrupt;
-    P->batch = op->batch;
-    P->batch_user = op->batch_user;
-    P->searches = op->searches;
-    P->searches_user = op->searches_user;
+    P->op = *op;
     P->deadline = o->max_time > 0 ? t0 + o->max_time : INFINITY;
     for (j = 0; j < o->ncons; j++) {
         int b;

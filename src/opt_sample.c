@@ -37,7 +37,7 @@ int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
     }
     for (i0 = 0; i0 < n; i0 += chunk) {
         size_t m = n - i0 < chunk ? n - i0 : chunk;
-        if (P->interrupt && *P->interrupt) {
+        if (P->op.interrupt && *P->op.interrupt) {
             *stop_interrupt = 1;
             break;
         }
@@ -49,9 +49,9 @@ int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
         for (i = 0; i < m; i++)
             fpeg_opt_point(P, u + (i0 + i) * (size_t)P->n, x + i * (size_t)P->n,
                            &cases[i]);
-        if (P->batch) {
-            rc = P->batch(P->batch_user, P->model, &P->integ, cases, res, m,
-                          threads);
+        if (P->op.batch) {
+            rc = P->op.batch(P->op.batch_user, P->model, &P->integ, cases, res,
+                             m, threads);
             if (rc != FPEG_OK)
                 goto done;
         } else if (fpeg_run_batch(P->model, &P->integ, cases, res, m,

@@ -333,7 +333,7 @@ static fpeg_opt_stop fpeg_opt_stop_reason(const fpeg_opt_driver *D)
     int budget = D->stop_budget;
     if (D->P.algo.strategy == FPEG_OPT_GLOBAL && !D->stop_int && !D->stop_time)
         budget = budget || D->runs[0].result == NLOPT_MAXEVAL_REACHED;
-    if (D->stop_int || (D->P.interrupt && *D->P.interrupt))
+    if (D->stop_int || (D->P.op.interrupt && *D->P.op.interrupt))
         return FPEG_OPT_STOP_INTERRUPTED;
     if (D->stop_time)
         return FPEG_OPT_STOP_MAX_TIME;

@@ -36,7 +36,12 @@ static fpeg_spec *parse(const char *text, const char *name)
     return s;
 }
 
-static fpeg_opt_result *run(const fpeg_spec *s, int threads)
+/* fpeg_optimize of s on `threads` threads, its local searches through
+ * runner (fpeg_opt_options.searches; NULL: the default) with user. */
+static fpeg_opt_result *
+run_through(const fpeg_spec *s, int threads,
+            int (*runner)(void *, fpeg_opt_search *const *, int, int),
+            void *user)
 {
     fpeg_opt_options o;
     fpeg_opt_result *r = NULL;
@@ -44,9 +49,16 @@ static fpeg_opt_result *run(const fpeg_spec *s, int threads)
     int rc;
     fpeg_opt_options_default(&o);
     o.threads = threads;
+    o.searches = runner;
+    o.searches_user = user;
     rc = fpeg_optimize(s, &o, &r, err, sizeof err);
     CHECK(rc == FPEG_OK && r != NULL, "fpeg_optimize: %d %s", rc, err);
     return r;
+}
+
+static fpeg_opt_result *run(const fpeg_spec *s, int threads)
+{
+    return run_through(s, threads, NULL, NULL);
 }
 
 /* Checks what must hold of any result: budget, log consistency, best. */
@@ -311,8 +323,8 @@ static void check_same(const fpeg_opt_result *r1, const fpeg_opt_result *r2,
     CHECK(r1->best_eval == r2->best_eval, "%s: best row %zu vs %zu", what,
           r1->best_eval, r2->best_eval);
     if (e1->n == e2->n) {
-        CHECK(memcmp(e1->x, e2->x, e1->n * (size_t)e1->nvars * sizeof(double)) ==
-                  0,
+        CHECK(memcmp(e1->x, e2->x,
+                     e1->n * (size_t)e1->nvars * sizeof(double)) == 0,
               "%s: the evaluation logs differ", what);
         CHECK(memcmp(e1->start, e2->start, e1->n * sizeof *e1->start) == 0,
               "%s: the start columns differ", what);
@@ -425,26 +437,21 @@ static void test_search_hook(void)
     for (int a = 0; a < 3; a++) {
         fpeg_spec *s = otto2_with(algs[a]);
         for (int decline = 0; s && decline < 2; decline++) {
-            fpeg_opt_options o;
-            fpeg_opt_result *r1 = run(s, 2), *r2 = NULL;
             hook_log h = {0, 0, 0, decline};
-            char err[1024], what[64];
-            fpeg_opt_options_default(&o);
-            o.threads = 1;
-            o.searches = reverse_runner;
-            o.searches_user = &h;
-            int rc = fpeg_optimize(s, &o, &r2, err, sizeof err);
+            fpeg_opt_result *r1 = run(s, 2),
+                            *r2 = run_through(s, 1, reverse_runner, &h);
+            char what[64];
             snprintf(what, sizeof what, "%s through the hook%s", algs[a],
                      decline ? " (declined)" : "");
-            CHECK(rc == FPEG_OK, "%s: %d %s", what, rc, err);
             if (r1 && r2) {
                 check_same(r1, r2, s->opt.nvars, what);
                 if (a < 2) {
                     /* the starts go through it together; a global run is
                      * one search and does not */
-                    CHECK(h.calls >= 1 && h.most == r1->nstarts, "%s: %d calls,"
-                          " at most %d searches, %d starts", what, h.calls,
-                          h.most, r1->nstarts);
+                    CHECK(h.calls >= 1 && h.most == r1->nstarts,
+                          "%s: %d calls,"
+                          " at most %d searches, %d starts",
+                          what, h.calls, h.most, r1->nstarts);
                     CHECK(decline || h.searches >= r1->nstarts,
                           "%s: %d searches through it, %d starts", what,
                           h.searches, r1->nstarts);
@@ -473,18 +480,12 @@ static void test_search_hook(void)
         if (!s)
             continue;
         for (int wire = 0; wire < 2; wire++) {
-            fpeg_opt_options o;
-            fpeg_opt_result *r1 = run(s, 1), *r2 = NULL;
             hook_log h = {0, 0, 0, 0};
-            char err[1024];
-            fpeg_opt_options_default(&o);
-            o.threads = 2;
-            o.searches = wire ? wire_runner : reverse_runner;
-            o.searches_user = &h;
-            int rc = fpeg_optimize(s, &o, &r2, err, sizeof err);
+            fpeg_opt_result *r1 = run(s, 1),
+                            *r2 = run_through(
+                                s, 2, wire ? wire_runner : reverse_runner, &h);
             snprintf(what, sizeof what, "%s, 70 starts, %s", wide[a],
                      wire ? "over the wire" : "one by one");
-            CHECK(rc == FPEG_OK, "%s: %d %s", what, rc, err);
             if (r1 && r2) {
                 check_same(r1, r2, s->opt.nvars, what);
                 CHECK(r1->nstarts > 64 && h.searches >= r1->nstarts,

@@ -35,7 +35,7 @@ enum { FPEG_TAG_OPT_CMD = 16, FPEG_TAG_OPT_DATA, FPEG_TAG_OPT_REPLY };
 enum { FPEG_MPI_OPT_STOP, FPEG_MPI_OPT_BATCH, FPEG_MPI_OPT_SEARCH };
 
 typedef struct {
-    int32_t kind, model, threads, pad;
+    int32_t kind, model; /* a worker runs on its own threads */
     uint64_t count;      /* cases of the batch share, or searches */
     uint64_t bytes;      /* the packed searches' bytes */
     double seconds_left; /* searches: until max_time (INFINITY: none) */
@@ -132,7 +132,6 @@ int fpeg_mpi_batch(void *user, fpeg_model model, const fpeg_integrator *in,
         c.kind = FPEG_MPI_OPT_BATCH;
         c.count = count;
         c.model = (int32_t)model;
-        c.threads = threads;
         c.integ = *in;
         fpeg_mpi_opt_send(&c, sizeof c, k, FPEG_TAG_OPT_CMD);
     }
@@ -323,11 +322,9 @@ static void fpeg_mpi_give_bundle(fpeg_mpi_stage *S, int w)
     c.kind = FPEG_MPI_OPT_SEARCH;
     c.count = (uint64_t)m;
     c.bytes = fpeg_mpi_packed(b, m, 0);
-    c.threads = S->threads;
     /* what is left now: a bundle handed out late gets less */
-    c.seconds_left = isfinite(S->P->deadline)
-                         ? S->P->deadline - fpeg_opt_now()
-                         : INFINITY;
+    c.seconds_left =
+        isfinite(S->P->deadline) ? S->P->deadline - fpeg_opt_now() : INFINITY;
     snprintf(c.spec_sha256, sizeof c.spec_sha256, "%s", S->s->sha256);
     /* Room for the bundle both ways, so an answer is never refused for want
      * of memory: else it runs here. */
@@ -395,7 +392,7 @@ static void *fpeg_mpi_pool_main(void *user)
 {
     fpeg_mpi_stage *S = user;
     fpeg_opt_problem Q = *S->P;
-    Q.searches = NULL; /* here, not through the hook again */
+    Q.op.searches = NULL; /* here, not through the hook again */
     if (fpeg_opt_pool_run(&Q, S->runs, S->k, fpeg_mpi_pool_take, S,
                           S->threads) != FPEG_OK) {
         /* no pool (no thread or memory): this thread runs rank 0's share,
@@ -513,8 +510,8 @@ static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c, int threads,
         return ready;
     }
     fpeg_mpi_opt_recv(in, (size_t)c->bytes, 0, FPEG_TAG_OPT_DATA);
-    P->deadline = isfinite(c->seconds_left) ? fpeg_opt_now() + c->seconds_left
-                                            : INFINITY;
+    P->deadline =
+        isfinite(c->seconds_left) ? fpeg_opt_now() + c->seconds_left : INFINITY;
     for (int i = 0; i < k; i++)
         sel[i] = &runs[i];
     rc = fpeg_mpi_unpack(sel, k, P, in, (size_t)c->bytes, NULL);
@@ -544,8 +541,7 @@ static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c, int threads,
 
 /* ---------------------------------------------------------- the loop */
 
-static void fpeg_mpi_print_counts(const char *what, size_t n,
-                                  const size_t *per)
+static void fpeg_mpi_print_counts(const char *what, size_t n, const size_t *per)
 {
     fprintf(stderr, "fpeg: optimize: %zu %s run by rank:", n, what);
     for (int k = 0; k < fpeg_mpi_size(); k++)
@@ -564,8 +560,8 @@ void fpeg_mpi_opt_release(void)
             fpeg_mpi_print_counts("sample batches; cases", fpeg_mpi_batches,
                                   fpeg_mpi_batch_cases);
         if (fpeg_mpi_stage_searches) {
-            fpeg_mpi_print_counts("search stages; searches",
-                                  fpeg_mpi_stages, fpeg_mpi_stage_searches);
+            fpeg_mpi_print_counts("search stages; searches", fpeg_mpi_stages,
+                                  fpeg_mpi_stage_searches);
             fprintf(stderr, "fpeg: optimize: search stages took %.3f s\n",
                     fpeg_mpi_t_stages);
         }
