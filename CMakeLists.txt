@@ -140,6 +140,7 @@ target_link_libraries(fpeg PRIVATE fpeg_lib)
 
 if(FPEG_MPI_ENABLED) # MPI build (issue 12): the rank driver
   set(FPEG_MPI_SOURCES ${CMAKE_SOURCE_DIR}/src/mpi/sweep_mpi.c
+                       ${CMAKE_SOURCE_DIR}/src/mpi/chunks_mpi.c
                        ${CMAKE_SOURCE_DIR}/src/mpi/opt_mpi.c)
   target_sources(fpeg_obj PRIVATE ${FPEG_MPI_SOURCES})
   target_compile_definitions(fpeg_obj PRIVATE FPEG_HAVE_MPI=1)
