@@ -15,6 +15,7 @@
 #include <nlopt.h>
 
 #include "fail.h"
+#include "clock.h"
 #include "fpeg/error.h"
 #include "fpeg/optimize.h"
 
@@ -123,7 +124,6 @@ int fpeg_opt_algo_parse(const char *text, fpeg_opt_algo *al, char *err,
                         size_t errlen);
 
 /* opt_problem.c */
-double fpeg_opt_now(void);
 void fpeg_opt_problem_init(fpeg_opt_problem *P, const fpeg_spec *s,
                            const fpeg_opt_options *op, double t0);
 void fpeg_opt_point(const fpeg_opt_problem *P, const double *u, double *x,

@@ -140,7 +140,7 @@ static int fpeg_opt_should_stop(fpeg_opt_run *R)
     /* max_time: never before the first evaluation, so a search always
      * reports what it finished (however loaded the machine). */
     if (R->evals > 0 && isfinite(P->deadline) &&
-        fpeg_opt_now() >= P->deadline) {
+        fpeg_clock() >= P->deadline) {
         R->stop_time = 1;
         return 1;
     }

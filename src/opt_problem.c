@@ -17,13 +17,6 @@
 
 /* ---------------------------------------------------------------- problem */
 
-double fpeg_opt_now(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
 void fpeg_opt_problem_init(fpeg_opt_problem *P, const fpeg_spec *s,
                            const fpeg_opt_options *op, double t0)
 {

@@ -42,7 +42,7 @@ int fpeg_opt_sample(const fpeg_opt_problem *P, const double *u, size_t n,
             break;
         }
         /* max_time: checked after the first batch, which always runs */
-        if (i0 > 0 && isfinite(P->deadline) && fpeg_opt_now() >= P->deadline) {
+        if (i0 > 0 && isfinite(P->deadline) && fpeg_clock() >= P->deadline) {
             *stop_time = 1;
             break;
         }

@@ -431,7 +431,7 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
                   fpeg_opt_result **out, char *err, size_t errlen)
 {
     fpeg_opt_driver D;
-    double t0 = fpeg_opt_now();
+    double t0 = fpeg_clock();
     int rc;
     if (out)
         *out = NULL;
@@ -461,7 +461,7 @@ int fpeg_optimize(const fpeg_spec *s, const fpeg_opt_options *op_in,
         fpeg_opt_refine(&D, s);
     else
         fpeg_opt_explain(&D.P, &D.R->evals, D.R->failure, sizeof D.R->failure);
-    D.R->wall_s = fpeg_opt_now() - t0;
+    D.R->wall_s = fpeg_clock() - t0;
     fpeg_opt_driver_free(&D);
     *out = D.R;
     return FPEG_OK;

@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "clock.h"
 #include "fpeg/h5out.h"
 #include "fpeg/spec.h"
 #include "fpeg/sweep.h"
@@ -82,13 +83,6 @@ static void sweep_usage(FILE *f)
         "143\n"
         "when interrupted by SIGINT or SIGTERM.\n",
         FPEG_CHECK_SAMPLE);
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* "12.3 s", "4:05", "1:02:03". */
@@ -188,7 +182,7 @@ static void progress_show(progress *p, size_t done, size_t total, int final)
 {
     if (p->quiet)
         return;
-    double t = now_s(), el = t - p->t0;
+    double t = fpeg_clock(), el = t - p->t0;
     if (!final && !p->tty && t - p->last < FPEG_LOG_INTERVAL)
         return;
     p->last = t;
@@ -383,7 +377,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
     fpeg_cli_signals sigs;
     fpeg_cli_signals_catch(&sigs);
 
-    progress pr = {isatty(STDERR_FILENO), o->quiet, now_s(), 0.0,
+    progress pr = {isatty(STDERR_FILENO), o->quiet, fpeg_clock(), 0.0,
                    fpeg_sweep_done(w)};
     pr.last = pr.t0;
     size_t slab = (size_t)threads * FPEG_LANES * 8;
@@ -408,14 +402,14 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
         if (fpeg_cli_signal)
             break;
         size_t ran;
-        double t = now_s();
+        double t = fpeg_clock();
         if (fpeg_sweep_step(w, slab, threads, &ran, err, sizeof err) != 0) {
             fprintf(stderr, "%sfpeg: sweep: %s\n",
                     pr.tty && !pr.quiet ? "\n" : "", err);
             status = FPEG_EXIT_FAIL;
             break;
         }
-        slab = next_slab(slab, ran, now_s() - t, threads);
+        slab = next_slab(slab, ran, fpeg_clock() - t, threads);
         progress_show(&pr, fpeg_sweep_done(w), n, 0);
     }
     int sig = fpeg_cli_signal;
@@ -475,7 +469,7 @@ static int sweep_run(const fpeg_spec *s, const char *out, const sweep_opts *o,
                         out);
             char counts[512], el[32];
             status_summary(w, counts, sizeof counts);
-            fmt_duration(now_s() - pr.t0, el, sizeof el);
+            fmt_duration(fpeg_clock() - pr.t0, el, sizeof el);
             printf("wrote %s (%zu cases: %s) in %s\n", out, n, counts, el);
         }
     }

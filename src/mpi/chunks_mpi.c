@@ -21,6 +21,7 @@
 #include <zlib.h>
 
 #include "fail.h"
+#include "clock.h"
 #include "h5chunk.h"
 #include "h5util.h"
 #include "mpi_wait.h"
@@ -116,9 +117,9 @@ static int fpeg_mpi_chunk_wait(fpeg_h5_chunker *base, int k,
     if (!s->busy)
         return fpeg_failf(err, errlen, FPEG_ESTATE, "no slab in slot %d", k);
     s->busy = 0;
-    double t0 = fpeg_mpi_clock();
+    double t0 = fpeg_clock();
     fpeg_mpi_poll(s->req, 3, s->worker, FPEG_TAG_CHUNKS, &st);
-    fpeg_mpi_chunks.t_wait += fpeg_mpi_clock() - t0;
+    fpeg_mpi_chunks.t_wait += fpeg_clock() - t0;
     MPI_Get_count(&st, MPI_BYTE, &bytes);
     if ((size_t)bytes > s->anscap) {
         unsigned char *b = realloc(s->ans, (size_t)bytes);
@@ -175,7 +176,7 @@ void fpeg_mpi_chunks_begin(void)
         return;
     fpeg_mpi_chunks.base.depth =
         2 * workers < FPEG_MPI_CHUNK_DEPTH ? 2 * workers : FPEG_MPI_CHUNK_DEPTH;
-    fpeg_mpi_chunks.t0 = fpeg_mpi_clock();
+    fpeg_mpi_chunks.t0 = fpeg_clock();
     fpeg_mpi_chunks.base.submit = fpeg_mpi_chunk_submit;
     fpeg_mpi_chunks.base.wait = fpeg_mpi_chunk_wait;
     fpeg_h5_set_chunker(&fpeg_mpi_chunks.base);
@@ -192,7 +193,7 @@ void fpeg_mpi_chunks_end(void)
                 "%.3f s for them\n",
                 fpeg_mpi_chunks.slabs, fpeg_mpi_chunks.chunks,
                 fpeg_mpi_chunks.bytes / 1e6,
-                fpeg_mpi_clock() - fpeg_mpi_chunks.t0, fpeg_mpi_chunks.t_wait);
+                fpeg_clock() - fpeg_mpi_chunks.t0, fpeg_mpi_chunks.t_wait);
     for (int k = 0; k < FPEG_MPI_CHUNK_DEPTH; k++) {
         free(fpeg_mpi_chunks.slot[k].ans);
         free(fpeg_mpi_chunks.slot[k].off);

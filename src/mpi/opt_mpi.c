@@ -27,6 +27,7 @@
 #include <pthread.h>
 
 #include "mpi_wait.h"
+#include "clock.h"
 #include "opt_impl.h"
 #include "sweep_mpi.h"
 
@@ -324,7 +325,7 @@ static void fpeg_mpi_give_bundle(fpeg_mpi_stage *S, int w)
     c.bytes = fpeg_mpi_packed(b, m, 0);
     /* what is left now: a bundle handed out late gets less */
     c.seconds_left =
-        isfinite(S->P->deadline) ? S->P->deadline - fpeg_opt_now() : INFINITY;
+        isfinite(S->P->deadline) ? S->P->deadline - fpeg_clock() : INFINITY;
     snprintf(c.spec_sha256, sizeof c.spec_sha256, "%s", S->s->sha256);
     /* Room for the bundle both ways, so an answer is never refused for want
      * of memory: else it runs here. */
@@ -471,9 +472,9 @@ int fpeg_mpi_searches(void *user, fpeg_opt_search *const *runs, int k,
         return FPEG_ENOMEM; /* nothing sent: they all run here */
     }
     fpeg_mpi_stages++;
-    double t0 = fpeg_mpi_clock();
+    double t0 = fpeg_clock();
     fpeg_mpi_lead_stage(&S);
-    fpeg_mpi_t_stages += fpeg_mpi_clock() - t0;
+    fpeg_mpi_t_stages += fpeg_clock() - t0;
     free(S.nb);
     free(S.bundle);
     free(S.buf);
@@ -511,7 +512,7 @@ static int fpeg_mpi_serve_searches(const fpeg_mpi_opt_cmd *c, int threads,
     }
     fpeg_mpi_opt_recv(in, (size_t)c->bytes, 0, FPEG_TAG_OPT_DATA);
     P->deadline =
-        isfinite(c->seconds_left) ? fpeg_opt_now() + c->seconds_left : INFINITY;
+        isfinite(c->seconds_left) ? fpeg_clock() + c->seconds_left : INFINITY;
     for (int i = 0; i < k; i++)
         sel[i] = &runs[i];
     rc = fpeg_mpi_unpack(sel, k, P, in, (size_t)c->bytes, NULL);
@@ -587,7 +588,7 @@ int fpeg_mpi_opt_serve(const fpeg_spec *s, const fpeg_opt_options *op)
     int threads = op->threads > 0 ? op->threads : omp_get_max_threads();
     o.batch = NULL;
     o.searches = NULL; /* a worker runs what it is given here */
-    fpeg_opt_problem_init(&P, s, &o, fpeg_opt_now());
+    fpeg_opt_problem_init(&P, s, &o, fpeg_clock());
     fpeg_opt_algo_parse(s->opt.algorithm, &P.algo, NULL, 0);
     for (;;) {
         fpeg_mpi_opt_cmd c;

@@ -31,6 +31,7 @@
 #include <unistd.h>
 
 #include "chunks_mpi.h"
+#include "clock.h"
 #include "fail.h"
 #include "fpeg/buildinfo.h"
 #include "mpi_wait.h"
@@ -74,13 +75,6 @@ _Static_assert(sizeof(fpeg_mpi_done) <= FPEG_MPI_MAX_MSG, "DONE fits");
 
 static int fpeg_mpi_hello_sent = 0;
 static int fpeg_mpi_started = 0;
-
-double fpeg_mpi_clock(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Whether an MPI launcher started this process: Open MPI's mpirun, or a
  * PMI/PMIx launcher (srun, MPICH's hydra).  A plain `fpeg sweep` of the MPI
@@ -374,10 +368,10 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
      * most FPEG_MPI_MAX_MSG bytes); one that were would be an MPI error. */
     if ((size_t)bytes >= L->bufcap)
         bytes = (int)L->bufcap - 1;
-    double t0 = fpeg_mpi_clock();
+    double t0 = fpeg_clock();
     MPI_Recv(L->buf, bytes, MPI_BYTE, src, st->MPI_TAG, MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
-    L->t_recv += fpeg_mpi_clock() - t0;
+    L->t_recv += fpeg_clock() - t0;
     L->bytes += bytes;
     if (st->MPI_TAG == FPEG_TAG_FAIL) {
         L->buf[bytes] = '\0';
@@ -406,11 +400,11 @@ static void fpeg_mpi_handle(fpeg_mpi_lead *L, const MPI_Status *st)
             wk->rate = (double)h.count / h.seconds;
         L->t_wjournal += h.journal_seconds;
         if (!L->failed) {
-            t0 = fpeg_mpi_clock();
+            t0 = fpeg_clock();
             int rc = fpeg_sweep_record_rank(L->w, src, (size_t)h.first,
                                             (size_t)h.count, h.off, h.status,
                                             L->err, L->errlen);
-            L->t_record += fpeg_mpi_clock() - t0;
+            L->t_record += fpeg_clock() - t0;
             L->slabs++;
             if (rc != 0)
                 fpeg_mpi_fail(L, rc);
@@ -508,10 +502,10 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
             }
             for (size_t k = 0; k < m; k++)
                 fpeg_spec_case_params(s, first + k, &params[k]);
-            double t0 = fpeg_mpi_clock();
+            double t0 = fpeg_clock();
             int rc =
                 fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
-            double dt = fpeg_mpi_clock() - t0;
+            double dt = fpeg_clock() - t0;
             if (rc != FPEG_OK) {
                 fpeg_failf(err, errlen, rc,
                            "cannot run a slab of %zu cases: %s", m,
@@ -588,12 +582,12 @@ static int fpeg_mpi_run_slab(const fpeg_spec *s, const char *out, int threads,
         idx[i] = (size_t)cur->first + i;
         fpeg_spec_case_params(s, idx[i], &params[i]);
     }
-    double t0 = fpeg_mpi_clock();
+    double t0 = fpeg_clock();
     rc = fpeg_run_batch(s->model, &s->integ, params, res, m, threads);
     if (rc != FPEG_OK)
         return fpeg_failf(err, errlen, rc, "cannot run a slab of %zu cases: %s",
                           m, fpeg_strerror(rc));
-    d->seconds = fpeg_mpi_clock() - t0;
+    d->seconds = fpeg_clock() - t0;
     if (!*j && !(*j = fpeg_sweep_rank_journal(s, out, fpeg_mpi_rank(), &rc, err,
                                               errlen)))
         return rc;
@@ -604,9 +598,9 @@ static int fpeg_mpi_run_slab(const fpeg_spec *s, const char *out, int threads,
     for (size_t i = 0; i < m; i++)
         if ((int)res[i].status >= 0 && res[i].status < FPEG_STATUS_COUNT)
             d->status[res[i].status]++;
-    t0 = fpeg_mpi_clock();
+    t0 = fpeg_clock();
     rc = fpeg_journal_append(*j, idx, res, m, err, errlen);
-    d->journal_seconds = fpeg_mpi_clock() - t0;
+    d->journal_seconds = fpeg_clock() - t0;
     return rc;
 }
 

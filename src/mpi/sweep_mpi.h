@@ -89,10 +89,8 @@ int fpeg_mpi_sweep_lead(fpeg_sweep *w, int threads, volatile sig_atomic_t *stop,
 int fpeg_mpi_sweep_work(const fpeg_spec *s, int threads,
                         volatile sig_atomic_t *stop);
 
-/* Shared by the MPI drivers (sweep_mpi.c, opt_mpi.c): a monotonic clock in
- * seconds, and growing a slab's cases and results to m (0, or -1 with both
- * still valid). */
-double fpeg_mpi_clock(void);
+/* Shared by the MPI drivers (sweep_mpi.c, opt_mpi.c): grows a slab's cases
+ * and results to m (0, or -1 with both still valid). */
 int fpeg_mpi_reserve(fpeg_params **p, fpeg_result **r, size_t *cap, size_t m);
 
 /* The final write over the ranks: after fpeg_mpi_sweep_lead, rank 0 calls
