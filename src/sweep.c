@@ -43,12 +43,11 @@
 #include <string.h>
 #include <time.h>
 
-#include <dirent.h>
 #include <errno.h>
 #include <sys/stat.h>
 
-#include "fail.h"
 #include "clock.h"
+#include "fail.h"
 #include "journal.h"
 #include "sweep_rank.h"
 
@@ -283,105 +282,6 @@ static int fpeg_sweep_mark(fpeg_sweep *w, size_t i, uint64_t src, uint64_t off,
 
 /* ------------------------------------------------- per-rank journals */
 
-char *fpeg_sweep_rank_journal_path(const char *out, int rank)
-{
-    size_t n = strlen(out) + sizeof ".partial.r" + 12;
-    char *p = malloc(n);
-    if (p)
-        snprintf(p, n, "%s.partial.r%d", out, rank);
-    return p;
-}
-
-static int fpeg_sweep_int_cmp(const void *a, const void *b)
-{
-    int x = *(const int *)a, y = *(const int *)b;
-    return x < y ? -1 : x > y;
-}
-
-/* The ranks K of the per-rank journals "<out>.partial.r<K>" in out's
- * directory, ascending, into *ranks (malloc'ed, *n of them; K has 1 to 9
- * digits, so "<out>.partial.r1.tmp.<pid>.0" is none). */
-static int fpeg_sweep_list_ranks(const char *out, int **ranks, size_t *n,
-                                 char *err, size_t errlen)
-{
-    const char *slash = strrchr(out, '/');
-    const char *base = slash ? slash + 1 : out;
-    size_t dlen = !slash ? 1 : slash == out ? 1 : (size_t)(slash - out);
-    size_t plen = strlen(base) + strlen(".partial.r"), cap = 0;
-    char *dir = malloc(dlen + 1), *prefix = malloc(plen + 1);
-    DIR *d = NULL;
-    int rc = FPEG_OK;
-    *ranks = NULL;
-    *n = 0;
-    if (!dir || !prefix) {
-        rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
-        goto done;
-    }
-    if (slash)
-        memcpy(dir, out, dlen);
-    else
-        dir[0] = '.';
-    dir[dlen] = '\0';
-    snprintf(prefix, plen + 1, "%s.partial.r", base);
-    if (!(d = opendir(dir))) {
-        rc = fpeg_sweep_fail(err, errlen, FPEG_EIO,
-                             "cannot list the directory of '%s': %s", out,
-                             strerror(errno));
-        goto done;
-    }
-    for (struct dirent *e; (e = readdir(d));) {
-        const char *t = e->d_name + plen;
-        size_t nd = 0;
-        if (strncmp(e->d_name, prefix, plen) != 0)
-            continue;
-        while (t[nd] >= '0' && t[nd] <= '9')
-            nd++;
-        if (nd == 0 || nd > 9 || t[nd] != '\0')
-            continue;
-        if (*n == cap) {
-            int *r = realloc(*ranks, (cap ? 2 * cap : 8) * sizeof *r);
-            if (!r) {
-                rc = fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
-                goto done;
-            }
-            *ranks = r;
-            cap = cap ? 2 * cap : 8;
-        }
-        (*ranks)[(*n)++] = atoi(t);
-    }
-    if (*n)
-        qsort(*ranks, *n, sizeof **ranks, fpeg_sweep_int_cmp);
-done:
-    if (d)
-        closedir(d);
-    free(dir);
-    free(prefix);
-    if (rc != FPEG_OK) {
-        free(*ranks);
-        *ranks = NULL;
-        *n = 0;
-    }
-    return rc;
-}
-
-/* Removes every per-rank journal of out (a fresh start's stale ones, or the
- * finished sweep's). */
-static int fpeg_sweep_remove_ranks(const char *out, char *err, size_t errlen)
-{
-    int *ranks, rc;
-    size_t n;
-    if ((rc = fpeg_sweep_list_ranks(out, &ranks, &n, err, errlen)) != 0)
-        return rc;
-    for (size_t k = 0; k < n && rc == 0; k++) {
-        char *p = fpeg_sweep_rank_journal_path(out, ranks[k]);
-        rc = p ? fpeg_journal_remove(p, err, errlen)
-               : fpeg_sweep_fail(err, errlen, FPEG_ENOMEM, "out of memory");
-        free(p);
-    }
-    free(ranks);
-    return rc;
-}
-
 /* The journal index (fpeg_sweep_run.src) of rank's journal, added if new;
  * 0 when out of memory. */
 static uint64_t fpeg_sweep_side_of(fpeg_sweep *w, int rank)
@@ -420,7 +320,7 @@ int fpeg_sweep_begin(fpeg_sweep *w, const char *note, char *err, size_t errlen)
         return rc;
     /* The main journal's lock is held: per-rank journals of an earlier run
      * (not of a live one: its rank 0 holds that lock) are stale. */
-    if ((rc = fpeg_sweep_remove_ranks(w->out, err, errlen)) != 0) {
+    if ((rc = fpeg_sweep_rank_remove_all(w->out, err, errlen)) != 0) {
         fpeg_journal_close(w->journal);
         w->journal = NULL;
     }
@@ -556,7 +456,7 @@ int fpeg_sweep_resume(fpeg_sweep *w, char *err, size_t errlen)
     memcpy(w->info.note, ji->note, sizeof w->info.note);
     /* Then every per-rank journal there is, of any rank count: read, then
      * closed again, so that the ranks of this run can append to theirs. */
-    if ((rc = fpeg_sweep_list_ranks(w->out, &ranks, &nranks, err, errlen)) != 0)
+    if ((rc = fpeg_sweep_rank_list(w->out, &ranks, &nranks, err, errlen)) != 0)
         goto fail;
     for (size_t k = 0; k < nranks; k++) {
         uint64_t src = fpeg_sweep_side_of(w, ranks[k]);
@@ -980,7 +880,7 @@ int fpeg_sweep_finish(fpeg_sweep *w, const fpeg_h5_meta *meta, char *err,
      * first (after a kill between, --resume runs their cases again and
      * writes the same file), then the main one, unlinked while holding its
      * lock. */
-    rc = fpeg_sweep_remove_ranks(w->out, err, errlen);
+    rc = fpeg_sweep_rank_remove_all(w->out, err, errlen);
     fpeg_sweep_drop_sides(w);
     if (rc == 0)
         rc = fpeg_journal_remove(w->journal_path, err, errlen);

@@ -22,6 +22,15 @@
 
 /* "<out>.partial.r<rank>", malloc'ed (NULL when out of memory). */
 char *fpeg_sweep_rank_journal_path(const char *out, int rank);
+/* The ranks K of the per-rank journals "<out>.partial.r<K>" in out's
+ * directory, ascending, into *ranks (malloc'ed, *n of them; K has 1 to 9
+ * digits, so "<out>.partial.r1.tmp.<pid>.0" is none).  FPEG_OK, FPEG_ENOMEM
+ * or FPEG_EIO (the directory cannot be read), with err. */
+int fpeg_sweep_rank_list(const char *out, int **ranks, size_t *n, char *err,
+                         size_t errlen);
+/* Removes every per-rank journal of out (a fresh start's stale ones, or the
+ * finished sweep's). */
+int fpeg_sweep_rank_remove_all(const char *out, char *err, size_t errlen);
 
 /* Rank's journal of the sweep of s into out, open for appending: created
  * (fpeg_journal_create_new) when there is none, else opened, checked to be
