@@ -1,4 +1,5 @@
-"""Helpers shared by the Python tests of issue 14 (test_fault.py,
+"""Helpers shared by the Python tests (check() and its list of failures for
+all of them, tests/mpi/ through mpiutil.py; the rest for test_fault.py,
 test_reliability.py, test_determinism.py); not a test itself."""
 import os
 
@@ -25,16 +26,15 @@ optimize:
 VOLATILE = {"history", "start_time", "end_time", "threads", "title"}
 
 
-class Checks:
-    """check(cond, msg) prints a failure and counts it."""
+FAILS = []
 
-    def __init__(self):
-        self.failed = 0
 
-    def __call__(self, cond, msg):
-        if not cond:
-            self.failed += 1
-            print("FAILED:", msg)
+def check(cond, msg):
+    """Prints a failure and records it in FAILS; returns cond."""
+    if not cond:
+        FAILS.append(msg)
+        print("FAILED:", msg, flush=True)
+    return cond
 
 
 def h5_content(path):

@@ -21,7 +21,7 @@ import tempfile
 import h5py
 import numpy as np
 
-from fpeg_testlib import Checks
+from fpeg_testlib import FAILS, check
 
 BIN = os.path.abspath(os.environ.get("FPEG_BIN", "build/fpeg"))
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_det_")
@@ -38,7 +38,6 @@ axes:
 """
 AXES = ["mass", "load", "stroke", "p_intake", "eta_comb", "compression_ratio", "c_visc"]
 
-check = Checks()
 
 
 def sweep(threads, name):
@@ -116,8 +115,8 @@ def main():
                   "case %s (status %s): %s = %r in the sweep, %r from fpeg run" %
                   (idx, status, k, want, d[k]))
     print("test_determinism: %d cases, %d at load time, %d compared with fpeg run, "
-          "%d failed checks" % (cycles.size, len(at_load), compared, check.failed))
-    return 1 if check.failed else 0
+          "%d failed checks" % (cycles.size, len(at_load), compared, len(FAILS)))
+    return 1 if len(FAILS) else 0
 
 
 if __name__ == "__main__":

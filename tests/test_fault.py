@@ -23,14 +23,13 @@ import subprocess
 import sys
 import tempfile
 
-from fpeg_testlib import OPT_SPEC, Checks, h5_content as data, tmp_files
+from fpeg_testlib import FAILS, OPT_SPEC, check, h5_content as data, tmp_files
 
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_fault_")
 KINDS = ("malloc", "write", "fsync", "rename", "hdf5")
 # Root attributes that differ between two runs of the same spec.
-check = Checks()
 runs = 0
 
 
@@ -187,8 +186,8 @@ def main():
     ref, args = sweep_cases()
     resume_cases(ref, args)
     optimizer_cases()
-    print("test_fault: %d runs, %d failed checks" % (runs, check.failed))
-    return 1 if check.failed else 0
+    print("test_fault: %d runs, %d failed checks" % (runs, len(FAILS)))
+    return 1 if len(FAILS) else 0
 
 
 if __name__ == "__main__":

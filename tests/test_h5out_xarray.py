@@ -23,14 +23,7 @@ import xarray as xr
 # filters that warning itself), which says nothing about our files.
 import h5netcdf  # noqa: F401
 import netCDF4  # noqa: F401
-
-FAILS = []
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg)
+from fpeg_testlib import FAILS, check
 
 
 def source_dir():

@@ -20,19 +20,13 @@ import h5py
 import numpy as np
 import xarray as xr
 import h5netcdf  # noqa: F401  (imported outside the warnings filter)
+from fpeg_testlib import FAILS, check
 
-FAILS = []
 BIN = os.environ.get("FPEG_BIN", "fpeg")
 SRC = os.environ.get("FPEG_SOURCE_DIR",
                      os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_opt_")
 os.makedirs(TMP, exist_ok=True)
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg)
 
 
 def fpeg(*args, cwd=TMP, timeout=120):

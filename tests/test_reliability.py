@@ -26,13 +26,12 @@ import tempfile
 
 import h5py
 
-from fpeg_testlib import OPT_SPEC, Checks, h5_content as data, tmp_files as leftovers
+from fpeg_testlib import FAILS, OPT_SPEC, check, h5_content as data, tmp_files as leftovers
 
 BIN = os.environ.get("FPEG_BIN", "build/fpeg")
 FAULT = os.environ.get("FPEG_FAULT_BIN", "build/tests/fpeg_fault")
 TMP = os.environ.get("FPEG_TEST_TMP") or tempfile.mkdtemp(prefix="fpeg_rel_")
 os.makedirs(TMP, exist_ok=True)
-check = Checks()
 
 
 def fpeg(*args, cwd=None, binary=None, env=None, timeout=120):
@@ -401,8 +400,8 @@ def main():
     full_disk()
     full_disk_large()
     read_only()
-    print("test_reliability: %d failed checks" % check.failed)
-    return 1 if check.failed else 0
+    print("test_reliability: %d failed checks" % len(FAILS))
+    return 1 if len(FAILS) else 0
 
 
 if __name__ == "__main__":

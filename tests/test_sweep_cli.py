@@ -38,16 +38,9 @@ import yaml
 # import about numpy's ABI, which says nothing about our files).
 import h5netcdf  # noqa: F401
 import netCDF4  # noqa: F401
+from fpeg_testlib import FAILS, check
 
-FAILS = []
 T0 = time.time()
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg, flush=True)
-    return cond
 
 
 def source_dir():

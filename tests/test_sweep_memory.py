@@ -17,15 +17,7 @@ import time
 
 import h5py
 import numpy as np
-
-FAILS = []
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg, flush=True)
-    return cond
+from fpeg_testlib import FAILS, check
 
 
 BIN = os.environ["FPEG_BIN"]

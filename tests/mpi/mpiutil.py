@@ -6,14 +6,8 @@ import subprocess
 import sys
 import time
 
-FAILS = []
-
-
-def check(cond, msg):
-    if not cond:
-        FAILS.append(msg)
-        print("FAILED:", msg, flush=True)
-    return cond
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from fpeg_testlib import FAILS, check  # noqa: E402,F401
 
 
 def finish():
