@@ -47,6 +47,18 @@ static double hermite_root(double v0, double d0, double v1, double d1,
     return t;
 }
 
+/* One safeguarded Newton step of an event's fraction theta of the step:
+ * th - dth, or halfway to the end of [0, 1] that it would leave. */
+static double newton_theta(double th, double dth)
+{
+    double nt = th - dth;
+    if (nt < 0.0)
+        nt = 0.5 * th;
+    if (nt > 1.0)
+        nt = 0.5 * (th + 1.0);
+    return nt;
+}
+
 double fpeg_event_turning_point(const fpeg_lanes *L, int l, double *y,
                                 double *xtp, double *ttp)
 {
@@ -75,12 +87,7 @@ double fpeg_event_turning_point(const fpeg_lanes *L, int l, double *y,
         if (k[Y_v] == 0.0)
             break;
         double dth = y[Y_v] / (h * k[Y_v]);
-        double nt = th - dth;
-        if (nt < 0.0)
-            nt = 0.5 * th;
-        if (nt > 1.0)
-            nt = 0.5 * (th + 1.0);
-        th = nt;
+        th = newton_theta(th, dth);
         if (fabs(dth) < 4.0 * DBL_EPSILON || fabs(y[Y_v]) < 1e-15 * vscale)
             break;
     }
@@ -151,12 +158,7 @@ double fpeg_event_switch(const fpeg_lanes *L, int l, double *y)
         if (ds == 0.0)
             break;
         double dth = sv / ds;
-        double nt = th - dth;
-        if (nt < 0.0)
-            nt = 0.5 * th;
-        if (nt > 1.0)
-            nt = 0.5 * (th + 1.0);
-        th = nt;
+        th = newton_theta(th, dth);
         if (fabs(dth) < 4.0 * DBL_EPSILON || fabs(sv) < 1e-15 * scale)
             break;
     }
