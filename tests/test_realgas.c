@@ -154,12 +154,8 @@ static void test_batch_identity(void)
     }
     fpeg_integrator in;
     fpeg_integrator_default(&in);
-    fpeg_run_batch(FPEG_MODEL_REALGAS, &in, c, a, N, 1);
-    fpeg_run_batch(FPEG_MODEL_REALGAS, &in, c, b, N, 2);
-    int same = 1;
-    for (int i = 0; i < N; i++)
-        same &= !memcmp(a[i].v, b[i].v, sizeof a[i].v);
-    CHECK(same, "realgas: 1 vs 2 threads differ");
+    CHECK(fpeg_test_batch_1v2(FPEG_MODEL_REALGAS, &in, c, a, b, N),
+          "realgas: 1 vs 2 threads differ");
     fpeg_result s;
     fpeg_run_case(FPEG_MODEL_REALGAS, &in, &c[7], &s);
     CHECK(!memcmp(s.v, a[7].v, sizeof s.v), "single run differs from batch");

@@ -2,6 +2,7 @@
 
 #include <glob.h>
 #include <math.h>
+#include <string.h>
 
 int fpeg_test_failures = 0;
 int fpeg_test_checks = 0;
@@ -31,4 +32,16 @@ int fpeg_test_tmp_files(const char *path)
     if (n)
         globfree(&g);
     return n;
+}
+
+int fpeg_test_batch_1v2(fpeg_model model, const fpeg_integrator *in,
+                        const fpeg_params *cases, fpeg_result *a,
+                        fpeg_result *b, size_t n)
+{
+    int same = 1;
+    fpeg_run_batch(model, in, cases, a, n, 1);
+    fpeg_run_batch(model, in, cases, b, n, 2);
+    for (size_t i = 0; i < n; i++)
+        same &= !memcmp(a[i].v, b[i].v, sizeof a[i].v);
+    return same;
 }

@@ -2,7 +2,10 @@
 #ifndef FPEG_TESTUTIL_H
 #define FPEG_TESTUTIL_H
 
+#include <stddef.h>
 #include <stdio.h>
+
+#include "fpeg/engine.h"
 
 extern int fpeg_test_failures;
 extern int fpeg_test_checks;
@@ -11,6 +14,11 @@ extern int fpeg_test_checks;
 double fpeg_test_rel(double a, double b);
 /* How many temporary files "<path>.tmp*" lie beside path. */
 int fpeg_test_tmp_files(const char *path);
+/* Runs the n cases through fpeg_run_batch on 1 thread into a and on 2
+ * threads into b: 1 when every result's outputs agree bit for bit. */
+int fpeg_test_batch_1v2(fpeg_model model, const fpeg_integrator *in,
+                        const fpeg_params *cases, fpeg_result *a,
+                        fpeg_result *b, size_t n);
 /* Prints the summary line and returns the exit status for main(). */
 int fpeg_test_finish(const char *name);
 
