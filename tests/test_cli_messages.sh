@@ -8,9 +8,7 @@ BIN=${FPEG_BIN:?}
 PY=${FPEG_PYTHON:-/usr/bin/python3}
 TMP=${FPEG_TEST_TMP:-/tmp/fpeg_cli_messages}
 mkdir -p "$TMP"
-fail=0 pass=0
-ok() { pass=$((pass+1)); }
-bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+. "$(dirname "$0")/testlib.sh"
 # has TEXT REGEX DESCRIPTION
 has() { grep -Eq -- "$2" <<<"$1" && ok || bad "$3: '$1' lacks /$2/"; }
 # hint NOTE: the --set assignments of a note's hint, one per line
@@ -114,5 +112,4 @@ PYEOF
 # 2.11: -j is --json in run
 [ "$("$BIN" run -j --set eta_comb=0.5)" = "$("$BIN" run --json --set eta_comb=0.5)" ] && ok || bad "run -j"
 
-echo "test_cli_messages: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_cli_messages

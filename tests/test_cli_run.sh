@@ -4,18 +4,8 @@ set -u
 BIN=${FPEG_BIN:?}
 TMP=${FPEG_TEST_TMP:-/tmp/fpeg_cli_run}
 mkdir -p "$TMP"
-fail=0 pass=0
-ok() { pass=$((pass+1)); }
-bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+. "$(dirname "$0")/testlib.sh"
 
-# expect_fail EXIT PATTERN ARGS...: exit status and stderr pattern
-expect_fail() {
-    local want=$1 pat=$2; shift 2
-    local err; err=$("$BIN" "$@" 2>&1 >/dev/null); local rc=$?
-    if [ "$rc" -ne "$want" ]; then bad "fpeg $* exited $rc, want $want ($err)"; return; fi
-    if ! grep -q -- "$pat" <<<"$err"; then bad "fpeg $*: message '$err' lacks '$pat'"; return; fi
-    ok
-}
 
 expect_fail 2 "clearance"      run --set clearance=40mm
 expect_fail 2 "bore"           run --set bore=-1mm
@@ -79,5 +69,4 @@ mkdir -p "$TMP/a_directory"
 expect_fail 2 "not a regular file" sweep "$FPEG_SOURCE_DIR/sweeps/fig3.yaml" -o "$TMP/a_directory" --force
 expect_fail 2 "not a regular file" optimize "$FPEG_SOURCE_DIR/sweeps/optimize_prototype.yaml" -o "$TMP/a_directory" --force
 
-echo "test_cli_run: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_cli_run

@@ -8,9 +8,7 @@ set -u
 BIN=${FPEG_BIN:?}
 SRC=${FPEG_SOURCE_DIR:?}
 TMP=${FPEG_TEST_TMP:-/tmp/fpeg_completion}
-fail=0 pass=0
-ok() { pass=$((pass+1)); }
-bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+. "$(dirname "$0")/testlib.sh"
 . "$SRC/tests/cli_help.sh"
 
 BC=/usr/share/bash-completion/bash_completion
@@ -100,5 +98,4 @@ same "run options" "$(flat <<<"$_fpeg_run_opts")" "$(help_options run | flat)"
 same "sweep options" "$(flat <<<"$_fpeg_sweep_opts")" "$(help_options sweep | flat)"
 same "optimize options" "$(flat <<<"$_fpeg_optimize_opts")" "$(help_options optimize | flat)"
 
-echo "test_completion: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_completion

@@ -12,9 +12,7 @@ TMP=${FPEG_TEST_TMP:-/tmp/fpeg_install}
 rm -rf "$TMP"
 mkdir -p "$TMP"
 P=$TMP/prefix
-fail=0 pass=0
-ok() { pass=$((pass+1)); }
-bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+. "$(dirname "$0")/testlib.sh"
 # run_logged LOG CMD...: a step whose output is shown only when it fails
 run_logged() {
     local log=$1; shift
@@ -129,5 +127,4 @@ else
     bad "bash completion not installed at $bc (or bash-completion missing)"
 fi
 
-echo "test_install: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_install

@@ -3,17 +3,8 @@
 # exit 2 and a message naming it, the new outputs in --json.
 set -u
 BIN=${FPEG_BIN:?}
-fail=0 pass=0
-ok() { pass=$((pass+1)); }
-bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
+. "$(dirname "$0")/testlib.sh"
 
-expect_fail() {
-    local want=$1 pat=$2; shift 2
-    local err; err=$("$BIN" "$@" 2>&1 >/dev/null); local rc=$?
-    if [ "$rc" -ne "$want" ]; then bad "fpeg $* exited $rc, want $want ($err)"; return; fi
-    if ! grep -q -- "$pat" <<<"$err"; then bad "fpeg $*: message '$err' lacks '$pat'"; return; fi
-    ok
-}
 
 expect_fail 2 "combustion = wiebe: the loss sub-models apply to models otto and realgas; model linear" \
     run --model linear --set combustion=wiebe
@@ -208,5 +199,4 @@ optimize:
 expect_fail 2 "fit3.yaml:4:5: unknown output 'frequency'" \
     optimize "$TMP/fit3.yaml" -o "$TMP/x.h5" --force
 
-echo "test_losses_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_losses_cli

@@ -10,10 +10,8 @@ set -u
 BIN=${FPEG_BIN:?}
 SRC=${FPEG_SOURCE_DIR:?}
 MAN=$SRC/docs/man
-fail=0 pass=0
+. "$(dirname "$0")/testlib.sh"
 . "$SRC/tests/cli_help.sh"
-ok() { pass=$((pass+1)); }
-bad() { fail=$((fail+1)); echo "FAILED: $*" >&2; }
 
 pages=(fpeg.1 fpeg-run.1 fpeg-sweep.1 fpeg-optimize.1 fpeg-spec.5)
 for p in "${pages[@]}"; do
@@ -64,5 +62,4 @@ keys=$(cat "$SRC"/src/spec*.c | awk '/const r?keys\[\] = \{/ {on = 1} on {print}
 [ "$(wc -l <<<"$keys")" -ge 30 ] && ok || bad "too few spec keys found in src/spec*.c: $keys"
 has fpeg-spec.5 $keys lhs sobol random log linear nasa constant
 
-echo "test_man: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish test_man
