@@ -21,7 +21,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <omp.h>
 #include <pthread.h>
@@ -411,36 +410,31 @@ static void *fpeg_mpi_pool_main(void *user)
  * pool it runs searches itself between looks. */
 static void fpeg_mpi_lead_stage(fpeg_mpi_stage *S)
 {
-    long ns = 1000;
     pthread_t pool;
     for (int w = 1; w < S->size; w++)
         fpeg_mpi_give_bundle(S, w);
     int alone = pthread_create(&pool, NULL, fpeg_mpi_pool_main, S) != 0;
     for (;;) {
-        int flag = 0, busy = 0;
+        int flag = 0, busy = 0, i;
         MPI_Status st;
         for (int w = 1; w < S->size; w++)
             busy += S->nb[w] > 0;
         if (!busy)
             break;
-        MPI_Iprobe(MPI_ANY_SOURCE, FPEG_TAG_OPT_REPLY, MPI_COMM_WORLD, &flag,
-                   &st);
-        if (flag) {
-            fpeg_mpi_collect_bundle(S, st.MPI_SOURCE);
-            fpeg_mpi_give_bundle(S, st.MPI_SOURCE);
-            ns = 1000;
-            continue;
+        if (alone) {
+            /* no pool: a search of its own between looks */
+            MPI_Iprobe(MPI_ANY_SOURCE, FPEG_TAG_OPT_REPLY, MPI_COMM_WORLD,
+                       &flag, &st);
+            if (!flag && (i = fpeg_mpi_take(S)) >= 0) {
+                fpeg_opt_search_exec(S->runs[i]);
+                fpeg_mpi_count_here(S);
+                continue;
+            }
         }
-        int i = alone ? fpeg_mpi_take(S) : -1;
-        if (i >= 0) {
-            fpeg_opt_search_exec(S->runs[i]);
-            fpeg_mpi_count_here(S);
-            continue;
-        }
-        struct timespec ts = {0, ns};
-        nanosleep(&ts, NULL);
-        if (ns < 1000000)
-            ns *= 2;
+        if (!flag)
+            fpeg_mpi_poll(NULL, 0, MPI_ANY_SOURCE, FPEG_TAG_OPT_REPLY, &st);
+        fpeg_mpi_collect_bundle(S, st.MPI_SOURCE);
+        fpeg_mpi_give_bundle(S, st.MPI_SOURCE);
     }
     for (int i; alone && (i = fpeg_mpi_take(S)) >= 0;) {
         fpeg_opt_search_exec(S->runs[i]);
