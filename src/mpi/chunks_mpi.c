@@ -20,8 +20,8 @@
 
 #include <zlib.h>
 
-#include "fail.h"
 #include "clock.h"
+#include "fail.h"
 #include "h5chunk.h"
 #include "h5util.h"
 #include "mpi_wait.h"
@@ -192,8 +192,8 @@ void fpeg_mpi_chunks_end(void)
                 "deflated by the workers, %.3f s, of which rank 0 waited "
                 "%.3f s for them\n",
                 fpeg_mpi_chunks.slabs, fpeg_mpi_chunks.chunks,
-                fpeg_mpi_chunks.bytes / 1e6,
-                fpeg_clock() - fpeg_mpi_chunks.t0, fpeg_mpi_chunks.t_wait);
+                fpeg_mpi_chunks.bytes / 1e6, fpeg_clock() - fpeg_mpi_chunks.t0,
+                fpeg_mpi_chunks.t_wait);
     for (int k = 0; k < FPEG_MPI_CHUNK_DEPTH; k++) {
         free(fpeg_mpi_chunks.slot[k].ans);
         free(fpeg_mpi_chunks.slot[k].off);

@@ -25,8 +25,8 @@
 #include <omp.h>
 #include <pthread.h>
 
-#include "mpi_wait.h"
 #include "clock.h"
+#include "mpi_wait.h"
 #include "opt_impl.h"
 #include "sweep_mpi.h"
 

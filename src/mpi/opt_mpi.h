@@ -30,8 +30,9 @@
  * every rank (scancel, a SLURM time limit; mpirun itself SIGKILLs its ranks
  * a second after passing a SIGTERM on) stops every search cleanly at its
  * next evaluation, as in the serial run; a signal to rank 0 alone stops
- * rank 0's searches, and the workers' shares run to their end.  Every MPI call is made from the
- * main thread of its rank, outside OpenMP regions (MPI_THREAD_FUNNELED). */
+ * rank 0's searches, and the workers' shares run to their end.  Every MPI call
+ * is made from the main thread of its rank, outside OpenMP regions
+ * (MPI_THREAD_FUNNELED). */
 #ifndef FPEG_OPT_MPI_H
 #define FPEG_OPT_MPI_H
 
