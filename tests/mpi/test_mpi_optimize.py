@@ -137,11 +137,34 @@ proc = subprocess.Popen(mpirun(2, ["optimize", spec, "-o", out, "--force",
                                    "--json", "-T", "1"]),
                         stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                         text=True, env=ENV, cwd=TMP)
-time.sleep(3)  # a multistart has no sample: this is in the searches
+
+
+def catches_sigterm(pid):
+    """Whether process pid has installed its SIGTERM handler (SigCgt)."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("SigCgt:"):
+                    return int(line.split()[1], 16) >> (signal.SIGTERM - 1) & 1
+    except OSError:
+        pass
+    return 0
+
+
+# Both ranks running, their handlers in place (however slowly MPI started
+# on a loaded machine), then a second into the searches.
+ranks = []
+for _ in range(1200):
+    if proc.poll() is not None:
+        break
+    ranks = subprocess.run(["pgrep", "-P", str(proc.pid)],
+                           capture_output=True, text=True).stdout.split()
+    if len(ranks) == 2 and all(catches_sigterm(p) for p in ranks):
+        break
+    time.sleep(0.1)
+time.sleep(1)
 still = proc.poll() is None
 check(still, "the endless search ended by itself")
-ranks = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True,
-                       text=True).stdout.split()
 check(len(ranks) == 2, f"ranks under mpirun: {ranks}")
 for pid in ranks:
     os.kill(int(pid), signal.SIGTERM)
